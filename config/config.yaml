@@ -1,0 +1,80 @@
+# xmodal configuration: the paper's values. Validated against workflow/schemas/config.schema.yaml
+# when the workflow starts; unknown keys and out-of-range values fail before any job runs.
+
+dataset: twin            # data/raw/<dataset>, data/processed/<dataset>, results/<dataset>
+
+data:
+  source: simulate       # simulate: the MuJoCo twin writes data/raw/<dataset>
+  objects_file: config/objects.yaml
+  objects: all           # "all", or a list of object ids to use
+
+simulation:
+  seed: 0
+  workers_per_job: 1
+  physics_timestep_s: 0.002
+  rate_hz: 50            # sensor rate
+  frame_rate_hz: 10      # camera frames for labelling
+  settle_s: 0.6          # the object settles before recording starts (not recorded)
+  sequence_steps: 1000   # 20 s at 50 Hz
+  sequences_per_object: {train: 8, test: 15, untrained: 5}
+  snapshots_per_object: {train: 30, test: 4}
+  rolling_friction: 0.0002
+  box:
+    outer_mm: [100, 120, 70]   # width (x), length (y), height (z)
+    wall_mm: 6.3
+    mass_kg: 0.21              # 6.3 mm plywood
+  pads:
+    sensor_y_mm: [-15, 15]     # two tactile sensors per finger, 2 x 2 units each: 16 units in all
+    unit_pitch_mm: 8
+    grasp_height_mm: 30        # above the inner floor
+    k_normal_n_per_m: 4000     # per unit
+    k_shear_n_per_m: 1000      # per unit, in both shear directions
+    damping_ratio: 0.25
+    grip_force_n: 12           # squeeze per finger
+    shear_coupling: 0.5        # a unit reads normal + coupling * shear towards its corner
+  arm:
+    home_m: [0.0, 0.0, 0.8]
+    armature: 2.0
+    kp_slide: 20000
+    kp_hinge: 20000
+    hand_mass_kg: 0.6
+  motion:
+    tilt_deg: 35               # roll and pitch targets in [-tilt, tilt]
+    yaw_deg: 25
+    translation_mm: 60         # xyz targets in [-t, t] around home
+    move_s: [0.8, 2.0]         # duration of each minimum-jerk move
+    pause_s: [0.0, 0.3]
+  camera:
+    width_px: 96
+    height_px: 96
+    height_mm: 250             # above the inner floor, looking down
+    fovy_deg: 30
+  noise:                       # standard deviations of white sensor noise
+    pose_mm: 0.1
+    pose_deg: 0.05
+    force_n: 0.05
+    torque_nm: 0.003
+    tactile_n: 0.02
+    mic_v: 0.002
+    bias_scale: 1.0            # per-recording offsets, in units of the noise above
+  mic:
+    decay_mm: 50               # attenuation length from contact to microphone
+    impact_gain: 0.05          # volts per newton of change per physics step
+    friction_gain: 0.02        # volts per (newton * metre/second)
+
+labelling:
+  hsv_lower: [100, 120, 40]    # OpenCV HSV bounds of the blue object
+  hsv_upper: [130, 255, 255]
+  min_area_px: 12              # smaller blobs mean "no object in this frame"
+
+windows:
+  length: 250                  # steps (5 s at 50 Hz)
+  stride: 50
+
+normalise:
+  low: 0.2                     # sensorimotor channels are min-max scaled to [low, high]
+  high: 0.8
+
+informativeness:
+  seed: 0
+  n_estimators: 200

@@ -1,0 +1,15 @@
+"""The 30 sensorimotor channels of a recording: name, unit and group, in their fixed order."""
+
+from __future__ import annotations
+
+POSE = [("ee_x", "mm"), ("ee_y", "mm"), ("ee_z", "mm"), ("ee_yaw", "deg"), ("ee_pitch", "deg"), ("ee_roll", "deg")]
+FORCE_TORQUE = [("ft_fx", "N"), ("ft_fy", "N"), ("ft_fz", "N"), ("ft_tx", "N m"), ("ft_ty", "N m"), ("ft_tz", "N m")]
+TACTILE = [(f"tactile_s{s}_u{u}", "N") for s in range(1, 5) for u in range(1, 5)]
+MIC = [("mic_1", "V"), ("mic_2", "V")]
+
+GROUPS = {"pose": POSE, "force_torque": FORCE_TORQUE, "tactile": TACTILE, "mic": MIC}
+CHANNELS = [
+    {"name": name, "unit": unit, "group": group} for group, members in GROUPS.items() for name, unit in members
+]
+CHANNEL_NAMES = [c["name"] for c in CHANNELS]
+TIME_COLUMN = "time_s"

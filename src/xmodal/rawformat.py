@@ -1,0 +1,139 @@
+"""The raw-recording layout shared by the simulated twin and real robots (see docs/raw-format.md).
+
+    <root>/dataset.yaml                                    metadata: rate, channels, objects, camera
+    <root>/sequences/<split>/<object>/<recording>/signals.parquet   time_s + the 30 channels
+    <root>/sequences/<split>/<object>/<recording>/frames.csv        frame file, time_s
+    <root>/sequences/<split>/<object>/<recording>/frames/*.png      top-down RGB frames (labelling only)
+    <root>/sequences/<split>/<object>/<recording>/truth.parquet     optional: simulator truth
+    <root>/snapshots/<split>/<object>/<recording>.png               still images of the open box
+    <root>/snapshots/<split>/<object>/truth.csv                     optional: simulator truth
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+import yaml
+
+from xmodal.channels import CHANNELS
+from xmodal.errors import InputError
+
+FORMAT_VERSION = 1
+SPLITS = ("train", "test", "untrained")
+METADATA_KEYS = ("format_version", "name", "rate_hz", "frame_rate_hz", "channels", "objects", "shape_classes", "camera", "box")
+
+
+def sequence_shard(root: Path | str, split: str, object_id: str) -> Path:
+    return Path(root) / "sequences" / split / object_id
+
+
+def snapshot_shard(root: Path | str, split: str, object_id: str) -> Path:
+    return Path(root) / "snapshots" / split / object_id
+
+
+def recording_id(split: str, object_id: str, index: int) -> str:
+    return f"{split}-{object_id}-{index:03d}"
+
+
+@contextmanager
+def atomic_directory(final: Path | str):
+    """Yield a scratch directory that replaces `final` only if the block succeeds: no partial output."""
+    final = Path(final)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
+    try:
+        yield scratch
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(scratch, final)
+    finally:
+        if scratch.exists():
+            shutil.rmtree(scratch)
+
+
+def write_image(path: Path, rgb: np.ndarray) -> None:
+    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
+        raise OSError(f"cannot write {path}")
+
+
+def read_image(path: Path | str) -> np.ndarray:
+    """RGB uint8 image; a missing or unreadable file is an InputError naming it."""
+    bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if bgr is None:
+        raise InputError(path, "frame is missing or not a readable image")
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def write_sequence(directory: Path, signals: pd.DataFrame, frames: list, truth: pd.DataFrame | None) -> None:
+    directory.mkdir(parents=True)
+    signals.to_parquet(directory / "signals.parquet", index=False)
+    (directory / "frames").mkdir()
+    rows = []
+    for k, (time_s, image) in enumerate(frames):
+        name = f"frames/{k:04d}.png"
+        write_image(directory / name, image)
+        rows.append({"file": name, "time_s": time_s})
+    pd.DataFrame(rows).to_csv(directory / "frames.csv", index=False)
+    if truth is not None:
+        truth.to_parquet(directory / "truth.parquet", index=False)
+
+
+def dataset_metadata(name: str, sim: dict, objects: list[dict], shape_classes: dict, source: str) -> dict:
+    cam = sim["camera"]
+    w, l, h = sim["box"]["outer_mm"]
+    wall = sim["box"]["wall_mm"]
+    return {
+        "format_version": FORMAT_VERSION,
+        "name": name,
+        "source": source,
+        "rate_hz": sim["rate_hz"],
+        "frame_rate_hz": sim["frame_rate_hz"],
+        "channels": CHANNELS,
+        "shape_classes": shape_classes,
+        "objects": objects,
+        "box": {"inner_mm": [w - 2 * wall, l - 2 * wall, h - 2 * wall]},
+        # pinhole camera above the inner floor centre, looking down the box's -z axis;
+        # image columns grow with +x, image rows grow with -y.
+        "camera": {
+            "model": "pinhole",
+            "width_px": cam["width_px"],
+            "height_px": cam["height_px"],
+            "fovy_deg": cam["fovy_deg"],
+            "height_mm": cam["height_mm"],
+        },
+    }
+
+
+def write_metadata(path: Path | str, metadata: dict) -> None:
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(yaml.safe_dump(metadata, sort_keys=False))
+
+
+def read_metadata(path: Path | str) -> dict:
+    """Parse and check dataset.yaml; malformed metadata is an InputError naming the key."""
+    path = Path(path)
+    try:
+        meta = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise InputError(path, f"cannot read dataset metadata ({err})") from err
+    if not isinstance(meta, dict):
+        raise InputError(path, "dataset metadata must be a mapping")
+    for key in METADATA_KEYS:
+        if key not in meta:
+            raise InputError(path, f"metadata lacks the key '{key}'")
+    if meta["format_version"] != FORMAT_VERSION:
+        raise InputError(path, f"format_version {meta['format_version']!r} is not {FORMAT_VERSION}")
+    for key in ("rate_hz", "frame_rate_hz"):
+        if not isinstance(meta[key], (int, float)) or meta[key] <= 0:
+            raise InputError(path, f"'{key}' must be a positive number, got {meta[key]!r}")
+    for i, ch in enumerate(meta["channels"]):
+        if not isinstance(ch, dict) or not {"name", "unit", "group"} <= set(ch):
+            raise InputError(path, f"channels[{i}] needs name, unit and group")
+    return meta

@@ -1,0 +1,1 @@
+"""The physics-simulated twin of the paper's box-swinging experiment (MuJoCo)."""

@@ -1,0 +1,163 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: xmodal workflow configuration. Unknown keys are errors, so typos fail before any job runs.
+type: object
+additionalProperties: false
+required: [dataset, data, simulation, labelling, windows, normalise, informativeness]
+$defs:
+  positive: {type: number, exclusiveMinimum: 0}
+  nonneg: {type: number, minimum: 0}
+  count: {type: integer, minimum: 1}
+  range2:
+    type: array
+    items: {type: number, minimum: 0}
+    minItems: 2
+    maxItems: 2
+  hsv:
+    type: array
+    items: {type: integer, minimum: 0, maximum: 255}
+    minItems: 3
+    maxItems: 3
+properties:
+  dataset:
+    type: string
+    pattern: "^[A-Za-z0-9_-]+$"
+    description: name of the dataset folder under data/raw, data/processed and results
+  data:
+    type: object
+    additionalProperties: false
+    required: [source, objects_file, objects]
+    properties:
+      source: {enum: [simulate]}
+      objects_file: {type: string}
+      objects:
+        oneOf:
+          - {const: all}
+          - {type: array, items: {type: string}, minItems: 1, uniqueItems: true}
+  simulation:
+    type: object
+    additionalProperties: false
+    required: [seed, workers_per_job, physics_timestep_s, rate_hz, frame_rate_hz, settle_s, sequence_steps,
+               sequences_per_object, snapshots_per_object, rolling_friction, box, pads, arm, motion, camera, noise, mic]
+    properties:
+      seed: {type: integer, minimum: 0}
+      workers_per_job: {$ref: "#/$defs/count"}
+      physics_timestep_s: {type: number, exclusiveMinimum: 0, maximum: 0.01}
+      rate_hz: {$ref: "#/$defs/positive"}
+      frame_rate_hz: {$ref: "#/$defs/positive"}
+      settle_s: {$ref: "#/$defs/nonneg"}
+      sequence_steps: {$ref: "#/$defs/count"}
+      sequences_per_object:
+        type: object
+        additionalProperties: false
+        required: [train, test, untrained]
+        properties:
+          train: {$ref: "#/$defs/count"}
+          test: {$ref: "#/$defs/count"}
+          untrained: {type: integer, minimum: 0}
+      snapshots_per_object:
+        type: object
+        additionalProperties: false
+        required: [train, test]
+        properties:
+          train: {$ref: "#/$defs/count"}
+          test: {$ref: "#/$defs/count"}
+      rolling_friction: {$ref: "#/$defs/nonneg"}
+      box:
+        type: object
+        additionalProperties: false
+        required: [outer_mm, wall_mm, mass_kg]
+        properties:
+          outer_mm: {type: array, items: {$ref: "#/$defs/positive"}, minItems: 3, maxItems: 3}
+          wall_mm: {$ref: "#/$defs/positive"}
+          mass_kg: {$ref: "#/$defs/positive"}
+      pads:
+        type: object
+        additionalProperties: false
+        required: [sensor_y_mm, unit_pitch_mm, grasp_height_mm, k_normal_n_per_m, k_shear_n_per_m, damping_ratio, grip_force_n, shear_coupling]
+        properties:
+          sensor_y_mm: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+          unit_pitch_mm: {$ref: "#/$defs/positive"}
+          grasp_height_mm: {$ref: "#/$defs/positive"}
+          k_normal_n_per_m: {$ref: "#/$defs/positive"}
+          k_shear_n_per_m: {$ref: "#/$defs/positive"}
+          damping_ratio: {$ref: "#/$defs/positive"}
+          grip_force_n: {$ref: "#/$defs/positive"}
+          shear_coupling: {$ref: "#/$defs/nonneg"}
+      arm:
+        type: object
+        additionalProperties: false
+        required: [home_m, armature, kp_slide, kp_hinge, hand_mass_kg]
+        properties:
+          home_m: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+          armature: {$ref: "#/$defs/positive"}
+          kp_slide: {$ref: "#/$defs/positive"}
+          kp_hinge: {$ref: "#/$defs/positive"}
+          hand_mass_kg: {$ref: "#/$defs/positive"}
+      motion:
+        type: object
+        additionalProperties: false
+        required: [tilt_deg, yaw_deg, translation_mm, move_s, pause_s]
+        properties:
+          tilt_deg: {type: number, minimum: 0, maximum: 80}
+          yaw_deg: {type: number, minimum: 0, maximum: 180}
+          translation_mm: {$ref: "#/$defs/nonneg"}
+          move_s: {$ref: "#/$defs/range2"}
+          pause_s: {$ref: "#/$defs/range2"}
+      camera:
+        type: object
+        additionalProperties: false
+        required: [width_px, height_px, height_mm, fovy_deg]
+        properties:
+          width_px: {$ref: "#/$defs/count"}
+          height_px: {$ref: "#/$defs/count"}
+          height_mm: {$ref: "#/$defs/positive"}
+          fovy_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
+      noise:
+        type: object
+        additionalProperties: false
+        required: [pose_mm, pose_deg, force_n, torque_nm, tactile_n, mic_v, bias_scale]
+        properties:
+          pose_mm: {$ref: "#/$defs/nonneg"}
+          pose_deg: {$ref: "#/$defs/nonneg"}
+          force_n: {$ref: "#/$defs/nonneg"}
+          torque_nm: {$ref: "#/$defs/nonneg"}
+          tactile_n: {$ref: "#/$defs/nonneg"}
+          mic_v: {$ref: "#/$defs/nonneg"}
+          bias_scale: {$ref: "#/$defs/nonneg"}
+      mic:
+        type: object
+        additionalProperties: false
+        required: [decay_mm, impact_gain, friction_gain]
+        properties:
+          decay_mm: {$ref: "#/$defs/positive"}
+          impact_gain: {$ref: "#/$defs/nonneg"}
+          friction_gain: {$ref: "#/$defs/nonneg"}
+  labelling:
+    type: object
+    additionalProperties: false
+    required: [hsv_lower, hsv_upper, min_area_px]
+    properties:
+      hsv_lower: {$ref: "#/$defs/hsv"}
+      hsv_upper: {$ref: "#/$defs/hsv"}
+      min_area_px: {$ref: "#/$defs/count"}
+  windows:
+    type: object
+    additionalProperties: false
+    required: [length, stride]
+    properties:
+      length: {type: integer, minimum: 2}
+      stride: {type: integer, minimum: 1}
+  normalise:
+    type: object
+    additionalProperties: false
+    required: [low, high]
+    properties:
+      low: {type: number}
+      high: {type: number}
+  informativeness:
+    type: object
+    additionalProperties: false
+    required: [seed, n_estimators]
+    properties:
+      seed: {type: integer, minimum: 0}
+      n_estimators: {$ref: "#/$defs/count"}
