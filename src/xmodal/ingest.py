@@ -48,7 +48,7 @@ def read_signals(path: Path) -> pd.DataFrame:
     return frame[[TIME_COLUMN, *CHANNEL_NAMES]].astype(float)
 
 
-def validate_signals(path: Path, frame: pd.DataFrame, rate_hz: float, min_steps: int) -> None:
+def validate_signals(path: Path, frame: pd.DataFrame, rate_hz: float) -> None:
     values = frame.to_numpy()
     bad = ~np.isfinite(values)
     if bad.any():
@@ -67,9 +67,6 @@ def validate_signals(path: Path, frame: pd.DataFrame, rate_hz: float, min_steps:
     if dt.max() > MAX_GAP_PERIODS / rate_hz:
         i = int(np.argmax(dt))
         raise InputError(path, f"gap of {dt[i]:.3f} s in the timestamps at t={time[i]:.3f} s")
-    duration_steps = int(np.floor((time[-1] - time[0]) * rate_hz + 1e-6)) + 1
-    if duration_steps < min_steps:
-        raise InputError(path, f"{duration_steps} steps is shorter than one window ({min_steps} steps)")
 
 
 def resample(frame: pd.DataFrame, rate_hz: float) -> pd.DataFrame:
@@ -106,8 +103,12 @@ def recordings_in(shard: Path | str) -> list[Path]:
     return recs
 
 
-def ingest_shard(shard: Path | str, meta_path: Path | str, meta: dict, out_path: Path | str, rate_hz: float, min_steps: int) -> pd.DataFrame:
-    """Validate every recording of a shard and write them, resampled, as one long Parquet table."""
+def ingest_shard(shard: Path | str, meta_path: Path | str, meta: dict, out_path: Path | str, rate_hz: float) -> pd.DataFrame:
+    """Validate every recording of a shard and write them, resampled, as one long Parquet table.
+
+    Whether a recording holds at least one window is checked where windows are cut: the window
+    length is an experiment parameter, and changing it must not re-run ingestion.
+    """
     check_channels(meta_path, meta)
     parts = []
     for rec in recordings_in(shard):
@@ -115,12 +116,11 @@ def ingest_shard(shard: Path | str, meta_path: Path | str, meta: dict, out_path:
         if not signals_path.is_file():
             raise InputError(signals_path, "signals file is missing")
         frame = read_signals(signals_path)
-        validate_signals(signals_path, frame, float(meta["rate_hz"]), 0)
+        validate_signals(signals_path, frame, float(meta["rate_hz"]))
         out = resample(frame, rate_hz)
-        if len(out) < min_steps:
-            raise InputError(signals_path, f"{len(out)} steps is shorter than one window ({min_steps} steps)")
         validate_frames_index(rec)
         out.insert(0, "step", np.arange(len(out)))
+        out.insert(0, "source", str(signals_path))
         out.insert(0, "recording", rec.name)
         parts.append(out)
         log.info("%s: %d samples -> %d steps at %g Hz", rec.name, len(frame), len(out), rate_hz)
@@ -145,6 +145,10 @@ def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float,
     }
     Path(out_path).write_text(json.dumps(scalers, indent=2))
     return scalers
+
+
+def load_scalers(path: Path | str) -> dict:
+    return json.loads(Path(path).read_text())
 
 
 def normalise(values: np.ndarray, scalers: dict) -> np.ndarray:

@@ -1,0 +1,23 @@
+# xmodal: visual-to-haptic-audio cross-modal transfer learning of hidden object characteristics.
+# `snakemake --cores 2` runs the whole pipeline with config/config.yaml;
+# `snakemake --cores 2 --configfile config/quick.yaml` runs the small CI configuration.
+
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/ingest.smk"
+include: "workflow/rules/label.smk"
+include: "workflow/rules/datasets.smk"
+
+
+rule all:
+    input:
+        data_products(),
+    default_target: True

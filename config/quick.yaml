@@ -1,0 +1,14 @@
+# Small configuration for CI and smoke tests: the whole DAG in a few minutes.
+# Use with: snakemake --cores 2 --configfile config/quick.yaml  (merged over config/config.yaml)
+dataset: twin-quick
+data:
+  objects: [prism_wood, cylinder_heavy, sphere_large, sphere_small, u_sphere_medium]
+simulation:
+  sequence_steps: 300
+  sequences_per_object: {train: 2, test: 1, untrained: 1}
+  snapshots_per_object: {train: 4, test: 2}
+windows:
+  length: 100
+  stride: 50
+informativeness:
+  n_estimators: 20

@@ -1,0 +1,43 @@
+"""Checks on the workflow config that a JSON schema cannot express; each names the key at fault."""
+
+from __future__ import annotations
+
+from xmodal.errors import InputError
+from xmodal.objects import ObjectSet
+
+
+def check_config(config: dict, objects: ObjectSet) -> None:
+    sim, win = config["simulation"], config["windows"]
+    if win["length"] > sim["sequence_steps"]:
+        raise InputError("config: windows.length", f"{win['length']} steps is longer than simulation.sequence_steps ({sim['sequence_steps']})")
+    substeps = 1.0 / (sim["rate_hz"] * sim["physics_timestep_s"])
+    if abs(substeps - round(substeps)) > 1e-6:
+        raise InputError("config: simulation.physics_timestep_s", f"must divide the sensor period 1/{sim['rate_hz']} s")
+    frame_every = sim["rate_hz"] / sim["frame_rate_hz"]
+    if abs(frame_every - round(frame_every)) > 1e-6 or frame_every < 1:
+        raise InputError("config: simulation.frame_rate_hz", f"must divide simulation.rate_hz ({sim['rate_hz']})")
+    for key in ("move_s", "pause_s"):
+        lo, hi = sim["motion"][key]
+        if lo > hi:
+            raise InputError(f"config: simulation.motion.{key}", f"[{lo}, {hi}] is not an interval")
+    if sim["motion"]["move_s"][0] <= 0:
+        raise InputError("config: simulation.motion.move_s", "moves must last more than 0 s")
+    norm = config["normalise"]
+    if not norm["low"] < norm["high"]:
+        raise InputError("config: normalise", f"low ({norm['low']}) must be below high ({norm['high']})")
+    if any(a > b for a, b in zip(config["labelling"]["hsv_lower"], config["labelling"]["hsv_upper"])):
+        raise InputError("config: labelling.hsv_lower", "every lower HSV bound must be at most the upper one")
+    chosen = config["data"]["objects"]
+    if chosen != "all":
+        known = {o.id for o in objects.objects}
+        unknown = sorted(set(chosen) - known)
+        if unknown:
+            raise InputError("config: data.objects", f"unknown object id(s) {unknown}")
+    if not selected_objects(config, objects, "train"):
+        raise InputError("config: data.objects", "selects no training object")
+
+
+def selected_objects(config: dict, objects: ObjectSet, which: str) -> list[str]:
+    """Ids of the chosen objects of one set ('train' or 'untrained'), in file order."""
+    chosen = config["data"]["objects"]
+    return [i for i in objects.ids(which) if chosen == "all" or i in chosen]

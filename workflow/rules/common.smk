@@ -1,0 +1,63 @@
+import sys
+from pathlib import Path
+
+import yaml
+from snakemake.utils import validate
+
+sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
+
+from xmodal.config import check_config, selected_objects  # noqa: E402
+from xmodal.errors import InputError  # noqa: E402
+from xmodal.objects import parse_objects  # noqa: E402
+
+
+validate(config, "../schemas/config.schema.yaml")
+with open(config["data"]["objects_file"]) as handle:
+    OBJECTS_FILE = yaml.safe_load(handle)
+validate(OBJECTS_FILE, "../schemas/objects.schema.yaml")
+try:
+    OBJECT_SET = parse_objects(OBJECTS_FILE, config["data"]["objects_file"])
+    check_config(config, OBJECT_SET)
+except InputError as err:
+    raise WorkflowError(f"invalid configuration: {err}") from None
+
+DS = config["dataset"]
+RAW = f"data/raw/{DS}"
+INTERIM = f"data/interim/{DS}"
+PROCESSED = f"data/processed/{DS}"
+RESULTS = f"results/{DS}"
+LOGS = f"logs/{DS}"
+SIM = config["simulation"]
+TRAIN_OBJECTS = selected_objects(config, OBJECT_SET, "train")
+UNTRAINED_OBJECTS = selected_objects(config, OBJECT_SET, "untrained") if SIM["sequences_per_object"]["untrained"] else []
+SEQUENCE_SPLITS = ["train", "test"] + (["untrained"] if UNTRAINED_OBJECTS else [])
+WINDOWS = f"L{config['windows']['length']}_S{config['windows']['stride']}"
+ENV = "../../envs/xmodal.yaml"
+
+
+wildcard_constraints:
+    split="train|test|untrained",
+    object="[A-Za-z0-9_]+",
+    length="[0-9]+",
+    stride="[0-9]+",
+
+
+def objects_of(split):
+    return UNTRAINED_OBJECTS if split == "untrained" else TRAIN_OBJECTS
+
+
+def code(*patterns):
+    """Package sources a rule runs, as inputs: editing them reruns the rule."""
+    return sorted(str(p) for pattern in patterns for p in Path("src/xmodal").glob(pattern))
+
+
+CORE_CODE = ["__init__.py", "errors.py", "logs.py", "channels.py", "rawformat.py"]
+
+
+def data_products():
+    return [
+        f"{RESULTS}/label_audit/summary.json",
+        f"{RESULTS}/data_checks/informativeness.json",
+        expand(f"{PROCESSED}/windows/{WINDOWS}/{{split}}.npz", split=SEQUENCE_SPLITS),
+        expand(f"{PROCESSED}/snapshots/{{split}}.npz", split=["train", "test"]),
+    ]

@@ -1,0 +1,37 @@
+# Ingestion: validate every raw recording, resample to the model rate, fit scalers on train only.
+
+
+rule ingest_sequences:
+    input:
+        code=code(*CORE_CODE, "ingest.py"),
+        shard=f"{RAW}/sequences/{{split}}/{{object}}",
+        metadata=f"{RAW}/dataset.yaml",
+    output:
+        f"{INTERIM}/signals/{{split}}/{{object}}.parquet",
+    params:
+        rate_hz=SIM["rate_hz"],
+    log:
+        f"{LOGS}/ingest_sequences/{{split}}/{{object}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/ingest_sequences/{{split}}/{{object}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/ingest_sequences.py"
+
+
+rule fit_scalers:
+    input:
+        code=code(*CORE_CODE, "ingest.py"),
+        signals=expand(f"{INTERIM}/signals/train/{{object}}.parquet", object=TRAIN_OBJECTS),
+    output:
+        f"{PROCESSED}/scalers.json",
+    params:
+        low=config["normalise"]["low"],
+        high=config["normalise"]["high"],
+    log:
+        f"{LOGS}/fit_scalers.log",
+    conda:
+        ENV
+    script:
+        "../scripts/fit_scalers.py"

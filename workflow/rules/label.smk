@@ -1,0 +1,69 @@
+# OpenCV labelling of the camera frames and snapshots, and its audit against simulator truth.
+
+
+rule label_frames:
+    input:
+        code=code(*CORE_CODE, "labelling.py", "ingest.py"),
+        shard=f"{RAW}/sequences/{{split}}/{{object}}",
+        metadata=f"{RAW}/dataset.yaml",
+    output:
+        f"{INTERIM}/labels/{{split}}/{{object}}.parquet",
+    params:
+        labelling=config["labelling"],
+    log:
+        f"{LOGS}/label_frames/{{split}}/{{object}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/label_frames/{{split}}/{{object}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/label_frames.py"
+
+
+rule label_snapshots:
+    input:
+        code=code(*CORE_CODE, "labelling.py", "ingest.py"),
+        shard=f"{RAW}/snapshots/{{split}}/{{object}}",
+        metadata=f"{RAW}/dataset.yaml",
+    output:
+        f"{INTERIM}/snapshot_labels/{{split}}/{{object}}.parquet",
+    params:
+        labelling=config["labelling"],
+    log:
+        f"{LOGS}/label_snapshots/{{split}}/{{object}}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/label_snapshots.py"
+
+
+SEQUENCE_SHARDS = [(s, o) for s in SEQUENCE_SPLITS for o in objects_of(s)]
+SNAPSHOT_SHARDS = [(s, o) for s in ("train", "test") for o in TRAIN_OBJECTS]
+
+
+rule audit_labels:
+    input:
+        code=code(*CORE_CODE, "audit.py"),
+        frame_labels=[f"{INTERIM}/labels/{s}/{o}.parquet" for s, o in SEQUENCE_SHARDS],
+        frame_shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
+        snapshot_labels=[f"{INTERIM}/snapshot_labels/{s}/{o}.parquet" for s, o in SNAPSHOT_SHARDS],
+        snapshot_shards=[f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS],
+    output:
+        table=f"{RESULTS}/label_audit/audit.csv",
+        markdown=f"{RESULTS}/label_audit/audit.md",
+        summary=f"{RESULTS}/label_audit/summary.json",
+        png=report(
+            f"{RESULTS}/label_audit/label_audit.png",
+            caption="../report/label_audit.rst",
+            category="Data",
+            subcategory="Label audit",
+        ),
+        svg=f"{RESULTS}/label_audit/label_audit.svg",
+    log:
+        f"{LOGS}/audit_labels.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/audit_labels.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/audit_labels.py"

@@ -1,0 +1,62 @@
+# The physics-simulated twin writes raw recordings, one job per (split, object) shard.
+
+
+rule describe_dataset:
+    input:
+        code=code(*CORE_CODE, "objects.py"),
+        objects=config["data"]["objects_file"],
+    output:
+        f"{RAW}/dataset.yaml",
+    params:
+        name=DS,
+        sim=SIM,
+        objects=[r for r in OBJECT_SET.to_records() if r["id"] in TRAIN_OBJECTS + UNTRAINED_OBJECTS],
+        shape_classes=OBJECT_SET.shape_classes,
+    log:
+        f"{LOGS}/describe_dataset.log",
+    conda:
+        ENV
+    script:
+        "../scripts/describe_dataset.py"
+
+
+rule simulate_sequences:
+    input:
+        code=code(*CORE_CODE, "objects.py", "seeding.py", "sim/*.py"),
+        objects=config["data"]["objects_file"],
+    output:
+        directory(f"{RAW}/sequences/{{split}}/{{object}}"),
+    params:
+        sim=SIM,
+        recordings=lambda w: SIM["sequences_per_object"][w.split],
+    log:
+        f"{LOGS}/simulate_sequences/{{split}}/{{object}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/simulate_sequences/{{split}}/{{object}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+    conda:
+        ENV
+    script:
+        "../scripts/simulate_sequences.py"
+
+
+rule simulate_snapshots:
+    input:
+        code=code(*CORE_CODE, "objects.py", "seeding.py", "sim/*.py"),
+        objects=config["data"]["objects_file"],
+    output:
+        directory(f"{RAW}/snapshots/{{split}}/{{object}}"),
+    params:
+        sim=SIM,
+        recordings=lambda w: SIM["snapshots_per_object"][w.split],
+    log:
+        f"{LOGS}/simulate_snapshots/{{split}}/{{object}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/simulate_snapshots/{{split}}/{{object}}.tsv"
+    threads: 1
+    conda:
+        ENV
+    script:
+        "../scripts/simulate_snapshots.py"

@@ -1,0 +1,8 @@
+from xmodal.ingest import ingest_shard
+from xmodal.logs import run_step
+from xmodal.rawformat import read_metadata
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+run_step(sm.log[0], lambda: ingest_shard(
+    sm.input.shard, sm.input.metadata, read_metadata(sm.input.metadata), sm.output[0], sm.params.rate_hz
+))
