@@ -10,8 +10,8 @@ shape_classes:          # shape label values of the paper
   small_sphere: 0.8
 objects:
   # --- 9 training objects: 5 shape classes, various sizes and masses ---
-  - {id: prism_wood,       set: train, shape: prism,         geometry: box,      size_mm: [60, 30, 20], mass_g: 25,  friction: 0.45}
-  - {id: prism_heavy,      set: train, shape: prism,         geometry: box,      size_mm: [50, 25, 25], mass_g: 180, friction: 0.35}
+  - {id: prism_wood,       set: train, shape: prism,         geometry: box,      size_mm: [60, 30, 20], mass_g: 25,  friction: 0.25}
+  - {id: prism_heavy,      set: train, shape: prism,         geometry: box,      size_mm: [50, 25, 25], mass_g: 180, friction: 0.20}
   - {id: cylinder_wood,    set: train, shape: cylinder,      geometry: cylinder, size_mm: [60, 25],     mass_g: 20,  friction: 0.45}
   - {id: cylinder_heavy,   set: train, shape: cylinder,      geometry: cylinder, size_mm: [45, 30],     mass_g: 150, friction: 0.35}
   - {id: sphere_large,     set: train, shape: large_sphere,  geometry: sphere,   size_mm: [50],         mass_g: 60,  friction: 0.40}
@@ -20,8 +20,8 @@ objects:
   - {id: sphere_medium_hv, set: train, shape: medium_sphere, geometry: sphere,   size_mm: [35],         mass_g: 120, friction: 0.35}
   - {id: sphere_small,     set: train, shape: small_sphere,  geometry: sphere,   size_mm: [22],         mass_g: 40,  friction: 0.40}
   # --- 8 untrained objects: other sizes, masses, aspect ratios and friction ---
-  - {id: u_prism_long,     set: untrained, shape: prism,         geometry: box,      size_mm: [75, 20, 15], mass_g: 30,  friction: 0.60}
-  - {id: u_prism_squat,    set: untrained, shape: prism,         geometry: box,      size_mm: [40, 30, 30], mass_g: 90,  friction: 0.25}
+  - {id: u_prism_long,     set: untrained, shape: prism,         geometry: box,      size_mm: [75, 20, 15], mass_g: 30,  friction: 0.35}
+  - {id: u_prism_squat,    set: untrained, shape: prism,         geometry: box,      size_mm: [40, 30, 30], mass_g: 90,  friction: 0.15}
   - {id: u_cylinder_thin,  set: untrained, shape: cylinder,      geometry: cylinder, size_mm: [70, 16],     mass_g: 35,  friction: 0.30}
   - {id: u_cylinder_fat,   set: untrained, shape: cylinder,      geometry: cylinder, size_mm: [40, 36],     mass_g: 100, friction: 0.55}
   - {id: u_sphere_large,   set: untrained, shape: large_sphere,  geometry: sphere,   size_mm: [55],         mass_g: 30,  friction: 0.60}

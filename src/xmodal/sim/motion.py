@@ -13,13 +13,13 @@ def minimum_jerk(tau: np.ndarray) -> np.ndarray:
 def random_target(rng: np.random.Generator, motion: dict) -> np.ndarray:
     """A pose [x, y, z (m), yaw, pitch, roll (rad)] relative to home.
 
-    Roll and pitch take a random direction with a magnitude in [0.5, 1] x tilt, so every move tilts
+    Roll and pitch take a random direction with a magnitude in [0.6, 1] x tilt, so every move tilts
     the box enough for the object to slide or roll into a wall.
     """
     trans = rng.uniform(-1, 1, 3) * motion["translation_mm"] * 1e-3
     yaw = rng.uniform(-1, 1) * np.radians(motion["yaw_deg"])
     direction = rng.uniform(0, 2 * np.pi)
-    tilt = rng.uniform(0.5, 1.0) * np.radians(motion["tilt_deg"])
+    tilt = rng.uniform(0.6, 1.0) * np.radians(motion["tilt_deg"])
     return np.concatenate([trans, [yaw, tilt * np.sin(direction), tilt * np.cos(direction)]])
 
 

@@ -67,7 +67,7 @@ def grasp_stiffness(units: np.ndarray, centre: np.ndarray, k_normal: float, k_sh
 def _geom_xml(obj: ObjectSpec, rolling: float) -> str:
     s = np.array(obj.size_mm) * MM
     mass = obj.mass_g * 1e-3
-    common = f'name="object" rgba="0.10 0.22 0.85 1" material="matte" mass="{mass:.6f}" contype="2" conaffinity="1"'
+    common = f'name="object" rgba="0.10 0.22 0.85 1" material="matte" mass="{mass:.6f}" contype="2" conaffinity="1" solref="0.004 1"'
     if obj.geometry == "box":
         return f'<geom type="box" size="{s[0] / 2:.5f} {s[1] / 2:.5f} {s[2] / 2:.5f}" condim="4" friction="{obj.friction} 0.005 0.0001" {common}/>'
     if obj.geometry == "cylinder":  # MuJoCo cylinders run along z: turn the axis onto the body's x
@@ -94,7 +94,8 @@ def build_scene_xml(obj: ObjectSpec, sim: dict) -> str:
     stiff = grasp_stiffness(units, centre, pad["k_normal_n_per_m"], pad["k_shear_n_per_m"])
     damp = 2 * pad["damping_ratio"] * np.sqrt(stiff * np.array([0.3, 0.3, 0.3, 4e-4, 4e-4, 4e-4]))
     cam = sim["camera"]
-    wall = 'material="wood" solref="0.004 1" contype="1" conaffinity="2"'
+    # MuJoCo takes the larger friction of two geoms in contact: low on the box, so the object's own value rules
+    wall = 'material="wood" solref="0.004 1" friction="0.01 0.001 0.00001" contype="1" conaffinity="2"'
     arm = sim["arm"]
     home = np.array(arm["home_m"])
     joints_xml = []
