@@ -11,6 +11,15 @@ configfile: "config/config.yaml"
 
 
 include: "workflow/rules/common.smk"
+
+
+wildcard_constraints:
+    split="train|test|untrained",
+    object="[A-Za-z0-9_]+",
+    length="[0-9]+",
+    stride="[0-9]+",
+
+
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/ingest.smk"
 include: "workflow/rules/label.smk"

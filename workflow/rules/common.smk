@@ -35,19 +35,13 @@ WINDOWS = f"L{config['windows']['length']}_S{config['windows']['stride']}"
 ENV = "../../envs/xmodal.yaml"
 
 
-wildcard_constraints:
-    split="train|test|untrained",
-    object="[A-Za-z0-9_]+",
-    length="[0-9]+",
-    stride="[0-9]+",
-
 
 def objects_of(split):
     return UNTRAINED_OBJECTS if split == "untrained" else TRAIN_OBJECTS
 
 
 def code(*patterns):
-    """Package sources a rule runs, as inputs: editing them reruns the rule."""
+    """Package sources as job inputs, so that editing the code reruns the jobs that use it."""
     return sorted(str(p) for pattern in patterns for p in Path("src/xmodal").glob(pattern))
 
 

@@ -1,0 +1,68 @@
+import copy
+import hashlib
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from xmodal.objects import load_objects  # noqa: E402
+from xmodal.rawformat import dataset_metadata, sequence_shard, snapshot_shard, write_metadata  # noqa: E402
+from xmodal.sim.record import simulate_sequences, simulate_snapshots  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+TINY_OBJECTS = ["prism_wood", "sphere_small"]
+
+
+def merged(base: dict, override: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        out[key] = merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+@pytest.fixture(scope="session")
+def config() -> dict:
+    return yaml.safe_load((REPO / "config/config.yaml").read_text())
+
+
+@pytest.fixture(scope="session")
+def quick_config(config) -> dict:
+    return merged(config, yaml.safe_load((REPO / "config/quick.yaml").read_text()))
+
+
+@pytest.fixture(scope="session")
+def objects():
+    return load_objects(REPO / "config/objects.yaml")
+
+
+@pytest.fixture(scope="session")
+def tiny_raw(tmp_path_factory, quick_config, objects) -> Path:
+    """A small raw dataset from the twin: two objects, one 300-step sequence and two snapshots each."""
+    root = tmp_path_factory.mktemp("raw") / "tiny"
+    sim = quick_config["simulation"]
+    records = [r for r in objects.to_records() if r["id"] in TINY_OBJECTS]
+    write_metadata(root / "dataset.yaml", dataset_metadata("tiny", sim, records, objects.shape_classes, "simulate"))
+    for oid in TINY_OBJECTS:
+        simulate_sequences(sequence_shard(root, "train", oid), objects.get(oid), sim, "train", 1)
+        simulate_snapshots(snapshot_shard(root, "train", oid), objects.get(oid), sim, "train", 2)
+    return root
+
+
+@pytest.fixture
+def raw_copy(tiny_raw, tmp_path) -> Path:
+    """A writable copy of the tiny dataset, to corrupt."""
+    dest = tmp_path / "tiny"
+    shutil.copytree(tiny_raw, dest)
+    return dest
+
+
+def tree_digest(root: Path) -> str:
+    digest = hashlib.sha256()
+    for path in sorted(p for p in Path(root).rglob("*") if p.is_file()):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()

@@ -1,0 +1,105 @@
+"""The DAG as a user meets it: lint, dry-run, config validation, and the quick run end to end."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import tree_digest
+from workflow_helpers import copy_workflow, snakemake
+
+DATA_RULES = [
+    "describe_dataset", "simulate_sequences", "simulate_snapshots", "ingest_sequences", "fit_scalers",
+    "label_frames", "label_snapshots", "audit_labels", "make_windows", "build_snapshot_set", "check_informativeness",
+]
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    return copy_workflow(tmp_path_factory.mktemp("wf"))
+
+
+def planned_jobs(output: str) -> dict[str, int]:
+    table = re.search(r"Job stats:\n(.*?)\n\n", output, re.S)
+    assert table, output
+    rows = [line.split() for line in table.group(1).splitlines()[2:]]
+    return {r[0]: int(r[1]) for r in rows if len(r) == 2 and r[0] != "total"}
+
+
+def test_lint_is_clean(workdir):
+    result = snakemake(workdir, "--lint")
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_dry_run_lists_the_whole_data_dag(workdir):
+    result = snakemake(workdir, "-n")
+    assert result.returncode == 0, result.stderr
+    jobs = planned_jobs(result.stdout + result.stderr)
+    assert set(DATA_RULES) <= set(jobs)
+    # paper scale: 9 train + 9 test + 8 untrained sequence shards, 9 + 9 snapshot shards
+    assert jobs["simulate_sequences"] == 26
+    assert jobs["simulate_snapshots"] == 18
+    assert jobs["make_windows"] == 3
+
+
+@pytest.mark.parametrize(
+    "override, key",
+    [
+        ({"windows": {"length": 250, "stride": 0}}, "stride"),
+        ({"windows": {"length": 5000, "stride": 50}}, "windows.length"),
+        ({"windwos": {"length": 250}}, "windwos"),
+        ({"simulation": {"motion": {"tilt_degs": 30}}}, "tilt_degs"),
+        ({"labelling": {"min_area_px": -3}}, "min_area_px"),
+    ],
+)
+def test_invalid_config_fails_before_any_job(workdir, tmp_path, override, key):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(override))
+    result = snakemake(workdir, "-n", "--configfile", str(bad))
+    assert result.returncode != 0
+    assert key in result.stdout + result.stderr
+    assert not (workdir / "data").exists()
+
+
+@pytest.mark.slow
+def test_quick_configuration_end_to_end(workdir):
+    result = snakemake(workdir, "--cores", "2", "--configfile", "config/quick.yaml")
+    assert result.returncode == 0, result.stderr[-4000:]
+    results = workdir / "results/twin-quick"
+    audit = json.loads((results / "label_audit/summary.json").read_text())
+    for kind in ("snapshot", "sequence frame"):
+        assert audit[kind]["position_error_mm_mean"] <= 2.0
+        assert audit[kind]["orientation_error_deg_mean"] <= 3.0
+    check = json.loads((results / "data_checks/informativeness.json").read_text())
+    assert 0.0 <= check["shape_accuracy"] <= 1.0 and check["position_error_mm"] > 0
+    assert (results / "label_audit/label_audit.png").stat().st_size > 10_000
+    windows = np.load(workdir / "data/processed/twin-quick/windows/L100_S50/train.npz")
+    # quick: 4 train objects x 2 sequences x ((300 - 100) / 50 + 1) windows
+    assert windows["X"].shape == (4 * 2 * 5, 100, 30)
+    assert windows["y"].shape == (40, 5)
+    x = windows["X"]
+    assert np.isfinite(x).all() and x.min() >= 0.2 - 1e-6 and x.max() <= 0.8 + 1e-6  # train split fits the scalers
+    snaps = np.load(workdir / "data/processed/twin-quick/snapshots/test.npz")
+    assert snaps["images"].shape == (4 * 2, 96, 96, 3) and snaps["images"].dtype == np.uint8
+    # nothing left to do: the DAG is complete and up to date
+    again = snakemake(workdir, "-n", "--configfile", "config/quick.yaml")
+    assert "Nothing to be done" in again.stdout + again.stderr
+
+
+@pytest.mark.slow
+def test_corrupt_recording_fails_cleanly_through_the_dag(workdir):
+    """After the quick run: truncate one raw recording and force ingestion to run again."""
+    raw = workdir / "data/raw/twin-quick"
+    victim = raw / "sequences/train/prism_wood/train-prism_wood-000/signals.parquet"
+    if not victim.exists():
+        pytest.skip("needs the quick run")
+    victim.write_bytes(victim.read_bytes()[:200])
+    before = tree_digest(raw)
+    result = snakemake(workdir, "--cores", "1", "--configfile", "config/quick.yaml", "-R", "ingest_sequences")
+    assert result.returncode != 0
+    log = (workdir / "logs/twin-quick/ingest_sequences/train/prism_wood.log").read_text()
+    assert str(victim.relative_to(workdir)) in log and "Parquet" in log
+    assert not (workdir / "data/interim/twin-quick/signals/train/prism_wood.parquet").exists()
+    assert tree_digest(raw) == before
