@@ -187,8 +187,11 @@ class Twin:
         return noisy
 
     # --- recordings ------------------------------------------------------------------------------
-    def record_sequence(self, rng: np.random.Generator, n_steps: int):
-        """Swing the box for n_steps sensor samples. Returns signals, frames [(time, image)], truth."""
+    def record_sequence(self, rng: np.random.Generator, n_steps: int, render: bool = True):
+        """Swing the box for n_steps sensor samples. Returns signals, frames [(time, image)], truth.
+
+        render=False skips the camera frames (for benchmarks of the physics alone).
+        """
         dt = self.sim["physics_timestep_s"]
         start = self.settle(rng)
         targets = random_trajectory(rng, n_steps * self.substeps, dt, self.sim["motion"])
@@ -214,7 +217,7 @@ class Twin:
         truth = self.object_in_box(q, box_pos, box_mat)
         truth.insert(0, TIME_COLUMN, time)
         frame_steps = np.arange(self.frame_every - 1, n_steps, self.frame_every)
-        frames = [(time[i], self.render(states[take[i]])) for i in frame_steps]
+        frames = [(time[i], self.render(states[take[i]])) for i in frame_steps] if render else []
         return signals, frames, truth
 
     def snapshot(self, rng: np.random.Generator):

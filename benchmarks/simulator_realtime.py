@@ -1,0 +1,85 @@
+"""Real-time factor of the twin on one core: simulated seconds per wall-clock second.
+
+Writes benchmarks/results/simulator_realtime.json. Two numbers per object: `physics` (rollout plus
+sensor synthesis, what a 50 Hz recording costs) and `with_frames` (plus the 10 Hz camera frames
+that labelling needs). Run: `make benchmark` (or python benchmarks/simulator_realtime.py --steps 1000).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+from xmodal.objects import load_objects  # noqa: E402
+from xmodal.seeding import generator  # noqa: E402
+from xmodal.sim.twin import Twin  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def measure(twin: Twin, steps: int, repeats: int) -> dict:
+    sim = twin.sim
+    physics, total = [], []
+    for k in range(repeats):
+        rng = generator(0, "benchmark", twin.obj.id, k)
+        start = time.perf_counter()
+        twin.record_sequence(rng, steps, render=False)
+        physics.append(time.perf_counter() - start)
+        rng = generator(0, "benchmark", twin.obj.id, k)
+        start = time.perf_counter()
+        twin.record_sequence(rng, steps)
+        total.append(time.perf_counter() - start)
+    seconds = steps / sim["rate_hz"]
+    return {
+        "simulated_s": seconds,
+        "physics_rtf": seconds / float(np.median(physics)),
+        "with_frames_rtf": seconds / float(np.median(total)),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--out", default=str(REPO / "benchmarks/results/simulator_realtime.json"))
+    args = parser.parse_args()
+    config = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    objects = load_objects(REPO / config["data"]["objects_file"])
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
+    results = {}
+    for oid in objects.ids("train"):
+        twin = Twin(objects.get(oid), config["simulation"])
+        twin.record_sequence(generator(0, "warm-up"), 50)
+        results[oid] = measure(twin, args.steps, args.repeats)
+        twin.close()
+        print(f"{oid:18s} physics {results[oid]['physics_rtf']:6.1f}x  with frames {results[oid]['with_frames_rtf']:6.1f}x", flush=True)
+    summary = {
+        "benchmark": "simulator_realtime",
+        "cores": 1,
+        "mujoco": mujoco.__version__,
+        "machine": platform.processor() or platform.machine(),
+        "steps": args.steps,
+        "repeats": args.repeats,
+        "physics_rtf_median": float(np.median([r["physics_rtf"] for r in results.values()])),
+        "with_frames_rtf_median": float(np.median([r["with_frames_rtf"] for r in results.values()])),
+        "goal_rtf": 30,
+        "objects": results,
+    }
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(summary, indent=2))
+    print(json.dumps({k: v for k, v in summary.items() if k != "objects"}, indent=2))
+
+
+if __name__ == "__main__":
+    main()
