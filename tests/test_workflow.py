@@ -13,6 +13,7 @@ from workflow_helpers import copy_workflow, snakemake
 DATA_RULES = [
     "describe_dataset", "simulate_sequences", "simulate_snapshots", "ingest_sequences", "fit_scalers",
     "label_frames", "label_snapshots", "audit_labels", "make_windows", "build_snapshot_set", "check_informativeness",
+    "check_twin_physics",
 ]
 
 

@@ -46,12 +46,14 @@ def code(*patterns):
 
 
 CORE_CODE = ["__init__.py", "errors.py", "logs.py", "channels.py", "rawformat.py"]
+SIM_CODE = ["sim/__init__.py", "sim/scene.py", "sim/motion.py", "sim/twin.py", "sim/record.py"]
 
 
 def data_products():
     return [
         f"{RESULTS}/label_audit/summary.json",
         f"{RESULTS}/data_checks/informativeness.json",
+        f"{RESULTS}/data_checks/twin_physics.json",
         expand(f"{PROCESSED}/windows/{WINDOWS}/{{split}}.npz", split=SEQUENCE_SPLITS),
         expand(f"{PROCESSED}/snapshots/{{split}}.npz", split=["train", "test"]),
     ]

@@ -22,7 +22,7 @@ rule describe_dataset:
 
 rule simulate_sequences:
     input:
-        code=code(*CORE_CODE, "objects.py", "seeding.py", "sim/*.py"),
+        code=code(*CORE_CODE, "objects.py", "seeding.py", *SIM_CODE),
         objects=config["data"]["objects_file"],
     output:
         directory(f"{RAW}/sequences/{{split}}/{{object}}"),
@@ -44,7 +44,7 @@ rule simulate_sequences:
 
 rule simulate_snapshots:
     input:
-        code=code(*CORE_CODE, "objects.py", "seeding.py", "sim/*.py"),
+        code=code(*CORE_CODE, "objects.py", "seeding.py", *SIM_CODE),
         objects=config["data"]["objects_file"],
     output:
         directory(f"{RAW}/snapshots/{{split}}/{{object}}"),
@@ -60,3 +60,19 @@ rule simulate_snapshots:
         ENV
     script:
         "../scripts/simulate_snapshots.py"
+
+
+rule check_twin_physics:
+    input:
+        code=code(*CORE_CODE, "ingest.py", "sim/diagnostics.py"),
+        shards=[f"{RAW}/sequences/{s}/{o}" for s in SEQUENCE_SPLITS for o in objects_of(s)],
+        metadata=f"{RAW}/dataset.yaml",
+    output:
+        table=f"{RESULTS}/data_checks/twin_physics.csv",
+        summary=f"{RESULTS}/data_checks/twin_physics.json",
+    log:
+        f"{LOGS}/check_twin_physics.log",
+    conda:
+        ENV
+    script:
+        "../scripts/check_twin_physics.py"
