@@ -18,15 +18,22 @@ wildcard_constraints:
     object="[A-Za-z0-9_]+",
     length="[0-9]+",
     stride="[0-9]+",
+    seed="[0-9]+",
+    strategy="none|head|distill|init_state",
+    windows="L[0-9]+_S[0-9]+",
+    experiment="[A-Za-z0-9_-]+",
+    phase1="a[^/]+",
 
 
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/ingest.smk"
 include: "workflow/rules/label.smk"
 include: "workflow/rules/datasets.smk"
+include: "workflow/rules/learn.smk"
 
 
 rule all:
     input:
         data_products(),
+        learning_products(),
     default_target: True

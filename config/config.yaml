@@ -78,3 +78,29 @@ normalise:
 informativeness:
   seed: 0
   n_estimators: 200
+
+learning:
+  seeds: [0, 1, 2]             # each (experiment, strategy, seed) is its own job
+  strategies: [head, none]     # none = baseline; head | distill | init_state = transfer (see paper/)
+  threads: 1                   # torch threads per training job (two jobs share the 2 cores)
+  phase1:                      # vision VAE on the snapshots
+    alpha: 0.25                # weight of the KL term
+    beta: 0.5                  # weight of the reconstruction term
+    latent_dim: 15
+    epochs: 100                # the paper trains 5000; see config/paper-budget.yaml
+    patience: 25               # early stop on the validation loss
+    batch_size: 32
+    lr: 0.001
+    val_fraction: 0.1          # of the training snapshots, stratified by object
+  phase2:                      # haptic-audio encoder + LSTM on the windows
+    hidden: 15                 # LSTM units: the visual latent's size, for transfer
+    encoder_hidden: 128
+    epochs: 100                # the paper trains 20000; see config/paper-budget.yaml
+    patience: 25
+    batch_size: 64
+    lr: 0.003
+    val_sequences_per_object: 1  # whole training sequences held out for model selection
+    distill_weight: 1.0        # only for the distill strategy
+
+experiments:                   # name -> overrides; results/<dataset>/<name>/
+  reproduction: {}

@@ -12,3 +12,8 @@ windows:
   stride: 50
 informativeness:
   n_estimators: 20
+learning:
+  seeds: [0]
+  strategies: [head, none, distill, init_state]
+  phase1: {epochs: 3, batch_size: 8}
+  phase2: {epochs: 3, batch_size: 16}

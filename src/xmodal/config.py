@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from xmodal.errors import InputError
+from xmodal.experiments import check_experiments
 from xmodal.objects import ObjectSet
 
 
@@ -35,6 +36,7 @@ def check_config(config: dict, objects: ObjectSet) -> None:
             raise InputError("config: data.objects", f"unknown object id(s) {unknown}")
     if not selected_objects(config, objects, "train"):
         raise InputError("config: data.objects", "selects no training object")
+    check_experiments(config)
 
 
 def selected_objects(config: dict, objects: ObjectSet, which: str) -> list[str]:

@@ -26,3 +26,6 @@ def run_step(log_file: str | None, step: Callable[[], object]) -> None:
     except InputError as err:
         log.error("bad input: %s", err)
         sys.exit(1)
+    except Exception:
+        log.exception("step failed")
+        raise

@@ -8,6 +8,7 @@ sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also wit
 
 from xmodal.config import check_config, selected_objects  # noqa: E402
 from xmodal.errors import InputError  # noqa: E402
+from xmodal.experiments import resolve  # noqa: E402
 from xmodal.objects import parse_objects  # noqa: E402
 
 
@@ -33,6 +34,8 @@ UNTRAINED_OBJECTS = selected_objects(config, OBJECT_SET, "untrained") if SIM["se
 SEQUENCE_SPLITS = ["train", "test"] + (["untrained"] if UNTRAINED_OBJECTS else [])
 WINDOWS = f"L{config['windows']['length']}_S{config['windows']['stride']}"
 ENV = "../../envs/xmodal.yaml"
+EXPERIMENTS = {name: resolve(config, name) for name in config["experiments"]}
+PHASE1 = {exp["phase1_key"]: exp["phase1"] for exp in EXPERIMENTS.values()}
 
 
 
@@ -46,7 +49,12 @@ def code(*patterns):
 
 
 CORE_CODE = ["__init__.py", "errors.py", "logs.py", "channels.py", "rawformat.py"]
+LEARN_CODE = ["targets.py", "transfer.py", "models/*.py", "training/*.py"]
 SIM_CODE = ["sim/__init__.py", "sim/scene.py", "sim/motion.py", "sim/twin.py", "sim/record.py"]
+
+
+def learning_products():
+    return [f"{RESULTS}/{name}/summary.csv" for name in EXPERIMENTS]
 
 
 def data_products():

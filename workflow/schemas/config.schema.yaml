@@ -2,11 +2,24 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: xmodal workflow configuration. Unknown keys are errors, so typos fail before any job runs.
 type: object
 additionalProperties: false
-required: [dataset, data, simulation, labelling, windows, normalise, informativeness]
+required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, experiments]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonneg: {type: number, minimum: 0}
   count: {type: integer, minimum: 1}
+  strategy: {enum: [none, head, distill, init_state]}
+  strategies:
+    type: array
+    items: {$ref: "#/$defs/strategy"}
+    minItems: 1
+    uniqueItems: true
+  seeds:
+    type: array
+    items: {type: integer, minimum: 0}
+    minItems: 1
+    uniqueItems: true
+  epochs: {type: integer, minimum: 1}
+  patience: {type: [integer, "null"], minimum: 1}
   range2:
     type: array
     items: {type: number, minimum: 0}
@@ -161,3 +174,56 @@ properties:
     properties:
       seed: {type: integer, minimum: 0}
       n_estimators: {$ref: "#/$defs/count"}
+  learning:
+    type: object
+    additionalProperties: false
+    required: [seeds, strategies, threads, phase1, phase2]
+    properties:
+      seeds: {$ref: "#/$defs/seeds"}
+      strategies: {$ref: "#/$defs/strategies"}
+      threads: {$ref: "#/$defs/count"}
+      phase1:
+        type: object
+        additionalProperties: false
+        required: [alpha, beta, latent_dim, epochs, patience, batch_size, lr, val_fraction]
+        properties:
+          alpha: {$ref: "#/$defs/nonneg"}
+          beta: {$ref: "#/$defs/nonneg"}
+          latent_dim: {$ref: "#/$defs/count"}
+          epochs: {$ref: "#/$defs/epochs"}
+          patience: {$ref: "#/$defs/patience"}
+          batch_size: {$ref: "#/$defs/count"}
+          lr: {$ref: "#/$defs/positive"}
+          val_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5}
+      phase2:
+        type: object
+        additionalProperties: false
+        required: [hidden, encoder_hidden, epochs, patience, batch_size, lr, val_sequences_per_object, distill_weight]
+        properties:
+          hidden: {$ref: "#/$defs/count"}
+          encoder_hidden: {$ref: "#/$defs/count"}
+          epochs: {$ref: "#/$defs/epochs"}
+          patience: {$ref: "#/$defs/patience"}
+          batch_size: {$ref: "#/$defs/count"}
+          lr: {$ref: "#/$defs/positive"}
+          val_sequences_per_object: {$ref: "#/$defs/count"}
+          distill_weight: {$ref: "#/$defs/nonneg"}
+  experiments:
+    type: object
+    minProperties: 1
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      description: overrides of the learning and window settings for one experiment
+      properties:
+        alpha: {$ref: "#/$defs/nonneg"}
+        beta: {$ref: "#/$defs/nonneg"}
+        latent_dim: {$ref: "#/$defs/count"}
+        hidden: {$ref: "#/$defs/count"}
+        window_length: {type: integer, minimum: 2}
+        stride: {type: integer, minimum: 1}
+        strategies: {$ref: "#/$defs/strategies"}
+        seeds: {$ref: "#/$defs/seeds"}
+        phase1_epochs: {$ref: "#/$defs/epochs"}
+        phase2_epochs: {$ref: "#/$defs/epochs"}

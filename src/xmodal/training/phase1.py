@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import torch
-from sklearn.model_selection import train_test_split
 
 from xmodal import targets as tg
 from xmodal.models.vision import VisionVAE, vae_loss
@@ -38,6 +37,17 @@ def recognition_metrics(y_true: np.ndarray, y_pred: np.ndarray, objects: np.ndar
     }
 
 
+def held_out(objects: np.ndarray, fraction: float, seed: int) -> np.ndarray:
+    """Validation mask: the same share of every object's images, at least one each."""
+    rng = np.random.default_rng(seed)
+    mask = np.zeros(len(objects), bool)
+    for obj in np.unique(objects):
+        idx = np.flatnonzero(objects == obj)
+        take = min(len(idx) - 1, max(1, round(fraction * len(idx))))
+        mask[rng.choice(idx, size=take, replace=False)] = True
+    return mask
+
+
 def train_phase1(train_npz, test_npz, meta: dict, params: dict, out: dict, stop_after: int | None = None) -> dict:
     """params: alpha, beta, latent_dim, epochs, patience, batch_size, lr, val_fraction, seed, threads."""
     device = configure_torch(params["seed"], params["threads"])
@@ -45,8 +55,8 @@ def train_phase1(train_npz, test_npz, meta: dict, params: dict, out: dict, stop_
     shape_values = list(meta["shape_classes"].values())
     objects = {o["id"]: o for o in meta["objects"]}
     train, test = np.load(train_npz), np.load(test_npz)
-    fit_idx, val_idx = train_test_split(np.arange(len(train["y"])), test_size=params["val_fraction"],
-                                        stratify=train["object"], random_state=params["seed"])
+    val_mask = held_out(train["object"], params["val_fraction"], params["seed"])
+    fit_idx, val_idx = np.flatnonzero(~val_mask), np.flatnonzero(val_mask)
     x_all = images_tensor(train["images"]).to(device)
     y_all = torch.from_numpy(tg.to_model(train["y"], inner)).to(device)
     x_test = images_tensor(test["images"]).to(device)

@@ -31,14 +31,14 @@ def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object
 
 
 def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | None) -> HapticLSTM:
-    model = HapticLSTM(n_channels, params["encoder_hidden"], params["latent_dim"])
+    model = HapticLSTM(n_channels, params["encoder_hidden"], params["hidden"])
     if strategy == "none":
         return model
     if transfer is None:
         raise InputError("config: learning.strategies", f"strategy {strategy!r} needs the phase-1 transfer artifact")
-    if transfer["latent_dim"] != params["latent_dim"]:
-        raise InputError("config: learning", f"phase-1 latent size {transfer['latent_dim']} does not fit the phase-2 LSTM "
-                         f"({params['latent_dim']} hidden units)")
+    if transfer["latent_dim"] != params["hidden"]:
+        raise InputError("config: learning.phase2.hidden", f"phase-1 latent size {transfer['latent_dim']} does not fit the "
+                         f"phase-2 LSTM ({params['hidden']} hidden units)")
     from xmodal.transfer import MATCHING_LAYERS
 
     own = model.state_dict()
@@ -51,7 +51,7 @@ def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | N
 
 def train_phase2(windows: dict, transfer_path, strategy: str, meta: dict, params: dict, out: dict, stop_after: int | None = None) -> dict:
     """windows: {'train', 'test', optional 'untrained'} npz paths. params: epochs, patience, batch_size, lr,
-    encoder_hidden, latent_dim, val_sequences_per_object, distill_weight, seed, threads."""
+    encoder_hidden, hidden, val_sequences_per_object, distill_weight, seed, threads."""
     check_strategy(strategy)
     device = configure_torch(params["seed"], params["threads"])
     inner = meta["box"]["inner_mm"]

@@ -1,0 +1,103 @@
+# Learning: phase 1 (vision VAE), the latent transfer artifact, phase 2 and its baseline.
+
+
+rule train_vision:
+    input:
+        code=code(*CORE_CODE, *LEARN_CODE),
+        train=f"{PROCESSED}/snapshots/train.npz",
+        test=f"{PROCESSED}/snapshots/test.npz",
+        metadata=f"{RAW}/dataset.yaml",
+    output:
+        model=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/model.pt",
+        history=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/history.csv",
+        metrics=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/metrics.json",
+        latents=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/latents.npz",
+    params:
+        settings=lambda w: {**PHASE1[w.phase1], "seed": int(w.seed), "threads": config["learning"]["threads"]},
+        checkpoint=lambda w: f"{RESULTS}/phase1/{w.phase1}/seed{w.seed}/resume.pt",
+    log:
+        f"{LOGS}/train_vision/{{phase1}}/seed{{seed}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/train_vision/{{phase1}}/seed{{seed}}.tsv"
+    threads: config["learning"]["threads"]
+    resources:
+        mem_mb=4000,
+    conda:
+        ENV
+    script:
+        "../scripts/train_vision.py"
+
+
+rule transfer_latent:
+    input:
+        code=code(*CORE_CODE, *LEARN_CODE),
+        model=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/model.pt",
+        windows=lambda w: expand(f"{PROCESSED}/windows/{w.windows}/{{split}}.npz", split=SEQUENCE_SPLITS),
+        shards=[f"{RAW}/sequences/{s}/{o}" for s in SEQUENCE_SPLITS for o in objects_of(s)],
+    output:
+        f"{RESULTS}/transfer/{{phase1}}/{{windows}}/seed{{seed}}/transfer.pt",
+    params:
+        splits=SEQUENCE_SPLITS,
+        window_length=lambda w: int(w.windows.split("_")[0][1:]),
+        rate_hz=SIM["rate_hz"],
+        sequences=f"{RAW}/sequences",
+    log:
+        f"{LOGS}/transfer_latent/{{phase1}}/{{windows}}/seed{{seed}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/transfer_latent/{{phase1}}/{{windows}}/seed{{seed}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/transfer_latent.py"
+
+
+def transfer_input(w):
+    if w.strategy == "none":
+        return []
+    exp = EXPERIMENTS[w.experiment]
+    return f"{RESULTS}/transfer/{exp['phase1_key']}/{exp['windows_key']}/seed{w.seed}/transfer.pt"
+
+
+rule train_haptic:
+    input:
+        code=code(*CORE_CODE, *LEARN_CODE),
+        windows=lambda w: expand(f"{PROCESSED}/windows/{EXPERIMENTS[w.experiment]['windows_key']}/{{split}}.npz", split=SEQUENCE_SPLITS),
+        transfer=transfer_input,
+        metadata=f"{RAW}/dataset.yaml",
+    output:
+        model=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/model.pt",
+        history=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/history.csv",
+        metrics=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/metrics.json",
+        predictions=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/predictions.parquet",
+    params:
+        settings=lambda w: {**EXPERIMENTS[w.experiment]["phase2"], "seed": int(w.seed), "threads": config["learning"]["threads"]},
+        splits=SEQUENCE_SPLITS,
+        checkpoint=lambda w: f"{RESULTS}/{w.experiment}/phase2/{w.strategy}/seed{w.seed}/resume.pt",
+    log:
+        f"{LOGS}/train_haptic/{{experiment}}/{{strategy}}/seed{{seed}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/train_haptic/{{experiment}}/{{strategy}}/seed{{seed}}.tsv"
+    threads: config["learning"]["threads"]
+    resources:
+        mem_mb=4000,
+    conda:
+        ENV
+    script:
+        "../scripts/train_haptic.py"
+
+
+rule summarise_experiment:
+    input:
+        code=code(*CORE_CODE, "summary.py"),
+        vision=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/metrics.json", seed=EXPERIMENTS[w.experiment]["seeds"]),
+        haptic=lambda w: expand(f"{RESULTS}/{w.experiment}/phase2/{{strategy}}/seed{{seed}}/metrics.json",
+                                strategy=EXPERIMENTS[w.experiment]["strategies"], seed=EXPERIMENTS[w.experiment]["seeds"]),
+    output:
+        table=f"{RESULTS}/{{experiment}}/summary.csv",
+        markdown=f"{RESULTS}/{{experiment}}/summary.md",
+    log:
+        f"{LOGS}/summarise_experiment/{{experiment}}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/summarise_experiment.py"
