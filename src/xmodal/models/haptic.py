@@ -76,6 +76,9 @@ class HapticLSTM(nn.Module):
     def __init__(self, n_channels: int = 30, encoder_hidden: int = 128, latent_dim: int = 15):
         super().__init__()
         self.latent_dim = latent_dim
+        # fixed per-channel standardisation, fitted on the training windows (see set_input_scaling)
+        self.register_buffer("input_mean", torch.zeros(n_channels))
+        self.register_buffer("input_std", torch.ones(n_channels))
         self.encoder = nn.Sequential(
             nn.Linear(n_channels, encoder_hidden), nn.ReLU(), nn.Linear(encoder_hidden, latent_dim), nn.Sigmoid()
         )
@@ -87,13 +90,24 @@ class HapticLSTM(nn.Module):
         nn.init.uniform_(self.w_hh, -bound, bound)
         self.head = nn.Linear(latent_dim, N_TARGETS)
 
+    def set_input_scaling(self, windows: torch.Tensor) -> None:
+        """Standardise each channel with the training windows' mean and spread. The windows keep the
+        paper's [0.2, 0.8] scaling; inside that range the signals vary little, and without this
+        step neither this LSTM nor torch's nn.LSTM learned shape at all (measured, see paper/)."""
+        flat = windows.reshape(-1, windows.shape[-1])
+        self.input_mean.copy_(flat.mean(0))
+        self.input_std.copy_(flat.std(0).clamp_min(1e-6))
+
+    def scale(self, x: torch.Tensor) -> torch.Tensor:
+        return (x - self.input_mean) / self.input_std
+
     def initial_state(self, n: int, h0: torch.Tensor | None, like: torch.Tensor):
         zeros = like.new_zeros(n, self.latent_dim)
         return (zeros if h0 is None else h0), zeros
 
     def hidden(self, x: torch.Tensor, h0: torch.Tensor | None = None) -> torch.Tensor:
         """Last hidden state (N, H) for windows x (N, T, C)."""
-        steps_first = x.transpose(0, 1).contiguous()  # (T, N, C)
+        steps_first = self.scale(x).transpose(0, 1).contiguous()  # (T, N, C)
         gates_x = nn.functional.linear(self.encoder(steps_first), self.w_ih, self.bias)  # all steps at once
         h, c = self.initial_state(x.size(0), h0, x)
         return SigmoidLSTMRecurrence.apply(gates_x, self.w_hh, h, c)
@@ -106,7 +120,7 @@ class HapticLSTM(nn.Module):
         """The same computation as a plain per-step PyTorch loop."""
         h, c = self.initial_state(x.size(0), h0, x)
         for t in range(x.size(1)):
-            z = self.encoder(x[:, t])
+            z = self.encoder(self.scale(x[:, t]))
             gates = z @ self.w_ih.t() + h @ self.w_hh.t() + self.bias
             i, f, g, o = gates.chunk(4, 1)
             c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)

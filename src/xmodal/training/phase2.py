@@ -70,6 +70,7 @@ def train_phase2(windows: dict, transfer_path, strategy: str, meta: dict, params
 
     torch.manual_seed(params["seed"])
     model = build_model(train["X"].shape[2], params, strategy, transfer).to(device)
+    model.set_input_scaling(x["train"][fit_idx])
     optimizer = torch.optim.Adam(model.parameters(), lr=params["lr"])
 
     def run(split, idx=None):
