@@ -31,3 +31,4 @@ dry-run: install
 
 benchmark: install
 	$(BIN)/python benchmarks/simulator_realtime.py
+	$(BIN)/python benchmarks/phase2_epoch.py

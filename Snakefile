@@ -30,6 +30,8 @@ include: "workflow/rules/ingest.smk"
 include: "workflow/rules/label.smk"
 include: "workflow/rules/datasets.smk"
 include: "workflow/rules/learn.smk"
+include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/paper.smk"
 
 
 rule all:

@@ -103,4 +103,20 @@ learning:
     distill_weight: 1.0        # only for the distill strategy
 
 experiments:                   # name -> overrides; results/<dataset>/<name>/
-  reproduction: {}
+  reproduction: {}             # the paper's settings
+  alpha_0: {alpha: 0, strategies: [head], seeds: [0]}
+  alpha_1: {alpha: 1, strategies: [head], seeds: [0]}
+  beta_0: {beta: 0, strategies: [head], seeds: [0]}
+  beta_1: {beta: 1, strategies: [head], seeds: [0]}
+  window_100: {window_length: 100, seeds: [0]}
+  window_400: {window_length: 400, seeds: [0]}
+  strategies: {strategies: [distill, init_state], seeds: [0]}
+
+reproduce: reproduction        # the experiment that `snakemake` (rule all) runs and paper/ reports
+paper_dir: paper
+ablations:                     # axis -> experiments; `snakemake --cores 2 ablations` runs them
+  alpha: [alpha_0, reproduction, alpha_1]
+  beta: [beta_0, reproduction, beta_1]
+  window: [window_100, reproduction, window_400]
+  strategy: [reproduction, strategies]
+include_ablations_in_paper: false   # true once the ablations have run

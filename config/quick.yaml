@@ -17,3 +17,11 @@ learning:
   strategies: [head, none, distill, init_state]
   phase1: {epochs: 3, batch_size: 8}
   phase2: {epochs: 3, batch_size: 16}
+experiments:
+  window_short: {window_length: 50, seeds: [0]}
+paper_dir: results/twin-quick/paper
+ablations:
+  alpha: [alpha_0, reproduction]
+  window: [window_short, reproduction]
+  strategy: [reproduction]
+include_ablations_in_paper: true

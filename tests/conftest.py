@@ -66,3 +66,13 @@ def tree_digest(root: Path) -> str:
         digest.update(str(path.relative_to(root)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
+
+
+@pytest.fixture(scope="session")
+def quick_run(tmp_path_factory):
+    """A private copy of the workflow after the quick configuration ran through every rule."""
+    from workflow_helpers import copy_workflow, snakemake
+
+    workdir = copy_workflow(tmp_path_factory.mktemp("quick"))
+    result = snakemake(workdir, "--cores", "2", "all", "ablations", "--configfile", "config/quick.yaml")
+    return workdir, result

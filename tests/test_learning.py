@@ -179,10 +179,15 @@ def test_invalid_learning_settings_fail_before_training(config):
         check_strategy("warm")
     bad = json.loads(json.dumps(config))
     bad["experiments"] = {"small_latent": {"latent_dim": 10, "hidden": 15}}
+    bad["reproduce"], bad["ablations"] = "small_latent", {}
     with pytest.raises(InputError, match=r"experiments\.small_latent.*does not fit"):
         check_experiments(bad)
     bad["experiments"] = {"baseline_only": {"latent_dim": 10, "hidden": 15, "strategies": ["none"]}}
-    check_experiments(bad)  # no transfer, no constraint
+    bad["reproduce"] = "baseline_only"
+    check_experiments(bad)
+    bad["ablations"] = {"alpha": ["nope"]}
+    with pytest.raises(InputError, match=r"ablations\.alpha.*nope"):
+        check_experiments(bad)  # no transfer, no constraint
 
 
 def test_experiments_share_phase1_when_only_phase2_changes(config):

@@ -13,7 +13,7 @@ from workflow_helpers import copy_workflow, snakemake
 DATA_RULES = [
     "describe_dataset", "simulate_sequences", "simulate_snapshots", "ingest_sequences", "fit_scalers",
     "label_frames", "label_snapshots", "audit_labels", "make_windows", "build_snapshot_set", "check_informativeness",
-    "check_twin_physics",
+    "check_twin_physics", "train_vision", "transfer_latent", "train_haptic", "summarise_experiment",
 ]
 
 
@@ -43,6 +43,7 @@ def test_dry_run_lists_the_whole_data_dag(workdir):
     assert jobs["simulate_sequences"] == 26
     assert jobs["simulate_snapshots"] == 18
     assert jobs["make_windows"] == 3
+    assert jobs["train_vision"] == 3 and jobs["train_haptic"] == 6  # 3 seeds; head and none
 
 
 @pytest.mark.parametrize(
@@ -65,8 +66,8 @@ def test_invalid_config_fails_before_any_job(workdir, tmp_path, override, key):
 
 
 @pytest.mark.slow
-def test_quick_configuration_end_to_end(workdir):
-    result = snakemake(workdir, "--cores", "2", "--configfile", "config/quick.yaml")
+def test_quick_configuration_end_to_end(quick_run):
+    workdir, result = quick_run
     assert result.returncode == 0, result.stderr[-4000:]
     results = workdir / "results/twin-quick"
     audit = json.loads((results / "label_audit/summary.json").read_text())
@@ -84,18 +85,61 @@ def test_quick_configuration_end_to_end(workdir):
     assert np.isfinite(x).all() and x.min() >= 0.2 - 1e-6 and x.max() <= 0.8 + 1e-6  # train split fits the scalers
     snaps = np.load(workdir / "data/processed/twin-quick/snapshots/test.npz")
     assert snaps["images"].shape == (4 * 2, 96, 96, 3) and snaps["images"].dtype == np.uint8
+    summary = (results / "reproduction/summary.csv").read_text()
+    for model in ("vision (phase 1)", "phase 2: head", "phase 2: none", "phase 2: distill", "phase 2: init_state"):
+        assert model in summary
     # nothing left to do: the DAG is complete and up to date
-    again = snakemake(workdir, "-n", "--configfile", "config/quick.yaml")
+    evaluation = json.loads((results / "reproduction/evaluation/summary.json").read_text())
+    assert {r["model"] for r in evaluation["reproduction"]} == {"vision (phase 1)", "proposed (head)", "baseline (none)"}
+    for name in ("latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained"):
+        assert (results / f"reproduction/figures/{name}.png").stat().st_size > 10_000
+        assert (results / f"reproduction/figures/{name}.svg").exists()
+    ablations = (results / "ablations/ablations.csv").read_text()
+    assert "alpha" in ablations and "window" in ablations
+    paper = (results / "paper/reproduction.md").read_text()
+    assert "23.80" in paper and "Ablation" in paper and "figures/latent_pca.png" in paper
+    again = snakemake(workdir, "all", "ablations", "-n", "--configfile", "config/quick.yaml")
     assert "Nothing to be done" in again.stdout + again.stderr
 
 
+DATA_JOBS = {"simulate_sequences", "simulate_snapshots", "describe_dataset", "ingest_sequences", "label_frames",
+             "label_snapshots", "fit_scalers", "build_snapshot_set"}
+
+
+def planned_after(workdir, tmp_path, override: dict) -> dict[str, int]:
+    extra = tmp_path / "override.yaml"
+    extra.write_text(yaml.safe_dump(override))
+    result = snakemake(workdir, "-n", "--configfile", "config/quick.yaml", str(extra))
+    assert result.returncode == 0, result.stderr
+    return planned_jobs(result.stdout + result.stderr)
+
+
 @pytest.mark.slow
-def test_corrupt_recording_fails_cleanly_through_the_dag(workdir):
-    """After the quick run: truncate one raw recording and force ingestion to run again."""
+def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path):
+    workdir = quick_run[0]
+    jobs = planned_after(workdir, tmp_path, {"learning": {"phase1": {"alpha": 0.5}}})
+    # one phase-1 model (reproduction and window_short share it), its transfer to both window sizes,
+    # and the transfer strategies of both experiments; baselines (none) do not depend on phase 1
+    assert jobs["train_vision"] == 1 and jobs["transfer_latent"] == 2
+    assert jobs["train_haptic"] == 6
+    assert not DATA_JOBS & set(jobs) and "make_windows" not in jobs
+
+
+@pytest.mark.slow
+def test_changing_the_window_reruns_windows_and_phase2_only(quick_run, tmp_path):
+    workdir = quick_run[0]
+    jobs = planned_after(workdir, tmp_path, {"windows": {"length": 150, "stride": 50}})
+    # reproduction (4 strategies) and alpha_0 (head) use the default window; window_short keeps its own
+    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 5 and jobs["transfer_latent"] == 2
+    assert "train_vision" not in jobs and not DATA_JOBS & set(jobs)
+
+
+@pytest.mark.slow
+def test_corrupt_recording_fails_cleanly_through_the_dag(quick_run):
+    """After the quick run: truncate one raw recording and force ingestion to run again (runs last)."""
+    workdir = quick_run[0]
     raw = workdir / "data/raw/twin-quick"
     victim = raw / "sequences/train/prism_wood/train-prism_wood-000/signals.parquet"
-    if not victim.exists():
-        pytest.skip("needs the quick run")
     victim.write_bytes(victim.read_bytes()[:200])
     before = tree_digest(raw)
     result = snakemake(workdir, "--cores", "1", "--configfile", "config/quick.yaml", "-R", "ingest_sequences")

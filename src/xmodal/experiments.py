@@ -50,7 +50,15 @@ def phase1_key(phase1: dict) -> str:
 
 def check_experiments(config: dict) -> None:
     steps = config["simulation"]["sequence_steps"]
-    for name in config["experiments"]:
+    known = set(config["experiments"])
+    if config["reproduce"] not in known:
+        raise InputError("config: reproduce", f"{config['reproduce']!r} is not an entry of experiments")
+    for axis, names in config["ablations"].items():
+        unknown = sorted(set(names) - known)
+        if unknown:
+            raise InputError(f"config: ablations.{axis}", f"unknown experiment(s) {unknown}")
+    used = {config["reproduce"]} | {n for names in config["ablations"].values() for n in names}
+    for name in sorted(used):
         exp = resolve(config, name)
         where = f"config: experiments.{name}"
         if exp["windows"]["length"] > steps:

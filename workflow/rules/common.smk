@@ -53,8 +53,16 @@ LEARN_CODE = ["targets.py", "transfer.py", "models/*.py", "training/*.py"]
 SIM_CODE = ["sim/__init__.py", "sim/scene.py", "sim/motion.py", "sim/twin.py", "sim/record.py"]
 
 
+REPRODUCTION = config["reproduce"]
+PAPER = config["paper_dir"]
+
+
 def learning_products():
-    return [f"{RESULTS}/{name}/summary.csv" for name in EXPERIMENTS]
+    return [
+        f"{RESULTS}/{REPRODUCTION}/summary.csv",
+        f"{RESULTS}/{REPRODUCTION}/evaluation/summary.json",
+        f"{PAPER}/reproduction.md",
+    ]
 
 
 def data_products():
@@ -65,3 +73,23 @@ def data_products():
         expand(f"{PROCESSED}/windows/{WINDOWS}/{{split}}.npz", split=SEQUENCE_SPLITS),
         expand(f"{PROCESSED}/snapshots/{{split}}.npz", split=["train", "test"]),
     ]
+
+
+def transfer_input(w):
+    """The transfer artifact a phase-2 job starts from; the baseline needs none."""
+    if w.strategy == "none":
+        return []
+    exp = EXPERIMENTS[w.experiment]
+    return f"{RESULTS}/transfer/{exp['phase1_key']}/{exp['windows_key']}/seed{w.seed}/transfer.pt"
+
+
+def experiment_runs(w):
+    exp = EXPERIMENTS[w.experiment]
+    return [(s, seed) for s in exp["strategies"] for seed in exp["seeds"]]
+
+
+def phase2_files(w, name):
+    return [f"{RESULTS}/{w.experiment}/phase2/{s}/seed{seed}/{name}" for s, seed in experiment_runs(w)]
+
+
+FIGURES = ["latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained"]

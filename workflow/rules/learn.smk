@@ -40,7 +40,7 @@ rule transfer_latent:
         splits=SEQUENCE_SPLITS,
         window_length=lambda w: int(w.windows.split("_")[0][1:]),
         rate_hz=SIM["rate_hz"],
-        sequences=f"{RAW}/sequences",
+        sequences=lambda w, input: str(Path(input.shards[0]).parents[1]),
     log:
         f"{LOGS}/transfer_latent/{{phase1}}/{{windows}}/seed{{seed}}.log",
     benchmark:
@@ -49,13 +49,6 @@ rule transfer_latent:
         ENV
     script:
         "../scripts/transfer_latent.py"
-
-
-def transfer_input(w):
-    if w.strategy == "none":
-        return []
-    exp = EXPERIMENTS[w.experiment]
-    return f"{RESULTS}/transfer/{exp['phase1_key']}/{exp['windows_key']}/seed{w.seed}/transfer.pt"
 
 
 rule train_haptic:

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: xmodal workflow configuration. Unknown keys are errors, so typos fail before any job runs.
 type: object
 additionalProperties: false
-required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, experiments]
+required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, experiments, reproduce, paper_dir, ablations, include_ablations_in_paper]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonneg: {type: number, minimum: 0}
@@ -227,3 +227,13 @@ properties:
         seeds: {$ref: "#/$defs/seeds"}
         phase1_epochs: {$ref: "#/$defs/epochs"}
         phase2_epochs: {$ref: "#/$defs/epochs"}
+  reproduce: {type: string}
+  paper_dir: {type: string}
+  ablations:
+    type: object
+    additionalProperties:
+      type: array
+      items: {type: string}
+      minItems: 1
+    propertyNames: {enum: [alpha, beta, window, strategy]}
+  include_ablations_in_paper: {type: boolean}

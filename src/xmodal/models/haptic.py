@@ -30,7 +30,7 @@ class SigmoidLSTMRecurrence(torch.autograd.Function):
     def forward(ctx, gates_x, w_hh, h0, c0):
         steps, n, four_h = gates_x.shape
         hid = four_h // 4
-        scale = torch.ones(four_h, dtype=gates_x.dtype)
+        scale = torch.ones(four_h, dtype=gates_x.dtype, device=gates_x.device)
         scale[2 * hid : 3 * hid] = 2.0
         sig = gates_x * scale  # becomes the gate sigmoids, step by step
         w = (w_hh * scale[:, None]).t().contiguous()
@@ -51,7 +51,7 @@ class SigmoidLSTMRecurrence(torch.autograd.Function):
         steps, n, four_h = sig.shape
         hid = four_h // 4
         # slope of each pre-activation: sigmoid' for i, f, o; tanh'(x) = 4 sigmoid'(2x) for g
-        slope_scale = torch.ones(four_h, dtype=sig.dtype)
+        slope_scale = torch.ones(four_h, dtype=sig.dtype, device=sig.device)
         slope_scale[2 * hid : 3 * hid] = 4.0
         grad_gates = torch.empty_like(sig)
         dh = grad_h.clone()

@@ -1,0 +1,97 @@
+"""One phase-2 training epoch at paper scale: xmodal's recurrence against a plain PyTorch loop.
+
+Same model, data, batch size and optimiser; only the implementation of the forward/backward pass
+differs (`HapticLSTM.forward` with its hand-written BPTT vs `HapticLSTM.forward_reference`).
+Also reports the achieved FLOP rate as a fraction of this machine's measured matmul ceiling.
+Writes benchmarks/results/phase2_epoch.json. Run: python benchmarks/phase2_epoch.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import torch
+
+from xmodal.models.haptic import HapticLSTM, prediction_error
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def matmul_ceiling_gflops(threads: int, n: int = 2048, repeats: int = 5) -> float:
+    torch.set_num_threads(threads)
+    a, b = torch.rand(n, n), torch.rand(n, n)
+    a @ b
+    start = time.perf_counter()
+    for _ in range(repeats):
+        a @ b
+    return 2 * n**3 * repeats / (time.perf_counter() - start) / 1e9
+
+
+def epoch_flops(windows: int, steps: int, channels: int, encoder_hidden: int, hidden: int) -> float:
+    """Matmul FLOPs of one training epoch (forward x 3 for forward + backward)."""
+    per_step = channels * encoder_hidden + encoder_hidden * hidden + hidden * 4 * hidden * 2
+    return 3 * 2 * windows * steps * per_step
+
+
+def time_epoch(model, forward, x, y, batch_size, repeats) -> float:
+    optimizer = torch.optim.Adam(model.parameters(), lr=1e-3)
+    times = []
+    for _ in range(repeats + 1):  # the first epoch warms up
+        start = time.perf_counter()
+        for i in range(0, len(x), batch_size):
+            loss = prediction_error(forward(x[i : i + batch_size])["prediction"], y[i : i + batch_size])
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+        times.append(time.perf_counter() - start)
+    return min(times[1:])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--windows", type=int, default=1152)
+    parser.add_argument("--steps", type=int, default=250)
+    parser.add_argument("--batch-size", type=int, default=64)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--out", default=str(REPO / "benchmarks/results/phase2_epoch.json"))
+    args = parser.parse_args()
+    torch.manual_seed(0)
+    torch.set_flush_denormal(True)
+    ceiling = matmul_ceiling_gflops(args.threads)
+    torch.set_num_threads(args.threads)
+    x = torch.rand(args.windows, args.steps, 30) * 0.6 + 0.2
+    y = torch.rand(args.windows, 5) * 0.6 + 0.2
+    results = {}
+    for name in ("reference", "xmodal"):
+        model = HapticLSTM()
+        model.set_input_scaling(x)
+        forward = model.forward_reference if name == "reference" else model.forward
+        results[name] = time_epoch(model, forward, x, y, args.batch_size, args.repeats)
+        print(f"{name:9s} {results[name]:.3f} s/epoch", flush=True)
+    flops = epoch_flops(args.windows, args.steps, 30, 128, 15)
+    summary = {
+        "benchmark": "phase2_epoch",
+        "machine": platform.processor() or platform.machine(),
+        "torch": torch.__version__,
+        "threads": args.threads,
+        "windows": args.windows, "steps": args.steps, "batch_size": args.batch_size,
+        "reference_s_per_epoch": results["reference"],
+        "xmodal_s_per_epoch": results["xmodal"],
+        "speedup": results["reference"] / results["xmodal"],
+        "goal_speedup": 1.5,
+        "epoch_gflop": flops / 1e9,
+        "matmul_ceiling_gflops": ceiling,
+        "xmodal_fraction_of_ceiling": flops / results["xmodal"] / 1e9 / ceiling,
+    }
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(summary, indent=2))
+    print(json.dumps(summary, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,61 @@
+# Ablation tables and the generated paper/ folder.
+
+ABLATIONS = config["ablations"]
+ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in names})
+
+
+rule collect_ablations:
+    input:
+        code=code(*CORE_CODE, "ablations.py"),
+        overall=expand(f"{RESULTS}/{{experiment}}/evaluation/overall.csv", experiment=ABLATION_EXPERIMENTS),
+    output:
+        table=f"{RESULTS}/ablations/ablations.csv",
+        markdown=f"{RESULTS}/ablations/ablations.md",
+        plots=report(
+            directory(f"{RESULTS}/ablations/plots"),
+            patterns=["{axis}.png"],
+            caption="../report/ablations.rst",
+            category="Ablations",
+        ),
+    params:
+        axes=ABLATIONS,
+        experiments=ABLATION_EXPERIMENTS,
+        settings={name: EXPERIMENTS[name] for name in ABLATION_EXPERIMENTS},
+    log:
+        f"{LOGS}/collect_ablations.log",
+    conda:
+        ENV
+    script:
+        "../scripts/collect_ablations.py"
+
+
+rule ablations:
+    input:
+        rules.collect_ablations.output,
+
+
+rule write_paper:
+    input:
+        code=code(*CORE_CODE, "paper.py"),
+        evaluation=f"{RESULTS}/{REPRODUCTION}/evaluation/summary.json",
+        figures=expand(f"{RESULTS}/{REPRODUCTION}/figures/{{name}}.png", name=FIGURES),
+        audit_png=f"{RESULTS}/label_audit/label_audit.png",
+        audit=f"{RESULTS}/label_audit/summary.json",
+        informativeness=f"{RESULTS}/data_checks/informativeness.json",
+        physics=f"{RESULTS}/data_checks/twin_physics.json",
+        methods="docs/methods.md",
+        ablations=[f"{RESULTS}/ablations/ablations.md"] if config["include_ablations_in_paper"] else [],
+    output:
+        document=f"{PAPER}/reproduction.md",
+        methods=f"{PAPER}/methods.md",
+        figures=expand(f"{PAPER}/figures/{{name}}.png", name=FIGURES + ["label_audit"]),
+    params:
+        evaluation_dir=lambda w, input: str(Path(input.evaluation).parent),
+        figure_dir=lambda w, input: str(Path(input.figures[0]).parent),
+        out_dir=lambda w, output: str(Path(output.document).parent),
+    log:
+        f"{LOGS}/write_paper.log",
+    conda:
+        ENV
+    script:
+        "../scripts/write_paper.py"

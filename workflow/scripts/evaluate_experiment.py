@@ -1,0 +1,10 @@
+from xmodal.evaluation import evaluate_experiment
+from xmodal.logs import run_step
+from xmodal.rawformat import read_metadata
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+i, p = sm.input, sm.params
+runs = [{"strategy": s, "seed": seed, "predictions": pred, "history": hist}
+        for (s, seed), pred, hist in zip(p.runs, i.predictions, i.histories)]
+stems = {name: f"{p.figure_dir}/{name}" for name in ("latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained")}
+run_step(sm.log[0], lambda: evaluate_experiment(i.latents, p.seeds, runs, read_metadata(i.metadata), p.out_dir, stems))
