@@ -66,7 +66,8 @@ def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: d
     return pd.concat(parts, ignore_index=True)
 
 
-def _ci(values: np.ndarray) -> tuple[float, float, float]:
+def _ci(values: np.ndarray, bounds: tuple[float, float] | None = None) -> tuple[float, float, float]:
+    """Mean and 95 % t-interval across seeds; an accuracy's interval is clipped to [0, 1]."""
     values = np.asarray(values, dtype=float)
     values = values[~np.isnan(values)]
     if len(values) == 0:
@@ -75,6 +76,8 @@ def _ci(values: np.ndarray) -> tuple[float, float, float]:
     if len(values) < 2:
         return mean, np.nan, np.nan
     low, high = stats.t.interval(0.95, len(values) - 1, loc=mean, scale=stats.sem(values))
+    if bounds is not None:
+        low, high = max(low, bounds[0]), min(high, bounds[1])
     return mean, float(low), float(high)
 
 
@@ -95,7 +98,8 @@ def with_ci(seeds: pd.DataFrame, by: list[str]) -> pd.DataFrame:
         row["seeds"] = int(grp["seed"].nunique())
         row["n_per_seed"] = int(grp["n"].iloc[0])
         for metric in ("position_error_mm", "orientation_error_deg", "shape_accuracy"):
-            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = _ci(grp[metric].to_numpy())
+            bounds = (0.0, 1.0) if metric == "shape_accuracy" else None
+            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = _ci(grp[metric].to_numpy(), bounds)
         rows.append(row)
     return pd.DataFrame(rows)
 

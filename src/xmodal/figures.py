@@ -71,7 +71,8 @@ def training_curves(histories: dict[str, list[Path]], stem) -> None:
         ax.plot(mean.index, mean.values, label=name, lw=1.2)
         ax.fill_between(mean.index, low.values, high.values, alpha=0.25)
     ax.set_xlabel("epoch")
-    ax.set_ylabel("test prediction error (normalised targets)")
+    ax.set_ylabel("test prediction error")
+    ax.set_title("targets scaled to [0.2, 0.8]; band: seed min-max", fontsize=7)
     ax.legend(fontsize=7)
     save(fig, stem)
 
