@@ -31,7 +31,7 @@ def test_report_embeds_every_figure(report):
     html = report.read_text()
     for name in ("latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained", "label_audit"):
         assert f"{name}.png" in html, name
-    images = re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", html)
+    images = re.findall(r"data:image/png[^,\"]*;base64,([A-Za-z0-9+/=]+)", html)
     assert len(images) >= 6
     decoded = [cv2.imdecode(np.frombuffer(base64.b64decode(b), np.uint8), cv2.IMREAD_COLOR) for b in images]
     assert all(img is not None and img.std() > 5 for img in decoded)  # real, non-blank plots

@@ -118,10 +118,12 @@ def planned_after(workdir, tmp_path, override: dict) -> dict[str, int]:
 def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path):
     workdir = quick_run[0]
     jobs = planned_after(workdir, tmp_path, {"learning": {"phase1": {"alpha": 0.5}}})
-    # one phase-1 model (reproduction and window_short share it), its transfer to both window sizes,
-    # and the transfer strategies of both experiments; baselines (none) do not depend on phase 1
-    assert jobs["train_vision"] == 1 and jobs["transfer_latent"] == 2
-    assert jobs["train_haptic"] == 6
+    # quick ablations (merged over config.yaml): alpha [alpha_0, reproduction], beta [beta_0, reproduction,
+    # beta_1], window [window_short, reproduction]. New phase-1 models: reproduction (shared with
+    # window_short), beta_0, beta_1; alpha_0 sets its own alpha. Transfers: those four experiments.
+    # Phase 2: their transfer strategies (3 + 3 + 1 + 1); baselines (none) do not depend on phase 1.
+    assert jobs["train_vision"] == 3 and jobs["transfer_latent"] == 4
+    assert jobs["train_haptic"] == 8
     assert not DATA_JOBS & set(jobs) and "make_windows" not in jobs
 
 
@@ -129,8 +131,9 @@ def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path)
 def test_changing_the_window_reruns_windows_and_phase2_only(quick_run, tmp_path):
     workdir = quick_run[0]
     jobs = planned_after(workdir, tmp_path, {"windows": {"length": 150, "stride": 50}})
-    # reproduction (4 strategies) and alpha_0 (head) use the default window; window_short keeps its own
-    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 5 and jobs["transfer_latent"] == 2
+    # reproduction (4 strategies), alpha_0, beta_0 and beta_1 (head each) use the default window;
+    # window_short keeps its own
+    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 7 and jobs["transfer_latent"] == 4
     assert "train_vision" not in jobs and not DATA_JOBS & set(jobs)
 
 
