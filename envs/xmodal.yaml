@@ -21,4 +21,5 @@ dependencies:
       - pyyaml==6.0.3
       - jsonschema==4.26.0
       - tabulate==0.10.0
+      - filterpy==2.0.0
       - -e ../   # the xmodal package itself, relative to this file

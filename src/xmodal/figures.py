@@ -15,6 +15,7 @@ import seaborn as sns  # noqa: E402
 from sklearn.decomposition import PCA  # noqa: E402
 
 from xmodal import targets as tg  # noqa: E402
+from xmodal.evaluation import confusion  # noqa: E402
 
 sns.set_theme(style="whitegrid", context="paper", font_scale=0.9)
 PAIRS = [(0, 1), (2, 3), (0, 5), (3, 4)]  # PC1-PC2, PC3-PC4, PC1-PC6, PC4-PC5 (the paper discusses these)
@@ -100,8 +101,7 @@ def confusion_tables(errors: pd.DataFrame, order: list[str], shape_names: list[s
     k = len(shape_names)
     for ax, model in zip(axes[0], order):
         sub = test[test["model"] == model]
-        table = np.zeros((k, k), int)
-        np.add.at(table, (sub["shape_true"].to_numpy(), sub["shape_pred"].to_numpy()), 1)
+        table = confusion(sub, k)
         tables[model] = table
         acc = np.trace(table) / max(1, table.sum())
         sns.heatmap(table, annot=True, fmt="d", cbar=False, cmap="Blues", ax=ax, xticklabels=shape_names, yticklabels=shape_names, annot_kws={"size": 7})

@@ -53,6 +53,8 @@ rule write_paper:
         evaluation_dir=lambda w, input: str(Path(input.evaluation).parent),
         figure_dir=lambda w, input: str(Path(input.figures[0]).parent),
         out_dir=lambda w, output: str(Path(output.document).parent),
+        command="snakemake --cores 2"
+        + (" all ablations --config include_ablations_in_paper=true" if config["include_ablations_in_paper"] else ""),
     log:
         f"{LOGS}/write_paper.log",
     conda:
