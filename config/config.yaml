@@ -10,7 +10,6 @@ data:
 
 simulation:
   seed: 0
-  workers_per_job: 1
   physics_timestep_s: 0.002
   rate_hz: 50            # sensor rate
   frame_rate_hz: 10      # camera frames for labelling

@@ -163,7 +163,9 @@ def test_resume_after_a_kill_gives_the_same_result(tiny, tmp_path):
     with pytest.raises(Interrupted):
         train_phase2(windows, None, "none", META, P2, out, stop_after=3)
     resumed = train_phase2(windows, None, "none", META, P2, out)
+    assert resumed.pop("resumed_at") == 3 and reference.pop("resumed_at") is None
     assert resumed == reference
+    assert not (tmp_path / "killed/checkpoint").exists()  # a finished job leaves no checkpoint behind
 
 
 def test_vision_resume_after_a_kill(tiny, tmp_path):
@@ -171,7 +173,9 @@ def test_vision_resume_after_a_kill(tiny, tmp_path):
     out = outputs(tmp_path / "killed", P1_OUT)
     with pytest.raises(Interrupted):
         train_phase1(tiny / "snap_train.npz", tiny / "snap_test.npz", META, P1, out, stop_after=2)
-    assert train_phase1(tiny / "snap_train.npz", tiny / "snap_test.npz", META, P1, out) == reference
+    resumed = train_phase1(tiny / "snap_train.npz", tiny / "snap_test.npz", META, P1, out)
+    assert resumed.pop("resumed_at") == 2 and reference.pop("resumed_at") is None
+    assert resumed == reference
 
 
 def test_invalid_learning_settings_fail_before_training(config):

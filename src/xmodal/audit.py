@@ -13,6 +13,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
+from xmodal.errors import InputError  # noqa: E402
+
 
 def angle_error_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Smallest difference of two orientations defined modulo 180 degrees."""
@@ -24,8 +26,11 @@ def frame_errors(label_path: Path | str, shard: Path | str) -> pd.DataFrame:
     labels = pd.read_parquet(label_path)
     parts = []
     for rec, lab in labels.groupby("recording"):
-        truth = pd.read_parquet(Path(shard) / rec / "truth.parquet")
-        idx = np.searchsorted(truth["time_s"].to_numpy(), lab["time_s"].to_numpy() - 1e-9)
+        truth_path = Path(shard) / rec / "truth.parquet"
+        if not truth_path.is_file():
+            raise InputError(truth_path, "the label audit needs simulator truth, which this recording lacks")
+        truth = pd.read_parquet(truth_path)
+        idx = np.minimum(np.searchsorted(truth["time_s"].to_numpy(), lab["time_s"].to_numpy() - 1e-9), len(truth) - 1)
         parts.append(_errors(lab.reset_index(drop=True), truth.iloc[idx].reset_index(drop=True)))
     out = pd.concat(parts, ignore_index=True)
     out["kind"] = "sequence frame"
@@ -35,6 +40,8 @@ def frame_errors(label_path: Path | str, shard: Path | str) -> pd.DataFrame:
 
 def snapshot_errors(label_path: Path | str, shard: Path | str) -> pd.DataFrame:
     labels = pd.read_parquet(label_path)
+    if not (Path(shard) / "truth.csv").is_file():
+        raise InputError(Path(shard) / "truth.csv", "the label audit needs simulator truth, which this shard lacks")
     truth = pd.read_csv(Path(shard) / "truth.csv").set_index("file").loc[labels["file"]].reset_index()
     out = _errors(labels, truth)
     out["kind"] = "snapshot"

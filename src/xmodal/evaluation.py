@@ -55,7 +55,7 @@ def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: d
     for path, strategy, seed in zip(prediction_paths, strategies, seeds):
         pred = pd.read_parquet(path)
         pred = pred[pred["split"] != "train"]
-        last = pred["end_step"] == pred.groupby("recording")["end_step"].transform("max")
+        last = pred["end_step"] == pred.groupby(["split", "object", "recording"])["end_step"].transform("max")
         for unit, rows in (("window", pred), ("sequence", pred[last])):
             part = _errors(rows[[f"true_{c}" for c in cols]].to_numpy(), rows[[f"pred_{c}" for c in cols]].to_numpy(),
                            rows["object"].to_numpy(), meta)
@@ -166,13 +166,13 @@ def evaluate_experiment(vision_latents: list, vision_seeds: list, runs: list[dic
     """runs: [{strategy, seed, predictions, history}]. Writes tables to out_dir and the figures."""
     from xmodal import figures
 
-    shape_names = list(meta["shape_classes"])
+    shape_names = tg.shape_names(meta["shape_classes"])
     vis = vision_errors(vision_latents, vision_seeds, meta)
     hap = haptic_errors([r["predictions"] for r in runs], [r["strategy"] for r in runs], [r["seed"] for r in runs], meta)
     summary = evaluate(vis, hap, out_dir)
     errors = pd.concat([vis, hap], ignore_index=True)
     order = ["vision (phase 1)"] + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
-    figures.latent_pca(vision_latents[0], shape_names, figure_stems["latent_pca"])
+    figures.latent_pca(vision_latents[0], meta["shape_classes"], figure_stems["latent_pca"])
     histories: dict[str, list] = {}
     for r in runs:
         histories.setdefault(MODEL_NAMES[r["strategy"]], []).append(r["history"])

@@ -27,15 +27,15 @@ def save(fig, stem: Path | str) -> None:
     plt.close(fig)
 
 
-def latent_pca(latent_npz: Path | str, shape_names: list[str], stem) -> None:
+def latent_pca(latent_npz: Path | str, shape_classes: dict[str, float], stem) -> None:
     """PCA of phase 1's sigmoid-layer latent over the training and test snapshots."""
     data = np.load(latent_npz)
     features = np.concatenate([data["train_features"], data["test_features"]])
     y = np.concatenate([data["train_y"], data["test_y"]])
     n_comp = min(6, features.shape[1], len(features))
     pcs = PCA(n_components=n_comp, random_state=0).fit_transform(features)
-    values = sorted(set(np.round(y[:, 4], 3)))
-    shape = np.array(shape_names)[tg.shape_class(y[:, 4], values)]
+    shape_names = tg.shape_names(shape_classes)
+    shape = np.array(shape_names)[tg.shape_class(y[:, 4], list(shape_classes.values()))]
     theta = tg.theta_deg(y[:, 2], y[:, 3])
     sphere = np.isclose(y[:, 2], 0) & np.isclose(y[:, 3], 0)
     pairs = [p for p in PAIRS if max(p) < n_comp]

@@ -70,11 +70,12 @@ def validate_signals(path: Path, frame: pd.DataFrame, rate_hz: float) -> None:
 
 
 def resample(frame: pd.DataFrame, rate_hz: float) -> pd.DataFrame:
-    """Linear interpolation onto a uniform grid at rate_hz, starting at t=0 (the recording's start)."""
+    """Linear interpolation onto a uniform grid at rate_hz from the first sample, on the recording's
+    own clock (the one frames.csv uses, so labels and signals stay aligned)."""
     time = frame[TIME_COLUMN].to_numpy()
     rel = time - time[0]
     grid = np.arange(int(np.floor(rel[-1] * rate_hz + 1e-6)) + 1) / rate_hz
-    out = {TIME_COLUMN: grid}
+    out = {TIME_COLUMN: time[0] + grid}
     for col in CHANNEL_NAMES:
         out[col] = np.interp(grid, rel, frame[col].to_numpy())
     return pd.DataFrame(out)
@@ -90,6 +91,8 @@ def validate_frames_index(rec_dir: Path) -> None:
         raise InputError(index_path, "needs columns 'file' and 'time_s' and at least one frame")
     if (np.diff(index["time_s"].to_numpy()) <= 0).any():
         raise InputError(index_path, "frame timestamps are not strictly increasing")
+    if not pd.api.types.is_numeric_dtype(index["time_s"]):
+        raise InputError(index_path, "column 'time_s' is not numeric")
     for name in index["file"]:
         if not (rec_dir / name).is_file():
             raise InputError(rec_dir / name, "frame listed in frames.csv does not exist")

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from xmodal.errors import InputError
-from xmodal.ingest import recordings_in
+from xmodal.ingest import recordings_in, validate_frames_index
 from xmodal.rawformat import read_image
 
 log = logging.getLogger("xmodal.labelling")
@@ -88,6 +88,13 @@ def objects_by_id(meta: dict) -> dict:
     return {o["id"]: o for o in meta["objects"]}
 
 
+def object_meta(meta: dict, object_id: str, where) -> dict:
+    obj = objects_by_id(meta).get(object_id)
+    if obj is None:
+        raise InputError(where, f"object {object_id!r} is not listed in the dataset metadata")
+    return obj
+
+
 def _label_files(files: list[Path], obj: dict, camera: Camera, params: dict) -> tuple[list[dict], list[Path]]:
     rows, missing = [], []
     for path in files:
@@ -101,17 +108,18 @@ def _label_files(files: list[Path], obj: dict, camera: Camera, params: dict) -> 
 
 def _fail_on_missing(missing: list[Path]) -> None:
     if missing:
-        shown = ", ".join(str(p) for p in missing[:5])
-        more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+        shown = ", ".join(str(p) for p in missing[:20])
+        more = f" and {len(missing) - 20} more" if len(missing) > 20 else ""
         raise InputError(missing[0], f"no object found in {len(missing)} frame(s): {shown}{more}")
 
 
 def label_sequences(shard: Path | str, meta: dict, object_id: str, params: dict, out_path: Path | str) -> pd.DataFrame:
     """Label every camera frame of every recording in a sequence shard."""
-    obj = objects_by_id(meta)[object_id]
+    obj = object_meta(meta, object_id, shard)
     camera = Camera.from_metadata(meta)
     tables, all_missing = [], []
     for rec in recordings_in(shard):
+        validate_frames_index(rec)
         index = pd.read_csv(rec / "frames.csv")
         rows, missing = _label_files([rec / f for f in index["file"]], obj, camera, params)
         all_missing += missing
@@ -132,7 +140,7 @@ def label_sequences(shard: Path | str, meta: dict, object_id: str, params: dict,
 def label_snapshots(shard: Path | str, meta: dict, object_id: str, params: dict, out_path: Path | str) -> pd.DataFrame:
     """Label every snapshot image of a shard."""
     shard = Path(shard)
-    obj = objects_by_id(meta)[object_id]
+    obj = object_meta(meta, object_id, shard)
     files = sorted(shard.glob("*.png"))
     if not files:
         raise InputError(shard, "no snapshot images in this folder")

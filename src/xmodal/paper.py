@@ -14,6 +14,9 @@ FIGURE_TEXT = {
     "error_boxplots": "Position and orientation errors on the test set: vision, proposed, baseline.",
     "shape_confusion": "Shape confusion tables (rows true, columns predicted), counts over seeds.",
     "untrained": "Untrained objects: position error and shape accuracy per object.",
+    "tracking_trained": "Online recognition at 10 Hz of a trained object: truth, raw, low-pass, tracked.",
+    "tracking_untrained": "Online recognition of each untrained object.",
+    "online_snapshots": "Tracked predictions drawn on camera frames (colour: shape; direction: orientation; tail: position).",
     "label_audit": "OpenCV labels against simulator truth.",
 }
 METRIC_NAMES = {"position_error_mm": "position error [mm]", "orientation_error_deg": "orientation error [deg]", "shape_accuracy": "shape accuracy"}
@@ -46,7 +49,7 @@ def difference_markdown(diff: pd.DataFrame) -> str:
 
 
 def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativeness_json, physics_json, methods_md,
-                ablations_md, out_dir, command: str) -> None:
+                online_md, ablations_md, out_dir, command: str, settings: dict) -> None:
     out, figs = Path(out_dir), Path(out_dir) / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     for stem in FIGURE_TEXT:
@@ -61,6 +64,9 @@ def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativene
     physics = json.loads(Path(physics_json).read_text())
     untrained = overall[(overall["split"] == "untrained") & (overall["unit"] == "sequence")]
     frames, snaps = audit["sequence frame"], audit["snapshot"]
+    n_images = int(repro.loc[repro["model"].str.startswith("vision"), "n_per_seed"].iloc[0])
+    n_sequences = int(repro.loc[~repro["model"].str.startswith("vision"), "n_per_seed"].iloc[0])
+    p1, p2 = settings["phase1"], settings["phase2"]
     text = [
         "# Reproduction on the simulated twin",
         "",
@@ -69,8 +75,9 @@ def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativene
         "",
         "## Results beside the paper's",
         "",
-        "Test set: 36 snapshots for the vision module; 135 test sequences for phase 2, one answer per sequence "
-        "(its last window). Mean over seeds, with a 95 % t-interval across seeds.",
+        f"Test set: {n_images} snapshots for the vision module; {n_sequences} test sequences for phase 2, one answer per "
+        f"sequence (its last window). Mean over {len(settings['seeds'])} seeds, with a 95 % t-interval across seeds "
+        "(accuracy intervals clipped to [0, 1]).",
         "",
         reproduction_markdown(repro),
         "Paired difference, proposed (head) minus baseline (none), same seed and data (a negative error or a "
@@ -91,6 +98,9 @@ def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativene
         "",
         untrained_table,
         "",
+        "## Online recognition (10 Hz, all test and untrained sequences)",
+        "",
+        Path(online_md).read_text(),
         "## Data checks",
         "",
         f"- Label audit: sequence frames {frames['position_error_mm_mean']:.2f} mm / {frames['orientation_error_deg_mean']:.2f}° "
@@ -111,8 +121,9 @@ def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativene
         "",
         "- Data: a MuJoCo twin of the set-up (docs/twin.md), not the Nextage robot; the twin's grasp never slips and its "
         "microphones are force-derived.",
-        "- Epochs: at most 100 per phase with early stopping on held-out training data instead of 5000 / 20000 "
-        "(config/paper-budget.yaml restores them), so that the whole run fits about 20 minutes on 2 CPU cores.",
+        f"- Epochs: at most {p1['epochs']} (phase 1) and {p2['epochs']} (phase 2), with early stopping after "
+        f"{p1['patience']} / {p2['patience']} epochs without improvement on held-out training data, instead of the paper's "
+        "5000 / 20000 (config/paper-budget.yaml restores them): a budget for 2 CPU cores.",
         "- Phase 2 standardises its inputs inside the model (methods.md); the stored windows keep the paper's [0.2, 0.8] scaling.",
         "- Orientation labels on the twin cluster near 0° and 90°: objects that lie against a wall align with it.",
         "",

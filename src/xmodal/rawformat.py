@@ -133,6 +133,12 @@ def read_metadata(path: Path | str) -> dict:
     for key in ("rate_hz", "frame_rate_hz"):
         if not isinstance(meta[key], (int, float)) or meta[key] <= 0:
             raise InputError(path, f"'{key}' must be a positive number, got {meta[key]!r}")
+    for key, fields in (("camera", ("width_px", "height_px", "fovy_deg", "height_mm")), ("box", ("inner_mm",))):
+        if not isinstance(meta[key], dict) or any(f not in meta[key] for f in fields):
+            raise InputError(path, f"'{key}' needs {list(fields)}")
+    for i, obj in enumerate(meta["objects"] or []):
+        if not isinstance(obj, dict) or not {"id", "geometry", "size_mm", "shape_label"} <= set(obj):
+            raise InputError(path, f"objects[{i}] needs id, geometry, size_mm and shape_label")
     for i, ch in enumerate(meta["channels"]):
         if not isinstance(ch, dict) or not {"name", "unit", "group"} <= set(ch):
             raise InputError(path, f"channels[{i}] needs name, unit and group")

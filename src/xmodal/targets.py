@@ -53,3 +53,8 @@ def shape_class(shape: np.ndarray, label_values: list[float]) -> np.ndarray:
     values = np.sort(np.asarray(label_values, dtype=float))
     thresholds = (values[1:] + values[:-1]) / 2
     return np.searchsorted(thresholds, np.asarray(shape, dtype=float))
+
+
+def shape_names(shape_classes: dict[str, float]) -> list[str]:
+    """Class names in the order of their label values, the order shape_class() indexes."""
+    return [name for name, _ in sorted(shape_classes.items(), key=lambda item: item[1])]

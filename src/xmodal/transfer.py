@@ -51,11 +51,11 @@ def frames_at(shard_root: Path, recordings: np.ndarray, objects: np.ndarray, ste
     paths, cache = [], {}
     for rec, obj, step in zip(recordings, objects, steps):
         rec_dir = Path(shard_root) / split / obj / rec
-        if rec not in cache:
+        if rec_dir not in cache:
             index = pd.read_csv(rec_dir / "frames.csv")
             t0 = pd.read_parquet(rec_dir / "signals.parquet", columns=["time_s"])["time_s"].iloc[0]
-            cache[rec] = (index["time_s"].to_numpy() - t0, index["file"].to_numpy())
-        times, files = cache[rec]
+            cache[rec_dir] = (index["time_s"].to_numpy() - t0, index["file"].to_numpy())
+        times, files = cache[rec_dir]
         k = int(np.argmin(np.abs(times - step / rate_hz)))
         if abs(times[k] - step / rate_hz) > 0.5:
             raise InputError(rec_dir / "frames.csv", f"no camera frame within 0.5 s of step {step}")

@@ -41,11 +41,15 @@ def make_windows(signal_paths: list, label_paths: list, scalers: dict, length: i
     """Slice every sequence into windows of `length` steps every `stride` steps; the target of a
     window is the label at its last step. Signals are normalised with the training-split scalers."""
     xs, ys, recs, objs, ends = [], [], [], [], []
+    seen: dict[str, str] = {}
     for sig_path, lab_path in zip(signal_paths, label_paths):
         signals = pd.read_parquet(sig_path)
         labels = pd.read_parquet(lab_path)
         object_id = Path(sig_path).stem
         for rec, sig in signals.groupby("recording", sort=True):
+            if rec in seen:
+                raise InputError(sig["source"].iloc[0], f"recording name {rec!r} is also used by {seen[rec]}: names must be unique in a split")
+            seen[rec] = sig["source"].iloc[0]
             starts = window_starts(len(sig), length, stride)
             if len(starts) == 0:
                 raise InputError(sig["source"].iloc[0], f"{len(sig)} steps at the model rate is shorter than one window ({length} steps)")

@@ -29,6 +29,9 @@ PROCESSED = f"data/processed/{DS}"
 RESULTS = f"results/{DS}"
 LOGS = f"logs/{DS}"
 SIM = config["simulation"]
+# what one recording depends on: not the number of recordings of each kind
+SIM_RECORDING = {k: v for k, v in SIM.items() if k not in ("sequences_per_object", "snapshots_per_object")}
+SIM_DESCRIPTION = {k: SIM[k] for k in ("rate_hz", "frame_rate_hz", "camera", "box")}
 TRAIN_OBJECTS = selected_objects(config, OBJECT_SET, "train")
 UNTRAINED_OBJECTS = selected_objects(config, OBJECT_SET, "untrained") if SIM["sequences_per_object"]["untrained"] else []
 SEQUENCE_SPLITS = ["train", "test"] + (["untrained"] if UNTRAINED_OBJECTS else [])
@@ -49,11 +52,13 @@ def code(*patterns):
 
 
 CORE_CODE = ["__init__.py", "errors.py", "logs.py", "channels.py", "rawformat.py"]
+VISION_CODE = ["targets.py", "models/__init__.py", "models/vision.py", "training/__init__.py", "training/loop.py", "training/phase1.py"]
 LEARN_CODE = ["targets.py", "transfer.py", "models/*.py", "training/*.py"]
 SIM_CODE = ["sim/__init__.py", "sim/scene.py", "sim/motion.py", "sim/twin.py", "sim/record.py"]
 
 
 REPRODUCTION = config["reproduce"]
+ONLINE_STRATEGY = "head" if "head" in EXPERIMENTS[REPRODUCTION]["strategies"] else EXPERIMENTS[REPRODUCTION]["strategies"][0]
 PAPER = config["paper_dir"]
 
 
@@ -61,6 +66,7 @@ def learning_products():
     return [
         f"{RESULTS}/{REPRODUCTION}/summary.csv",
         f"{RESULTS}/{REPRODUCTION}/evaluation/summary.json",
+        f"{RESULTS}/{REPRODUCTION}/online/errors.csv",
         f"{PAPER}/reproduction.md",
     ]
 
@@ -93,3 +99,4 @@ def phase2_files(w, name):
 
 
 FIGURES = ["latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained"]
+ONLINE_FIGURES = ["tracking_trained", "tracking_untrained", "online_snapshots"]

@@ -25,7 +25,7 @@ rule make_windows:
 
 rule build_snapshot_set:
     input:
-        code=code(*CORE_CODE, "windows.py"),
+        code=code(*CORE_CODE, "ingest.py", "windows.py"),
         shards=expand(f"{RAW}/snapshots/{{{{split}}}}/{{object}}", object=TRAIN_OBJECTS),
         labels=expand(f"{INTERIM}/snapshot_labels/{{{{split}}}}/{{object}}.parquet", object=TRAIN_OBJECTS),
     output:
@@ -40,7 +40,7 @@ rule build_snapshot_set:
 
 rule check_informativeness:
     input:
-        code=code(*CORE_CODE, "informativeness.py", "windows.py"),
+        code=code(*CORE_CODE, "ingest.py", "informativeness.py", "windows.py"),
         train=f"{PROCESSED}/windows/{WINDOWS}/train.npz",
         test=f"{PROCESSED}/windows/{WINDOWS}/test.npz",
     output:

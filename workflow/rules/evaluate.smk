@@ -34,3 +34,38 @@ rule evaluate_experiment:
         ENV
     script:
         "../scripts/evaluate_experiment.py"
+
+
+ONLINE_SPLITS = [s for s in SEQUENCE_SPLITS if s != "train"]
+
+
+rule evaluate_online:
+    input:
+        code=code(*CORE_CODE, "targets.py", "ingest.py", "windows.py", "online.py", "online_eval.py", "models/*.py"),
+        model=lambda w: f"{RESULTS}/{w.experiment}/phase2/{ONLINE_STRATEGY}/seed{EXPERIMENTS[w.experiment]['seeds'][0]}/model.pt",
+        scalers=f"{PROCESSED}/scalers.json",
+        metadata=f"{RAW}/dataset.yaml",
+        shards=[f"{RAW}/sequences/{s}/{o}" for s in ONLINE_SPLITS for o in objects_of(s)],
+        labels=[f"{INTERIM}/labels/{s}/{o}.parquet" for s in ONLINE_SPLITS for o in objects_of(s)],
+    output:
+        tracks=f"{RESULTS}/{{experiment}}/online/tracks.parquet",
+        table=f"{RESULTS}/{{experiment}}/online/errors.csv",
+        markdown=f"{RESULTS}/{{experiment}}/online/errors.md",
+        trained=report(f"{RESULTS}/{{experiment}}/figures/tracking_trained.png", caption="../report/tracking_trained.rst",
+                       category="{experiment}", subcategory="Online recognition"),
+        untrained=report(f"{RESULTS}/{{experiment}}/figures/tracking_untrained.png", caption="../report/tracking_untrained.rst",
+                         category="{experiment}", subcategory="Online recognition"),
+        snapshots=report(f"{RESULTS}/{{experiment}}/figures/online_snapshots.png", caption="../report/online_snapshots.rst",
+                         category="{experiment}", subcategory="Online recognition"),
+    params:
+        window=lambda w: EXPERIMENTS[w.experiment]["windows"]["length"],
+        sequences=lambda w, input: str(Path(input.shards[0]).parents[1]),
+        stems=lambda w, output: {k: str(Path(output[k]).with_suffix("")) for k in ("trained", "untrained", "snapshots")},
+    log:
+        f"{LOGS}/evaluate_online/{{experiment}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/evaluate_online/{{experiment}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/evaluate_online.py"

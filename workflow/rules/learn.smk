@@ -3,7 +3,7 @@
 
 rule train_vision:
     input:
-        code=code(*CORE_CODE, *LEARN_CODE),
+        code=code(*CORE_CODE, *VISION_CODE),
         train=f"{PROCESSED}/snapshots/train.npz",
         test=f"{PROCESSED}/snapshots/test.npz",
         metadata=f"{RAW}/dataset.yaml",

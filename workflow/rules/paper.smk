@@ -44,15 +44,18 @@ rule write_paper:
         informativeness=f"{RESULTS}/data_checks/informativeness.json",
         physics=f"{RESULTS}/data_checks/twin_physics.json",
         methods="docs/methods.md",
+        online=f"{RESULTS}/{REPRODUCTION}/online/errors.md",
+        online_figures=expand(f"{RESULTS}/{REPRODUCTION}/figures/{{name}}.png", name=ONLINE_FIGURES),
         ablations=[f"{RESULTS}/ablations/ablations.md"] if config["include_ablations_in_paper"] else [],
     output:
         document=f"{PAPER}/reproduction.md",
         methods=f"{PAPER}/methods.md",
-        figures=expand(f"{PAPER}/figures/{{name}}.png", name=FIGURES + ["label_audit"]),
+        figures=expand(f"{PAPER}/figures/{{name}}.png", name=FIGURES + ONLINE_FIGURES + ["label_audit"]),
     params:
         evaluation_dir=lambda w, input: str(Path(input.evaluation).parent),
         figure_dir=lambda w, input: str(Path(input.figures[0]).parent),
         out_dir=lambda w, output: str(Path(output.document).parent),
+        settings=EXPERIMENTS[REPRODUCTION],
         command="snakemake --cores 2"
         + (" all ablations --config include_ablations_in_paper=true" if config["include_ablations_in_paper"] else ""),
     log:

@@ -9,7 +9,7 @@ rule describe_dataset:
         f"{RAW}/dataset.yaml",
     params:
         name=DS,
-        sim=SIM,
+        sim=SIM_DESCRIPTION,
         objects=[r for r in OBJECT_SET.to_records() if r["id"] in TRAIN_OBJECTS + UNTRAINED_OBJECTS],
         shape_classes=OBJECT_SET.shape_classes,
     log:
@@ -27,7 +27,7 @@ rule simulate_sequences:
     output:
         directory(f"{RAW}/sequences/{{split}}/{{object}}"),
     params:
-        sim=SIM,
+        sim=SIM_RECORDING,
         recordings=lambda w: SIM["sequences_per_object"][w.split],
     log:
         f"{LOGS}/simulate_sequences/{{split}}/{{object}}.log",
@@ -49,7 +49,7 @@ rule simulate_snapshots:
     output:
         directory(f"{RAW}/snapshots/{{split}}/{{object}}"),
     params:
-        sim=SIM,
+        sim=SIM_RECORDING,
         recordings=lambda w: SIM["snapshots_per_object"][w.split],
     log:
         f"{LOGS}/simulate_snapshots/{{split}}/{{object}}.log",

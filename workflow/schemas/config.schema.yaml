@@ -49,11 +49,10 @@ properties:
   simulation:
     type: object
     additionalProperties: false
-    required: [seed, workers_per_job, physics_timestep_s, rate_hz, frame_rate_hz, settle_s, sequence_steps,
+    required: [seed, physics_timestep_s, rate_hz, frame_rate_hz, settle_s, sequence_steps,
                sequences_per_object, snapshots_per_object, rolling_friction, box, pads, arm, motion, camera, noise, mic]
     properties:
       seed: {type: integer, minimum: 0}
-      workers_per_job: {$ref: "#/$defs/count"}
       physics_timestep_s: {type: number, exclusiveMinimum: 0, maximum: 0.01}
       rate_hz: {$ref: "#/$defs/positive"}
       frame_rate_hz: {$ref: "#/$defs/positive"}
@@ -64,7 +63,7 @@ properties:
         additionalProperties: false
         required: [train, test, untrained]
         properties:
-          train: {$ref: "#/$defs/count"}
+          train: {type: integer, minimum: 2}   # one sequence per object is held out for validation
           test: {$ref: "#/$defs/count"}
           untrained: {type: integer, minimum: 0}
       snapshots_per_object:
@@ -72,7 +71,7 @@ properties:
         additionalProperties: false
         required: [train, test]
         properties:
-          train: {$ref: "#/$defs/count"}
+          train: {type: integer, minimum: 2}
           test: {$ref: "#/$defs/count"}
       rolling_friction: {$ref: "#/$defs/nonneg"}
       box:

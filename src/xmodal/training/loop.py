@@ -26,6 +26,7 @@ class Interrupted(RuntimeError):
 
 def configure_torch(seed: int, threads: int) -> torch.device:
     """Same seed, same numbers: fixed threads, deterministic kernels, no slow denormals."""
+    os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")  # deterministic cuBLAS, if a GPU is used
     torch.manual_seed(seed)
     np.random.seed(seed)
     torch.set_num_threads(threads)
@@ -38,6 +39,16 @@ def digest(settings: dict) -> str:
     return hashlib.sha256(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
+def file_digest(paths: list) -> str:
+    """Checksum of a job's input files, so a checkpoint is never resumed on other data."""
+    h = hashlib.sha256()
+    for path in paths:
+        with open(path, "rb") as handle:
+            for block in iter(lambda: handle.read(1 << 20), b""):
+                h.update(block)
+    return h.hexdigest()[:12]
+
+
 @dataclass
 class FitState:
     epoch: int = 0
@@ -45,6 +56,7 @@ class FitState:
     best_score: float = math.inf
     best_epoch: int = 0
     best_model: dict | None = None
+    resumed_at: int | None = None
 
 
 def _save(path: Path, payload: dict) -> None:
@@ -67,17 +79,21 @@ def fit(
     settings: dict,
     checkpoint_every: int = 1,
     stop_after: int | None = None,
+    inputs: list | None = None,
+    min_batch: int = 1,
 ) -> FitState:
     """Train for up to `epochs`; `evaluate()` must return 'val_score' (lower is better).
 
     The checkpoint holds model, optimiser, shuffling and sampling RNG states, history and the best
-    model; a restarted job with the same settings continues from it and ends with the same numbers.
+    model. A job killed mid-training and restarted with the same settings and input files continues
+    from it and ends with the same numbers; a finished job removes it. Batches smaller than
+    `min_batch` are skipped (batch norm cannot train on a single sample).
     """
     checkpoint = Path(checkpoint)
     checkpoint.parent.mkdir(parents=True, exist_ok=True)
     shuffle = torch.Generator().manual_seed(seed)
     state = FitState()
-    key = digest(settings)
+    key = digest({"settings": settings, "inputs": file_digest(inputs or [])})
     if checkpoint.exists():
         saved = torch.load(checkpoint, weights_only=False)
         if saved["settings_digest"] == key:
@@ -87,6 +103,7 @@ def fit(
             torch.set_rng_state(saved["torch_rng"])
             state = saved["state"]
             log.info("resumed from %s at epoch %d", checkpoint, state.epoch)
+            state.resumed_at = state.epoch
         else:
             log.info("ignoring %s: it was written with other settings", checkpoint)
     while state.epoch < epochs:
@@ -94,7 +111,11 @@ def fit(
         model.train()
         order = torch.randperm(n_train, generator=shuffle)
         sums: dict[str, float] = {}
+        batches = 0
         for batch in order.split(batch_size):
+            if len(batch) < min_batch:
+                continue
+            batches += 1
             for name, value in train_step(batch).items():
                 sums[name] = sums.get(name, 0.0) + float(value) * len(batch)
         model.eval()
@@ -104,6 +125,8 @@ def fit(
         seconds = time.perf_counter() - start
         row = {"epoch": state.epoch, **{f"train_{k}": v / n_train for k, v in sums.items()}, **scores, "seconds": seconds}
         state.history.append(row)
+        if batches == 0:
+            raise RuntimeError("no training batch: too few training samples for the batch size")
         if scores["val_score"] < state.best_score:
             state.best_score, state.best_epoch = scores["val_score"], state.epoch
             state.best_model = copy.deepcopy(model.state_dict())
@@ -118,5 +141,8 @@ def fit(
             break
         if stop_after is not None and state.epoch >= stop_after:
             raise Interrupted(f"stopped after epoch {state.epoch}")
+    if state.best_model is None:
+        raise RuntimeError("no epoch produced a finite validation score")
     model.load_state_dict(state.best_model)
+    checkpoint.unlink(missing_ok=True)
     return state

@@ -81,13 +81,14 @@ def train_phase1(train_npz, test_npz, meta: dict, params: dict, out: dict, stop_
         return {"val_score": float(val["loss"]), "val_prediction": float(val["prediction"]), "test_prediction": float(test_pred)}
 
     state = fit(model, optimizer, len(fit_idx), params["batch_size"], step, evaluate, params["epochs"], params["patience"],
-                params["seed"], out["checkpoint"], params, checkpoint_every=params.get("checkpoint_every", 10), stop_after=stop_after)
+                params["seed"], out["checkpoint"], params, checkpoint_every=params.get("checkpoint_every", 10), stop_after=stop_after,
+                inputs=[train_npz, test_npz], min_batch=2)
     model.eval()
     with torch.no_grad():
         test_out = model(x_test, sample=False)
         train_feat = model(x_all, sample=False)["features"].cpu().numpy()
     pred = tg.from_model(test_out["prediction"].cpu().numpy(), inner)
-    metrics = {"best_epoch": state.best_epoch, "epochs_run": state.epoch,
+    metrics = {"best_epoch": state.best_epoch, "epochs_run": state.epoch, "resumed_at": state.resumed_at,
                "test": recognition_metrics(test["y"], pred, test["object"], objects, shape_values)}
     torch.save({"model": model.state_dict(), "params": params, "image_size": int(train["images"].shape[1])}, out["model"])
     pd.DataFrame(state.history).to_csv(out["history"], index=False)

@@ -23,11 +23,14 @@ log = logging.getLogger("xmodal.phase2")
 def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object: int, seed: int) -> np.ndarray:
     """Mask of the windows whose whole sequence is held out for validation (per_object per object)."""
     rng = np.random.default_rng(seed)
+    keys = np.char.add(np.char.add(objects.astype(str), "/"), recordings.astype(str))  # names are per object
     held = set()
     for obj in np.unique(objects):
-        recs = np.unique(recordings[objects == obj])
+        recs = np.unique(keys[objects == obj])
+        if len(recs) < 2:
+            raise InputError(f"{obj}", "phase 2 needs at least two training sequences per object (one is held out for validation)")
         held.update(rng.choice(recs, size=min(per_object, len(recs) - 1), replace=False))
-    return np.isin(recordings, list(held))
+    return np.isin(keys, list(held))
 
 
 def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | None) -> HapticLSTM:
@@ -99,8 +102,10 @@ def train_phase2(windows: dict, transfer_path, strategy: str, meta: dict, params
         return {"val_score": float(val), "val_prediction": float(val), "test_prediction": float(test)}
 
     state = fit(model, optimizer, len(fit_idx), params["batch_size"], step, evaluate, params["epochs"], params["patience"],
-                params["seed"], out["checkpoint"], {**params, "strategy": strategy}, stop_after=stop_after)
+                params["seed"], out["checkpoint"], {**params, "strategy": strategy}, stop_after=stop_after,
+                inputs=[*windows.values(), *([transfer_path] if transfer_path else [])])
     metrics = {"strategy": strategy, "seed": params["seed"], "best_epoch": state.best_epoch, "epochs_run": state.epoch,
+               "resumed_at": state.resumed_at,
                "train_windows": int(len(fit_idx)), "val_windows": int(len(val_idx))}
     tables = []
     with torch.no_grad():

@@ -1,0 +1,10 @@
+from xmodal.logs import run_step
+from xmodal.online_eval import evaluate_online
+from xmodal.rawformat import read_metadata
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+i, o, p = sm.input, sm.output, sm.params
+run_step(sm.log[0], lambda: evaluate_online(
+    i.model, i.scalers, read_metadata(i.metadata), p.window, i.shards, i.labels, p.sequences,
+    o.tracks, o.table, o.markdown, p.stems["trained"], p.stems["untrained"], p.stems["snapshots"],
+))
