@@ -149,11 +149,17 @@ def test_head_transfer_copies_the_intended_tensors(tiny, tmp_path):
             assert torch.equal(proposed.state_dict()[name], value), name
 
 
-@pytest.mark.parametrize("strategy", ["head", "distill", "init_state"])
-def test_transfer_strategies_train(tiny, tmp_path, strategy):
+def test_transfer_strategies_use_the_visual_latents(tiny, tmp_path):
+    import pandas as pd
+
     transfer, _ = fake_transfer(tiny, tmp_path)
-    metrics = phase2(tiny, tmp_path / strategy, strategy, transfer, epochs=2)
-    assert metrics["strategy"] == strategy and 0 <= metrics["test"]["shape_accuracy"] <= 1
+    runs = {s: phase2(tiny, tmp_path / s, s, transfer, epochs=2) for s in ("head", "distill", "init_state")}
+    assert all(runs[s]["strategy"] == s for s in runs)
+    # distill trains against the latents: its loss is recorded and the run differs from head
+    assert "train_distill" in pd.read_csv(tmp_path / "distill/history").columns
+    assert runs["distill"]["test"] != runs["head"]["test"]
+    # init_state starts the LSTM from the latents: same weights and seed as head, other answers
+    assert runs["init_state"]["test"] != runs["head"]["test"]
 
 
 def test_resume_after_a_kill_gives_the_same_result(tiny, tmp_path):

@@ -98,6 +98,13 @@ def test_quick_configuration_end_to_end(quick_run):
     assert "alpha" in ablations and "window" in ablations
     paper = (results / "paper/reproduction.md").read_text()
     assert "23.80" in paper and "Ablation" in paper and "figures/latent_pca.png" in paper
+    import pandas as pd
+
+    repro = pd.read_csv(results / "reproduction/evaluation/reproduction.csv")
+    ours = repro[(repro["model"] == "proposed (head)") & (repro["metric"] == "position_error_mm")]["twin"].iloc[0]
+    assert f"{ours:.2f}" in paper  # the document carries the pipeline's own numbers
+    online = pd.read_csv(results / "reproduction/online/errors.csv")
+    assert set(online["output"]) == {"raw", "lowpass", "tracked"}
     again = snakemake(workdir, "all", "ablations", "-n", "--configfile", "config/quick.yaml")
     assert "Nothing to be done" in again.stdout + again.stderr
 

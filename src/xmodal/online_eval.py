@@ -129,7 +129,7 @@ def snapshot_figure(tracks: pd.DataFrame, sequences_root, recordings: list[str],
                     arrowprops=dict(arrowstyle="-|>", color=SHAPE_COLOURS[int(p["tracked_shape_class"]) % 5], lw=2))
         ax.set_title(f"{p['object']}\npred: {names[int(p['tracked_shape_class'])]}", fontsize=6)
         ax.axis("off")
-    fig.suptitle("Tracked prediction on the camera frame (arrow colour: shape; direction: orientation; tail: position)", fontsize=7)
+    fig.suptitle("Tracked predictions: arrow colour = shape,\ndirection = orientation, tail = position", fontsize=6)
     fig.savefig(f"{stem}.png", dpi=200)
     fig.savefig(f"{stem}.svg")
     plt.close(fig)
