@@ -37,6 +37,10 @@ def test_tracker_converges_on_a_constant_and_rejects_an_outlier():
     assert np.hypot(jump["x_mm"] - before[0], jump["y_mm"] - before[1]) < 2
     assert jump["shape_class"] == 1  # a single vote does not flip the sticky shape belief
     assert jump["x_std_mm"] > 0
+    # a move that persists is a real move: the filter follows it after two rejections
+    for _ in range(3):
+        moved = tracker.step(np.array([-30.0, 40.0, truth[2], truth[3], 0.35]))
+    assert moved["x_mm"] == pytest.approx(-30.0, abs=8) and moved["y_mm"] == pytest.approx(40.0, abs=8)
 
 
 def test_shape_filter_moves_to_a_persistent_new_class():

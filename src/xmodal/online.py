@@ -52,23 +52,26 @@ class LowPass:
 
 class GatedKalman:
     """Random-walk Kalman filter with innovation gating: a measurement whose Mahalanobis distance
-    exceeds the chi-square gate is treated as an outlier and skipped (the prediction stands)."""
+    exceeds the chi-square gate is treated as an outlier and skipped (the prediction stands).
+    After `patience` rejections in a row the state has really moved (the object slid to another
+    wall), so the filter restarts at the measurement instead of staying stuck."""
 
-    def __init__(self, dim: int, process_std: float, measurement_std: float, gate_probability: float = 0.99):
+    def __init__(self, dim: int, process_std: float, measurement_std: float, gate_probability: float = 0.99, patience: int = 2):
         self.kf = KalmanFilter(dim_x=dim, dim_z=dim)
         self.kf.F = np.eye(dim)
         self.kf.H = np.eye(dim)
         self.kf.Q = np.eye(dim) * process_std**2
         self.kf.R = np.eye(dim) * measurement_std**2
         self.gate = chi2.ppf(gate_probability, dim)
+        self.patience, self.rejected_in_row = patience, 0
         self.started = False
 
     def step(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
         z = np.asarray(z, float)
-        if not self.started:
+        if not self.started or self.rejected_in_row >= self.patience:
             self.kf.x = z.copy()
             self.kf.P = self.kf.R.copy()
-            self.started = True
+            self.started, self.rejected_in_row = True, 0
             return self.kf.x.copy(), np.sqrt(np.diag(self.kf.P)), True
         self.kf.predict()
         residual = z - self.kf.H @ self.kf.x
@@ -76,6 +79,9 @@ class GatedKalman:
         accepted = float(residual @ np.linalg.solve(S, residual)) <= self.gate
         if accepted:
             self.kf.update(z)
+            self.rejected_in_row = 0
+        else:
+            self.rejected_in_row += 1
         return self.kf.x.copy(), np.sqrt(np.diag(self.kf.P)), accepted
 
 
@@ -106,10 +112,10 @@ class Tracker:
     gating (orientation on (sin 2θ, cos 2θ), so 179° and 1° are neighbours) and a shape Bayes filter."""
 
     label_values: list[float]
-    position_process_mm: float = 3.0
-    position_measurement_mm: float = 12.0
-    orientation_process: float = 0.1
-    orientation_measurement: float = 0.5
+    position_process_mm: float = 10.0  # objects slide wall to wall within a second
+    position_measurement_mm: float = 8.0
+    orientation_process: float = 0.3
+    orientation_measurement: float = 0.4
     position: GatedKalman = field(init=False)
     orientation: GatedKalman = field(init=False)
     shape: ShapeFilter = field(init=False)
