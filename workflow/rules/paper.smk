@@ -57,7 +57,7 @@ rule write_paper:
         out_dir=lambda w, output: str(Path(output.document).parent),
         settings=EXPERIMENTS[REPRODUCTION],
         command="snakemake --cores 2"
-        + (" all ablations --config include_ablations_in_paper=true" if config["include_ablations_in_paper"] else ""),
+        + (" all ablations --config include_ablations_in_paper=True" if config["include_ablations_in_paper"] else ""),
     log:
         f"{LOGS}/write_paper.log",
     conda:
