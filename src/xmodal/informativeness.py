@@ -9,6 +9,7 @@ import numpy as np
 from sklearn.ensemble import ExtraTreesClassifier, ExtraTreesRegressor
 from sklearn.metrics import accuracy_score
 
+from xmodal.targets import shape_class
 from xmodal.windows import TARGETS
 
 
@@ -18,18 +19,13 @@ def summary_features(X: np.ndarray) -> np.ndarray:
     return np.concatenate([X.mean(1), X.std(1), X.min(1), X.max(1), tail.mean(1)], axis=1)
 
 
-def shape_classes(y_shape: np.ndarray, label_values: list[float]) -> np.ndarray:
-    values = np.array(sorted(label_values))
-    return np.argmin(np.abs(y_shape[:, None] - values[None]), axis=1)
-
-
 def check(train_path: Path | str, test_path: Path | str, shape_values: list[float], seed: int, n_estimators: int, out_path: Path | str) -> dict:
     train, test = np.load(train_path), np.load(test_path)
     f_train, f_test = summary_features(train["X"]), summary_features(test["X"])
     pos = [TARGETS.index("x_mm"), TARGETS.index("y_mm")]
     shape = TARGETS.index("shape_label")
-    cls_train = shape_classes(train["y"][:, shape], shape_values)
-    cls_test = shape_classes(test["y"][:, shape], shape_values)
+    cls_train = shape_class(train["y"][:, shape], shape_values)
+    cls_test = shape_class(test["y"][:, shape], shape_values)
     clf = ExtraTreesClassifier(n_estimators=n_estimators, random_state=seed, n_jobs=1).fit(f_train, cls_train)
     reg = ExtraTreesRegressor(n_estimators=n_estimators, random_state=seed, n_jobs=1).fit(f_train, train["y"][:, pos])
     pred_pos = reg.predict(f_test)

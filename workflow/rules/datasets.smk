@@ -40,7 +40,7 @@ rule build_snapshot_set:
 
 rule check_informativeness:
     input:
-        code=code(*CORE_CODE, "ingest.py", "informativeness.py", "windows.py"),
+        code=code(*CORE_CODE, "ingest.py", "informativeness.py", "targets.py", "windows.py"),
         train=f"{PROCESSED}/windows/{WINDOWS}/train.npz",
         test=f"{PROCESSED}/windows/{WINDOWS}/test.npz",
     output:
