@@ -32,3 +32,4 @@ dry-run: install
 benchmark: install
 	$(BIN)/python benchmarks/simulator_realtime.py
 	$(BIN)/python benchmarks/phase2_epoch.py
+	$(BIN)/python benchmarks/online_latency.py
