@@ -123,3 +123,37 @@ def test_cli_replays_a_recording(tiny_raw, tmp_path):
     assert {"raw_x_mm", "lowpass_x_mm", "tracked_x_mm", "tracked_shape_probability"} <= set(table.columns)
     # a recording that is not there is a clear error, not a traceback
     assert main([*args[:4], str(tmp_path / "missing"), *args[5:]]) == 1
+
+
+def test_live_runs_the_twin_in_real_time(tmp_path):
+    import time
+
+    from xmodal.cli import main
+    from xmodal.objects import load_objects  # noqa: F401 (the CLI loads the object set from the config)
+
+    from conftest import REPO
+
+    torch.manual_seed(0)
+    torch.save({"model": HapticLSTM().state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30}, tmp_path / "model.pt")
+    scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": -50.0, "max": 900.0} for c in CHANNEL_NAMES}}
+    (tmp_path / "scalers.json").write_text(__import__("json").dumps(scalers))
+    meta = {"format_version": 1, "name": "live", "rate_hz": 50, "frame_rate_hz": 10, "channels": [], "objects": [],
+            "shape_classes": META["shape_classes"], "box": META["box"],
+            "camera": {"width_px": 96, "height_px": 96, "fovy_deg": 30, "height_mm": 250}}
+    import yaml
+
+    from xmodal.channels import CHANNELS
+
+    meta["channels"] = CHANNELS
+    (tmp_path / "dataset.yaml").write_text(yaml.safe_dump(meta))
+    start = time.perf_counter()
+    code = main(["online", "--live", "--seconds", "3", "--object", "sphere_small", "--config", str(REPO / "config/config.yaml"),
+                 "--model", str(tmp_path / "model.pt"), "--metadata", str(tmp_path / "dataset.yaml"),
+                 "--scalers", str(tmp_path / "scalers.json"), "--window", "50", "--out", str(tmp_path / "live.csv")])
+    elapsed = time.perf_counter() - start
+    assert code == 0 and elapsed >= 2.9  # paced by the simulated clock, not as fast as possible
+    import pandas as pd
+
+    table = pd.read_csv(tmp_path / "live.csv")
+    assert len(table) == (150 - 50) // 5 + 1
+    assert table["latency_s"].max() < 0.1  # every prediction within the 100 ms budget

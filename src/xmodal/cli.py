@@ -11,17 +11,50 @@ import pandas as pd
 from xmodal.errors import InputError
 
 
+def live_rows(recognizer, args: argparse.Namespace) -> list[dict]:
+    """Run the twin in real time; the recogniser consumes each sample as the simulator produces it."""
+    import time
+
+    import yaml
+
+    from xmodal.objects import load_objects
+    from xmodal.online import prediction_row
+    from xmodal.seeding import generator
+    from xmodal.sim.twin import Twin
+
+    config = yaml.safe_load(Path(args.config).read_text())
+    sim = config["simulation"]
+    try:
+        obj = load_objects(config["data"]["objects_file"]).get(args.object)
+    except KeyError as err:
+        raise InputError(f"--object {args.object}", "is not in the object set") from err
+    twin = Twin(obj, sim)
+    rows, start = [], time.perf_counter()
+    for t, sample in twin.stream(generator(args.seed, "live", obj.id), round(args.seconds * sim["rate_hz"])):
+        time.sleep(max(0.0, t - (time.perf_counter() - start)))  # the sample exists only now
+        p = recognizer.push(t, sample)
+        if p is not None:
+            rows.append({**prediction_row(p), "latency_s": (time.perf_counter() - start) - t})
+    twin.close()
+    return rows
+
+
 def online(args: argparse.Namespace) -> None:
     from xmodal.ingest import load_scalers, read_signals, validate_signals
     from xmodal.online import Recognizer, load_haptic, replay
     from xmodal.rawformat import read_metadata
 
     meta = read_metadata(args.metadata)
-    signals_path = Path(args.recording) / "signals.parquet"
-    signals = read_signals(signals_path)
-    validate_signals(signals_path, signals, float(meta["rate_hz"]))
     recognizer = Recognizer(load_haptic(args.model), load_scalers(args.scalers), meta, args.window, float(meta["rate_hz"]))
-    rows = replay(recognizer, signals, realtime=args.realtime)
+    if args.live:
+        rows = live_rows(recognizer, args)
+    else:
+        if not args.recording:
+            raise InputError("--recording", "is required unless --live is given")
+        signals_path = Path(args.recording) / "signals.parquet"
+        signals = read_signals(signals_path)
+        validate_signals(signals_path, signals, float(meta["rate_hz"]))
+        rows = replay(recognizer, signals, realtime=args.realtime)
     table = pd.DataFrame(rows)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -34,7 +67,12 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("online", help="replay a recording through a trained model at 10 Hz")
     p.add_argument("--model", required=True, help="phase-2 model.pt")
-    p.add_argument("--recording", required=True, help="a recording folder in the raw format")
+    p.add_argument("--recording", help="a recording folder in the raw format (replay)")
+    p.add_argument("--live", action="store_true", help="run the twin in real time instead of replaying a recording")
+    p.add_argument("--object", default="cylinder_wood", help="--live: object id in the box")
+    p.add_argument("--seconds", type=float, default=10.0, help="--live: how long to swing the box")
+    p.add_argument("--seed", type=int, default=0, help="--live: seed of the twin's motion and noise")
+    p.add_argument("--config", default="config/config.yaml", help="--live: config with the simulation settings")
     p.add_argument("--metadata", required=True, help="the dataset's dataset.yaml")
     p.add_argument("--scalers", required=True, help="scalers.json of the training split")
     p.add_argument("--window", type=int, default=250, help="window length the model was trained on (steps)")

@@ -231,6 +231,11 @@ def load_haptic(path):
     return model.eval()
 
 
+def prediction_row(p: Prediction) -> dict:
+    return {"time_s": p.time_s, **{f"raw_{k}": v for k, v in p.raw.items()},
+            **{f"lowpass_{k}": v for k, v in p.lowpass.items()}, **{f"tracked_{k}": v for k, v in p.tracked.items()}}
+
+
 def replay(recognizer: Recognizer, signals, realtime: bool = False) -> list[dict]:
     """Feed a recording's samples in order (optionally at their real rate); one row per prediction."""
     import time
@@ -243,6 +248,5 @@ def replay(recognizer: Recognizer, signals, realtime: bool = False) -> list[dict
             time.sleep(max(0.0, (t - times[0]) - (time.perf_counter() - start)))
         p = recognizer.push(float(t), sample)
         if p is not None:
-            rows.append({"time_s": p.time_s, **{f"raw_{k}": v for k, v in p.raw.items()},
-                         **{f"lowpass_{k}": v for k, v in p.lowpass.items()}, **{f"tracked_{k}": v for k, v in p.tracked.items()}})
+            rows.append(prediction_row(p))
     return rows

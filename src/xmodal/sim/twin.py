@@ -174,28 +174,28 @@ class Twin:
         frames = signal[: len(signal) // self.substeps * self.substeps].reshape(-1, self.substeps, 2)
         return np.sqrt(np.mean(frames**2, axis=1))
 
-    def _noise(self, clean: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def _noise_sd(self) -> np.ndarray:
         noise = self.sim["noise"]
-        sd = np.array(
+        return np.array(
             [noise["pose_mm"]] * 3 + [noise["pose_deg"]] * 3 + [noise["force_n"]] * 3 + [noise["torque_nm"]] * 3
             + [noise["tactile_n"]] * 16 + [noise["mic_v"]] * 2
         )
-        bias = rng.standard_normal(len(sd)) * sd * noise["bias_scale"]
-        bias[:6] = 0.0  # joint encoders have no drift
+
+    def _bias(self, rng: np.random.Generator) -> np.ndarray:
+        """Per-recording sensor offsets (none on the joint encoders)."""
+        bias = rng.standard_normal(30) * self._noise_sd() * self.sim["noise"]["bias_scale"]
+        bias[:6] = 0.0
+        return bias
+
+    def _noise(self, clean: np.ndarray, rng: np.random.Generator, bias: np.ndarray) -> np.ndarray:
+        sd = self._noise_sd()
         noisy = clean + bias + rng.standard_normal(clean.shape) * sd
-        noisy[:, -2:] = np.sqrt(clean[:, -2:] ** 2 + (rng.standard_normal((len(clean), 2)) * noise["mic_v"]) ** 2)
+        noisy[:, -2:] = np.sqrt(clean[:, -2:] ** 2 + (rng.standard_normal((len(clean), 2)) * self.sim["noise"]["mic_v"]) ** 2)
         return noisy
 
-    # --- recordings ------------------------------------------------------------------------------
-    def record_sequence(self, rng: np.random.Generator, n_steps: int, render: bool = True):
-        """Swing the box for n_steps sensor samples. Returns signals, frames [(time, image)], truth.
-
-        render=False skips the camera frames (for benchmarks of the physics alone).
-        """
-        dt = self.sim["physics_timestep_s"]
-        start = self.settle(rng)
-        targets = random_trajectory(rng, n_steps * self.substeps, dt, self.sim["motion"])
-        states, sensors = self._rollout(start, targets)
+    def _channels(self, states: np.ndarray, sensors: np.ndarray, rng: np.random.Generator, bias: np.ndarray | None = None):
+        """The 30 noisy channels at the sensor rate from physics-rate states; also the sampled qpos
+        and the physics-step index of each sample. bias=None draws a new per-recording bias."""
         qpos, qvel = self._qpos(states), self._qvel(states)
         take = np.arange(self.substeps - 1, len(states), self.substeps)  # end of every 20 ms
         q = qpos[take]
@@ -210,8 +210,21 @@ class Twin:
             self._tactile(q[:, self.grasp_qpos]),
             self._microphones(sensors, qpos, qvel, rng),
         ])
+        return self._noise(clean, rng, self._bias(rng) if bias is None else bias), q, take
+
+    # --- recordings ------------------------------------------------------------------------------
+    def record_sequence(self, rng: np.random.Generator, n_steps: int, render: bool = True):
+        """Swing the box for n_steps sensor samples. Returns signals, frames [(time, image)], truth.
+
+        render=False skips the camera frames (for benchmarks of the physics alone).
+        """
+        dt = self.sim["physics_timestep_s"]
+        start = self.settle(rng)
+        targets = random_trajectory(rng, n_steps * self.substeps, dt, self.sim["motion"])
+        states, sensors = self._rollout(start, targets)
+        values, q, take = self._channels(states, sensors, rng)
         time = np.arange(n_steps) / self.sim["rate_hz"]
-        signals = pd.DataFrame(self._noise(clean, rng), columns=CHANNEL_NAMES)
+        signals = pd.DataFrame(values, columns=CHANNEL_NAMES)
         signals.insert(0, TIME_COLUMN, time)
         box_pos, box_mat = self.box_frames(q)
         truth = self.object_in_box(q, box_pos, box_mat)
@@ -219,6 +232,23 @@ class Twin:
         frame_steps = np.arange(self.frame_every - 1, n_steps, self.frame_every)
         frames = [(time[i], self.render(states[take[i]])) for i in frame_steps] if render else []
         return signals, frames, truth
+
+    def stream(self, rng: np.random.Generator, n_steps: int, chunk_steps: int = 5):
+        """Swing the box and yield (time_s, 30 channels) one sample at a time, simulating only as
+        far as needed: the physics runs chunk by chunk (5 samples = 0.1 s by default) from the last
+        state. The per-recording bias is drawn once; the microphones' impact term restarts at each
+        chunk boundary (one physics step in 50), so a stream is statistically, not bitwise, a recording."""
+        dt = self.sim["physics_timestep_s"]
+        state = self.settle(rng)
+        targets = random_trajectory(rng, n_steps * self.substeps, dt, self.sim["motion"])
+        bias = self._bias(rng)
+        for first in range(0, n_steps, chunk_steps):
+            chunk = targets[first * self.substeps : (first + chunk_steps) * self.substeps]
+            states, sensors = self._rollout(state, chunk)
+            state = states[-1]
+            values, _, _ = self._channels(states, sensors, rng, bias)
+            for k, row in enumerate(values):
+                yield (first + k) / self.sim["rate_hz"], row
 
     def snapshot(self, rng: np.random.Generator):
         """Object at a random pose, robot still. Returns the image and its truth row."""
