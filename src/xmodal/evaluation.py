@@ -20,6 +20,7 @@ PAPER = {
     "proposed (head)": {"position_error_mm": 23.80, "orientation_error_deg": 11.84, "shape_accuracy": 0.711},
     "baseline (none)": {"position_error_mm": 42.08, "orientation_error_deg": 25.29, "shape_accuracy": 0.474},
 }
+VISION = "vision (phase 1)"
 MODEL_NAMES = {"head": "proposed (head)", "none": "baseline (none)", "distill": "distill", "init_state": "init_state (oracle)"}
 
 
@@ -42,7 +43,7 @@ def vision_errors(latent_paths: list, seeds: list, meta: dict) -> pd.DataFrame:
         data = np.load(path)
         part = _errors(data["test_y"], data["test_pred"], data["test_object"], meta)
         part.insert(0, "seed", seed)
-        part.insert(0, "model", MODEL_NAMES.get("vision", "vision (phase 1)"))
+        part.insert(0, "model", VISION)
         part["split"], part["unit"] = "test", "image"
         parts.append(part)
     return pd.concat(parts, ignore_index=True)
@@ -171,7 +172,7 @@ def evaluate_experiment(vision_latents: list, vision_seeds: list, runs: list[dic
     hap = haptic_errors([r["predictions"] for r in runs], [r["strategy"] for r in runs], [r["seed"] for r in runs], meta)
     summary = evaluate(vis, hap, out_dir)
     errors = pd.concat([vis, hap], ignore_index=True)
-    order = ["vision (phase 1)"] + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
+    order = [VISION] + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
     figures.latent_pca(vision_latents[0], meta["shape_classes"], figure_stems["latent_pca"])
     histories: dict[str, list] = {}
     for r in runs:

@@ -20,7 +20,6 @@ import pandas as pd
 import torch
 
 from xmodal.errors import InputError
-from xmodal.models.haptic import HapticLSTM
 from xmodal.models.vision import VisionVAE
 from xmodal.rawformat import read_image
 from xmodal.training.phase1 import images_tensor, load_vision
@@ -35,15 +34,6 @@ MATCHING_LAYERS = {"head.weight": "head.weight", "head.bias": "head.bias",
 def check_strategy(strategy: str) -> None:
     if strategy not in STRATEGIES:
         raise InputError("config: learning.strategies", f"unknown transfer strategy {strategy!r}; choose from {list(STRATEGIES)}")
-
-
-def transferable_layers(vision: VisionVAE, haptic: HapticLSTM) -> dict[str, torch.Tensor]:
-    """Phase-1 tensors for the phase-2 parameters of the same shape; the head must fit."""
-    source, target = vision.state_dict(), haptic.state_dict()
-    if source["head.weight"].shape != target["head.weight"].shape:
-        raise InputError("config: learning", f"phase-1 latent size {source['head.weight'].shape[1]} does not fit the phase-2 head "
-                         f"({target['head.weight'].shape[1]} hidden units): latent_dim must match")
-    return {dst: source[src].clone() for dst, src in MATCHING_LAYERS.items() if source[src].shape == target[dst].shape}
 
 
 def frames_at(shard_root: Path, recordings: np.ndarray, objects: np.ndarray, steps: np.ndarray, split: str, rate_hz: float) -> list[Path]:

@@ -15,7 +15,7 @@ from xmodal.errors import InputError
 from xmodal.models.haptic import HapticLSTM, prediction_error
 from xmodal.training.loop import configure_torch, fit
 from xmodal.training.phase1 import recognition_metrics
-from xmodal.transfer import check_strategy
+from xmodal.transfer import MATCHING_LAYERS, check_strategy
 
 log = logging.getLogger("xmodal.phase2")
 
@@ -42,8 +42,6 @@ def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | N
     if transfer["latent_dim"] != params["hidden"]:
         raise InputError("config: learning.phase2.hidden", f"phase-1 latent size {transfer['latent_dim']} does not fit the "
                          f"phase-2 LSTM ({params['hidden']} hidden units)")
-    from xmodal.transfer import MATCHING_LAYERS
-
     own = model.state_dict()
     copied = {dst: transfer["state"][src] for dst, src in MATCHING_LAYERS.items()
               if src in transfer["state"] and transfer["state"][src].shape == own[dst].shape}
