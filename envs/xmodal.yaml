@@ -18,8 +18,10 @@ dependencies:
       - scikit-learn==1.9.1
       - seaborn==0.13.2
       - matplotlib==3.11.2
-      - pyyaml==6.0.3
+      - pyyaml==6.0.4
       - jsonschema==4.26.0
       - tabulate==0.10.0
       - filterpy==2.0.0
+      - rosbags==0.11.9
+      - dvc-s3==3.3.0
       - -e ../   # the xmodal package itself, relative to this file

@@ -10,7 +10,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
-COPIED = ["Snakefile", "workflow", "config", "src", "envs", "docs"]
+COPIED = ["Snakefile", "workflow", "config", "src", "envs", "docs", "profiles"]
 
 
 def copy_workflow(dest: Path) -> Path:
