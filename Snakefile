@@ -25,13 +25,18 @@ wildcard_constraints:
     phase1="a[^/]+",
 
 
-include: "workflow/rules/simulate.smk"
+if SOURCE == "simulate":
+
+    include: "workflow/rules/simulate.smk"
+
+
 include: "workflow/rules/ingest.smk"
 include: "workflow/rules/label.smk"
 include: "workflow/rules/datasets.smk"
 include: "workflow/rules/learn.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/paper.smk"
+include: "workflow/rules/dvc.smk"
 
 
 rule all:

@@ -4,7 +4,10 @@
 dataset: twin            # data/raw/<dataset>, data/processed/<dataset>, results/<dataset>
 
 data:
-  source: simulate       # simulate: the MuJoCo twin writes data/raw/<dataset>
+  source: simulate       # simulate: the MuJoCo twin writes data/raw/<dataset>;
+                         # dvc: a rule runs `dvc pull data/raw/<dataset>.dvc`;
+                         # path: an existing folder in the raw format (docs/raw-format.md), e.g. from `xmodal import-rosbag`
+  path: null             # the folder read when source is path
   objects_file: config/objects.yaml
   objects: all           # "all", or a list of object ids to use
 

@@ -1,14 +1,13 @@
 """The DAG as a user meets it: lint, dry-run, config validation, and the quick run end to end."""
 
 import json
-import re
 
 import numpy as np
 import pytest
 import yaml
 
 from conftest import tree_digest
-from workflow_helpers import copy_workflow, snakemake
+from workflow_helpers import copy_workflow, planned_jobs, snakemake
 
 DATA_RULES = [
     "describe_dataset", "simulate_sequences", "simulate_snapshots", "ingest_sequences", "fit_scalers",
@@ -20,13 +19,6 @@ DATA_RULES = [
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
     return copy_workflow(tmp_path_factory.mktemp("wf"))
-
-
-def planned_jobs(output: str) -> dict[str, int]:
-    table = re.search(r"Job stats:\n(.*?)\n\n", output, re.S)
-    assert table, output
-    rows = [line.split() for line in table.group(1).splitlines()[2:]]
-    return {r[0]: int(r[1]) for r in rows if len(r) == 2 and r[0] != "total"}
 
 
 def test_lint_is_clean(workdir):

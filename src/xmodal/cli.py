@@ -1,4 +1,5 @@
-"""Command line: `xmodal online` replays a recording through a trained phase-2 model at 10 Hz."""
+"""Command line: `xmodal online` replays a recording through a trained phase-2 model at 10 Hz;
+`xmodal import-rosbag` and `xmodal import-csv` convert a lab's logs into the raw format."""
 
 from __future__ import annotations
 
@@ -62,6 +63,25 @@ def online(args: argparse.Namespace) -> None:
     print(f"{len(table)} predictions at 10 Hz -> {out} ({recognizer.rejected} samples rejected)")
 
 
+def import_logs(args: argparse.Namespace) -> None:
+    import logging
+
+    from xmodal.importers import import_csv, import_rosbag
+
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    run = import_rosbag if args.command == "import-rosbag" else import_csv
+    summary = run(args.mapping, args.recordings, args.out)
+    print(f"{summary['sequences']} sequences and {summary['snapshots']} snapshots -> {summary['out']}")
+
+
+def add_import_parser(sub, name: str, logs: str) -> None:
+    p = sub.add_parser(name, help=f"convert {logs} into the raw format (docs/import.md)")
+    p.add_argument("--mapping", required=True, help="mapping YAML: rates, camera, box and what feeds each channel")
+    p.add_argument("--recordings", required=True, help=f"recordings YAML: dataset name, objects file, the {logs} per split and object")
+    p.add_argument("--out", required=True, help="the raw dataset folder to write, e.g. data/raw/<dataset> (replaced as a whole)")
+    p.set_defaults(run=import_logs)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="xmodal", description="xmodal command line")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -79,6 +99,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own rate instead of as fast as possible")
     p.add_argument("--out", required=True, help="predictions, .csv or .parquet")
     p.set_defaults(run=online)
+    add_import_parser(sub, "import-rosbag", "ROS 1 / ROS 2 bags")
+    add_import_parser(sub, "import-csv", "CSV logs")
     args = parser.parse_args(argv)
     try:
         args.run(args)

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from xmodal.errors import InputError
 from xmodal.experiments import check_experiments
 from xmodal.objects import ObjectSet
+from xmodal.rawformat import read_metadata, sequence_shard, snapshot_shard
 
 
 def check_config(config: dict, objects: ObjectSet) -> None:
@@ -28,7 +31,10 @@ def check_config(config: dict, objects: ObjectSet) -> None:
         raise InputError("config: normalise", f"low ({norm['low']}) must be below high ({norm['high']})")
     if any(a > b for a, b in zip(config["labelling"]["hsv_lower"], config["labelling"]["hsv_upper"])):
         raise InputError("config: labelling.hsv_lower", "every lower HSV bound must be at most the upper one")
-    chosen = config["data"]["objects"]
+    data = config["data"]
+    if (data["source"] == "path") != bool(data["path"]):
+        raise InputError("config: data.path", "must name the raw folder when data.source is path, and only then")
+    chosen = data["objects"]
     if chosen != "all":
         known = {o.id for o in objects.objects}
         unknown = sorted(set(chosen) - known)
@@ -43,3 +49,29 @@ def selected_objects(config: dict, objects: ObjectSet, which: str) -> list[str]:
     """Ids of the chosen objects of one set ('train' or 'untrained'), in file order."""
     chosen = config["data"]["objects"]
     return [i for i in objects.ids(which) if chosen == "all" or i in chosen]
+
+
+def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list[str]) -> list[str]:
+    """Check that an existing raw folder holds the selected objects; return the untrained ids it has.
+
+    The untrained split is optional as a whole (a lab may have recorded none); any other missing
+    shard is an InputError naming the folder.
+    """
+    root = Path(root)
+    if not root.is_dir():
+        raise InputError(root, "data.path is not a folder")
+    meta_path = root / "dataset.yaml"
+    if not meta_path.is_file():
+        raise InputError(meta_path, "the raw folder has no dataset.yaml (see docs/raw-format.md)")
+    known = {obj["id"] for obj in read_metadata(meta_path)["objects"] or []}
+    unknown = sorted(set(train_ids + untrained_ids) - known)
+    if unknown:
+        raise InputError(meta_path, f"does not describe the selected object(s) {unknown}; choose others with data.objects")
+    has_untrained = (root / "sequences" / "untrained").is_dir()
+    shards = [sequence_shard(root, s, o) for s in ("train", "test") for o in train_ids]
+    shards += [snapshot_shard(root, s, o) for s in ("train", "test") for o in train_ids]
+    shards += [sequence_shard(root, "untrained", o) for o in untrained_ids if has_untrained]
+    missing = [str(p) for p in shards if not p.is_dir()]
+    if missing:
+        raise InputError(root, f"{len(missing)} shard folder(s) missing, e.g. {missing[:3]}")
+    return untrained_ids if has_untrained else []

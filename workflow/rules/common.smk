@@ -6,7 +6,7 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import check_config, selected_objects  # noqa: E402
+from xmodal.config import check_config, check_raw_folder, selected_objects  # noqa: E402
 from xmodal.errors import InputError  # noqa: E402
 from xmodal.experiments import resolve  # noqa: E402
 from xmodal.objects import parse_objects  # noqa: E402
@@ -23,7 +23,8 @@ except InputError as err:
     raise WorkflowError(f"invalid configuration: {err}") from None
 
 DS = config["dataset"]
-RAW = f"data/raw/{DS}"
+SOURCE = config["data"]["source"]
+RAW = config["data"]["path"] if SOURCE == "path" else f"data/raw/{DS}"
 INTERIM = f"data/interim/{DS}"
 PROCESSED = f"data/processed/{DS}"
 RESULTS = f"results/{DS}"
@@ -34,6 +35,13 @@ SIM_RECORDING = {k: v for k, v in SIM.items() if k not in ("sequences_per_object
 SIM_DESCRIPTION = {k: SIM[k] for k in ("rate_hz", "frame_rate_hz", "camera", "box")}
 TRAIN_OBJECTS = selected_objects(config, OBJECT_SET, "train")
 UNTRAINED_OBJECTS = selected_objects(config, OBJECT_SET, "untrained") if SIM["sequences_per_object"]["untrained"] else []
+if SOURCE == "path":
+    try:
+        UNTRAINED_OBJECTS = check_raw_folder(RAW, TRAIN_OBJECTS, selected_objects(config, OBJECT_SET, "untrained"))
+    except InputError as err:
+        raise WorkflowError(f"invalid data.path: {err}") from None
+# the label audit and the physics check compare against the pose only the simulator knows
+HAS_TRUTH = SOURCE == "simulate"
 SEQUENCE_SPLITS = ["train", "test"] + (["untrained"] if UNTRAINED_OBJECTS else [])
 WINDOWS = f"L{config['windows']['length']}_S{config['windows']['stride']}"
 ENV = "../../envs/xmodal.yaml"
@@ -63,19 +71,18 @@ PAPER = config["paper_dir"]
 
 
 def learning_products():
+    # paper/ reports the twin reproduction, label audit included; other data get results/ and the report
     return [
         f"{RESULTS}/{REPRODUCTION}/summary.csv",
         f"{RESULTS}/{REPRODUCTION}/evaluation/summary.json",
         f"{RESULTS}/{REPRODUCTION}/online/errors.csv",
-        f"{PAPER}/reproduction.md",
-    ]
+    ] + ([f"{PAPER}/reproduction.md"] if HAS_TRUTH else [])
 
 
 def data_products():
-    return [
-        f"{RESULTS}/label_audit/summary.json",
+    truth_checks = [f"{RESULTS}/label_audit/summary.json", f"{RESULTS}/data_checks/twin_physics.json"]
+    return (truth_checks if HAS_TRUTH else []) + [
         f"{RESULTS}/data_checks/informativeness.json",
-        f"{RESULTS}/data_checks/twin_physics.json",
         expand(f"{PROCESSED}/windows/{WINDOWS}/{{split}}.npz", split=SEQUENCE_SPLITS),
         expand(f"{PROCESSED}/snapshots/{{split}}.npz", split=["train", "test"]),
     ]
@@ -100,3 +107,34 @@ def phase2_files(w, name):
 
 FIGURES = ["latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained"]
 ONLINE_FIGURES = ["tracking_trained", "tracking_untrained", "online_snapshots"]
+
+
+ABLATIONS = config["ablations"]
+ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in names})
+
+
+# --- sharing through DVC (rules in dvc.smk) ---
+DVC = f"{sys.executable} -m dvc"  # the DVC installed beside this Snakemake, activated or not
+RAW_SHARDS = [f"{RAW}/sequences/{s}/{o}" for s in SEQUENCE_SPLITS for o in objects_of(s)] + [
+    f"{RAW}/snapshots/{s}/{o}" for s in ("train", "test") for o in TRAIN_OBJECTS
+]
+# the experiments whose models `all` needs, and the folders a colleague pulls instead of recomputing;
+# a raw folder that came from DVC or from a user's own path is not republished
+PUBLISHED_EXPERIMENTS = [REPRODUCTION] + (
+    [e for e in ABLATION_EXPERIMENTS if e != REPRODUCTION] if config["include_ablations_in_paper"] else []
+)
+PUBLISHED = (
+    ([RAW] if SOURCE == "simulate" else [])
+    + [INTERIM, PROCESSED, f"{RESULTS}/phase1", f"{RESULTS}/transfer"]
+    + [f"{RESULTS}/{e}/phase2" for e in PUBLISHED_EXPERIMENTS]
+)
+
+
+def published_models():
+    """The trained models of the published experiments: with their upstream, everything DVC shares."""
+    models = []
+    for name in PUBLISHED_EXPERIMENTS:
+        exp = EXPERIMENTS[name]
+        models += [f"{RESULTS}/phase1/{exp['phase1_key']}/seed{seed}/model.pt" for seed in exp["seeds"]]
+        models += [f"{RESULTS}/{name}/phase2/{s}/seed{seed}/model.pt" for s in exp["strategies"] for seed in exp["seeds"]]
+    return sorted(set(models))

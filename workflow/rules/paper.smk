@@ -1,8 +1,5 @@
 # Ablation tables and the generated paper/ folder.
 
-ABLATIONS = config["ablations"]
-ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in names})
-
 
 rule collect_ablations:
     input:

@@ -40,7 +40,12 @@ properties:
     additionalProperties: false
     required: [source, objects_file, objects]
     properties:
-      source: {enum: [simulate]}
+      source:
+        enum: [simulate, dvc, path]
+        description: "simulate: the twin writes data/raw/<dataset>; dvc: `dvc pull` fetches it; path: an existing raw-format folder"
+      path:
+        type: [string, "null"]
+        description: the raw-format folder read when source is path (never modified)
       objects_file: {type: string}
       objects:
         oneOf:

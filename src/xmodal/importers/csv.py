@@ -1,0 +1,137 @@
+"""Import CSV logs into the raw format: one CSV file of signals per recording, with a time column, plus
+a folder of camera frames indexed by its frames.csv (file + the same time column, same clock)."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+import pandas as pd
+
+from xmodal.errors import InputError
+from xmodal.importers.common import (
+    RIG_OPTIONAL,
+    RIG_REQUIRED,
+    Feed,
+    Rig,
+    SequenceEntry,
+    Series,
+    channel_list,
+    check_coverage,
+    check_keys,
+    check_series,
+    load_recordings,
+    load_yaml,
+    parse_rig,
+    parse_scalar_feeds,
+    positive,
+    resample,
+    select_frames,
+    write_dataset,
+)
+from xmodal.rawformat import read_image, write_sequence
+
+FRAME_INDEX = "frames.csv"
+
+
+@dataclass(frozen=True)
+class CsvMapping:
+    path: Path
+    rig: Rig
+    time_column: str
+    time_scale: float  # to seconds: 1e-9 for nanoseconds
+    feeds: tuple[Feed, ...]
+
+    @property
+    def channels(self) -> tuple[str, ...]:
+        return tuple(c for feed in self.feeds for c in feed.channels)
+
+
+def parse_time(path: Path, block: object) -> tuple[str, float]:
+    if isinstance(block, str):
+        block = {"column": block}
+    check_keys(path, block, "time", ("column",), ("scale",))
+    return str(block["column"]), positive(path, block.get("scale", 1.0), "time.scale")
+
+
+def parse_quaternion(path: Path, block: object) -> Feed:
+    check_keys(path, block, "quaternion", ("columns", "channels"))
+    columns = block["columns"]
+    if not isinstance(columns, list) or len(columns) != 4 or not all(isinstance(c, str) for c in columns):
+        raise InputError(path, f"quaternion.columns must name the x, y, z, w columns, got {columns!r}")
+    return Feed("quaternion", tuple(columns), channel_list(path, block["channels"], "quaternion.channels", 3))
+
+
+def load_csv_mapping(path: Path | str) -> CsvMapping:
+    path = Path(path).resolve()
+    raw = check_keys(path, load_yaml(path), "the mapping", RIG_REQUIRED + ("time", "columns"), RIG_OPTIONAL + ("quaternion",))
+    feeds = parse_scalar_feeds(path, raw["columns"], "columns", "column")
+    if "quaternion" in raw:
+        feeds.append(parse_quaternion(path, raw["quaternion"]))
+    check_coverage(path, [(c, "quaternion" if f.kind == "quaternion" else f"columns.{c}") for f in feeds for c in f.channels])
+    column, scale = parse_time(path, raw["time"])
+    return CsvMapping(path, parse_rig(path, raw), column, scale, tuple(feeds))
+
+
+def read_table(path: Path) -> pd.DataFrame:
+    try:
+        return pd.read_csv(path)
+    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+        raise InputError(path, f"not a readable CSV file ({err})") from err
+
+
+def numeric_column(table: pd.DataFrame, name: str, path: Path, purpose: str) -> np.ndarray:
+    if name not in table.columns:
+        raise InputError(path, f"column '{name}' ({purpose}) is missing; the file has {list(table.columns)}")
+    if not pd.api.types.is_numeric_dtype(table[name]):
+        raise InputError(path, f"column '{name}' ({purpose}) is not numeric")
+    return table[name].to_numpy(dtype=float)
+
+
+def csv_series(path: Path, mapping: CsvMapping) -> tuple[Series, float]:
+    """All channels of one CSV file, times in seconds from its first row (returned as the clock origin)."""
+    table = read_table(path)
+    raw_times = numeric_column(table, mapping.time_column, path, "time") * mapping.time_scale
+    if len(raw_times) == 0:
+        raise InputError(path, "the file has no rows")
+    parts = []
+    for feed in mapping.feeds:
+        names = feed.source if isinstance(feed.source, tuple) else (feed.source,)
+        raw = np.stack([numeric_column(table, n, path, f"channel(s) {', '.join(feed.channels)}") for n in names], axis=1)
+        try:
+            parts.append(feed.finish(raw))
+        except ValueError as err:
+            raise InputError(path, f"columns {list(names)}: {err}") from err
+    origin = float(raw_times[0])
+    return Series(path, f"column '{mapping.time_column}'", raw_times - origin, np.hstack(parts), mapping.channels), origin
+
+
+def csv_frames(folder: Path, mapping: CsvMapping, origin: float) -> Iterator[tuple[float, object]]:
+    """(time, loader) per row of <folder>/frames.csv; image paths there are relative to the folder."""
+    index_path = folder / FRAME_INDEX
+    if not index_path.is_file():
+        raise InputError(index_path, f"frame index is missing: it lists each frame's 'file' and '{mapping.time_column}'")
+    index = read_table(index_path)
+    times = numeric_column(index, mapping.time_column, index_path, "frame time") * mapping.time_scale - origin
+    if "file" not in index.columns:
+        raise InputError(index_path, "column 'file' (frame image, relative to this folder) is missing")
+    for name, t in zip(index["file"].astype(str), times):
+        yield float(t), functools.partial(read_image, folder / name)
+
+
+def import_csv_recording(entry: SequenceEntry, directory: Path, mapping: CsvMapping) -> None:
+    series, origin = csv_series(entry.path, mapping)
+    check_series(series, mapping.rig.max_gap_s)
+    start, end, signals = resample([series], mapping.rig.rate_hz, entry.path)
+    frames = select_frames(csv_frames(entry.frames, mapping, origin), (start, end), mapping.rig, entry.frames / FRAME_INDEX, "frames")
+    write_sequence(directory, signals, frames, None)
+
+
+def import_csv(mapping_path: Path | str, recordings_path: Path | str, out: Path | str) -> dict:
+    """Convert every CSV recording listed in the recordings file into the raw dataset `out` (all or nothing)."""
+    mapping = load_csv_mapping(mapping_path)
+    recordings = load_recordings(recordings_path, csv_frames=True)
+    return write_dataset(out, mapping.path, mapping.rig, recordings, "csv", lambda e, d: import_csv_recording(e, d, mapping))

@@ -1,0 +1,270 @@
+"""Import ROS 1 (.bag) and ROS 2 (folder, .db3, .mcap) bags into the raw format, with rosbags' AnyReader
+(no ROS install needed). The mapping file says which topic and field feeds which channel."""
+
+from __future__ import annotations
+
+import functools
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import cv2
+import numpy as np
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag1 import ReaderError as Ros1ReaderError
+from rosbags.rosbag2 import ReaderError as Ros2ReaderError
+from rosbags.typesys import Stores, get_typestore
+
+from xmodal.errors import InputError
+from xmodal.importers.common import (
+    RIG_OPTIONAL,
+    RIG_REQUIRED,
+    Feed,
+    Rig,
+    SequenceEntry,
+    Series,
+    channel_list,
+    check_coverage,
+    check_keys,
+    check_series,
+    load_recordings,
+    load_yaml,
+    number,
+    parse_rig,
+    parse_scalar_feeds,
+    resample,
+    select_frames,
+    write_dataset,
+)
+from xmodal.rawformat import write_sequence
+
+IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
+STAMPS = ("auto", "header", "receive")  # auto: header.stamp when the message has a header
+# encoding -> (bytes per pixel, channel order reversed)
+ENCODINGS = {"rgb8": (3, False), "bgr8": (3, True), "rgba8": (4, False), "bgra8": (4, True), "mono8": (1, False)}
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    topic: str
+    msgtype: str
+    stamp: str
+    feeds: tuple[Feed, ...]
+
+
+@dataclass(frozen=True)
+class RosMapping:
+    path: Path
+    rig: Rig
+    topics: tuple[TopicSpec, ...]
+    image: TopicSpec
+    typestore_name: str
+
+    @functools.cached_property
+    def typestore(self):
+        """Used only for bags that carry no message definitions (ROS 2 before Iron)."""
+        return get_typestore(Stores(self.typestore_name))
+
+
+# --- the mapping file ------------------------------------------------------------------------
+
+
+def full_msgtype(name: object) -> object:
+    """'geometry_msgs/WrenchStamped' (ROS 1 spelling) -> 'geometry_msgs/msg/WrenchStamped', as rosbags names types."""
+    if isinstance(name, str) and name.count("/") == 1:
+        package, message = name.split("/")
+        return f"{package}/msg/{message}"
+    return name
+
+
+def parse_stamp(path: Path, block: dict, context: str) -> str:
+    stamp = block.get("stamp", "auto")
+    if stamp not in STAMPS:
+        raise InputError(path, f"{context}.stamp must be one of {list(STAMPS)}, got {stamp!r}")
+    return stamp
+
+
+def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
+    context = f"topics.{topic}"
+    check_keys(path, block, context, ("type",), ("stamp", "fields", "array", "quaternion"))
+    feeds = parse_scalar_feeds(path, block["fields"], f"{context}.fields", "field") if "fields" in block else []
+    if "array" in block:
+        spec = check_keys(path, block["array"], f"{context}.array", ("field", "channels"), ("scale", "offset"))
+        feeds.append(Feed("array", str(spec["field"]), channel_list(path, spec["channels"], f"{context}.array.channels"),
+                          number(path, spec.get("scale", 1.0), f"{context}.array.scale"),
+                          number(path, spec.get("offset", 0.0), f"{context}.array.offset")))
+    if "quaternion" in block:
+        spec = check_keys(path, block["quaternion"], f"{context}.quaternion", ("field", "channels"))
+        feeds.append(Feed("quaternion", str(spec["field"]), channel_list(path, spec["channels"], f"{context}.quaternion.channels", 3)))
+    if not feeds:
+        raise InputError(path, f"{context} feeds no channel: give fields, array or quaternion")
+    return TopicSpec(str(topic), full_msgtype(block["type"]), parse_stamp(path, block, context), tuple(feeds))
+
+
+def parse_image(path: Path, block: object) -> TopicSpec:
+    check_keys(path, block, "image", ("topic", "type"), ("stamp",))
+    msgtype = full_msgtype(block["type"])
+    if msgtype not in IMAGE_TYPES:
+        raise InputError(path, f"image.type must be one of {list(IMAGE_TYPES)}, got {block['type']!r}")
+    return TopicSpec(str(block["topic"]), msgtype, parse_stamp(path, block, "image"), ())
+
+
+def load_rosbag_mapping(path: Path | str) -> RosMapping:
+    path = Path(path).resolve()
+    raw = check_keys(path, load_yaml(path), "the mapping", RIG_REQUIRED + ("topics", "image"), RIG_OPTIONAL + ("typestore",))
+    if not isinstance(raw["topics"], dict) or not raw["topics"]:
+        raise InputError(path, "'topics' must map topic names to what they feed")
+    topics = tuple(parse_topic(path, t, b) for t, b in raw["topics"].items())
+    image = parse_image(path, raw["image"])
+    if image.topic in raw["topics"]:
+        raise InputError(path, f"topic '{image.topic}' is both the image topic and a signal topic")
+    check_coverage(path, [(c, f"topics.{s.topic}") for s in topics for f in s.feeds for c in f.channels])
+    store = raw.get("typestore", Stores.ROS2_HUMBLE.value)
+    if store not in [s.value for s in Stores]:
+        raise InputError(path, f"typestore must be one of {[s.value for s in Stores]}, got {store!r}")
+    return RosMapping(path, parse_rig(path, raw), topics, image, store)
+
+
+# --- reading a bag ---------------------------------------------------------------------------
+
+
+@contextmanager
+def open_bag(path: Path, mapping: RosMapping) -> Iterator[AnyReader]:
+    """An open AnyReader; a file that is not a bag, or one damaged inside, is an InputError naming it."""
+    try:
+        reader = AnyReader([path], default_typestore=mapping.typestore)
+        reader.open()
+    except (AnyReaderError, OSError) as err:
+        raise InputError(path, f"not a readable ROS 1 or ROS 2 bag ({err})") from err
+    try:
+        yield reader
+    except (AnyReaderError, Ros1ReaderError, Ros2ReaderError) as err:
+        raise InputError(path, f"the bag is damaged ({err})") from err
+    finally:
+        reader.close()
+
+
+def check_bag(reader: AnyReader, bag: Path, mapping: RosMapping) -> None:
+    """Every mapped topic is there, with the expected (and known) message type, and has messages."""
+    if reader.message_count == 0:
+        raise InputError(bag, "the bag holds no messages")
+    topics = reader.topics
+    for spec in (*mapping.topics, mapping.image):
+        info = topics.get(spec.topic)
+        if info is None:
+            raise InputError(bag, f"topic '{spec.topic}' (named in {mapping.path.name}) is not in the bag; it has {sorted(topics)}")
+        if info.msgtype != spec.msgtype:
+            raise InputError(bag, f"topic '{spec.topic}' carries {info.msgtype or 'several message types'}, the mapping expects {spec.msgtype}")
+        if spec.msgtype not in reader.typestore.types:
+            raise InputError(bag, f"topic '{spec.topic}': message type {spec.msgtype} is unknown (the bag holds no definition for it)")
+        if info.msgcount == 0:
+            raise InputError(bag, f"topic '{spec.topic}' has no messages")
+
+
+def stamp_ns(msg: object, receive_ns: int, spec: TopicSpec, bag: Path) -> int:
+    header = getattr(msg, "header", None)
+    if spec.stamp == "receive" or (spec.stamp == "auto" and header is None):
+        return receive_ns
+    if header is None:
+        raise InputError(bag, f"topic '{spec.topic}': messages have no header, so 'stamp: header' cannot apply")
+    ns = int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+    if ns == 0:
+        raise InputError(bag, f"topic '{spec.topic}': header.stamp is zero (never set by the driver?); use 'stamp: receive'")
+    return ns
+
+
+def field(msg: object, dotted: str) -> object:
+    for part in dotted.split("."):
+        msg = getattr(msg, part)
+    return msg
+
+
+def raw_values(feed: Feed, msg: object) -> np.ndarray:
+    value = field(msg, feed.source)
+    if feed.kind == "scalar":
+        return np.array([float(value)])
+    if feed.kind == "quaternion":
+        return np.array([value.x, value.y, value.z, value.w], dtype=float)
+    values = np.asarray(value, dtype=float).ravel()
+    if len(values) != len(feed.channels):
+        raise ValueError(f"holds {len(values)} values, the mapping lists {len(feed.channels)} channels")
+    return values
+
+
+def topic_series(spec: TopicSpec, bag: Path, times: list[int], samples: list[list[np.ndarray]], ref_ns: int) -> Series:
+    """Stack one topic's samples per feed and turn them into channel values (scale, quaternion -> angles)."""
+    where = f"topic '{spec.topic}'"
+    if not times:
+        raise InputError(bag, f"{where} has no messages")
+    try:
+        values = np.hstack([feed.finish(np.stack([s[j] for s in samples])) for j, feed in enumerate(spec.feeds)])
+    except ValueError as err:
+        raise InputError(bag, f"{where}: {err}") from err
+    channels = tuple(c for feed in spec.feeds for c in feed.channels)
+    return Series(bag, where, (np.array(times, dtype=np.int64) - ref_ns) / 1e9, values, channels)
+
+
+def read_signals(reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int) -> list[Series]:
+    """One pass over the signal topics; times in seconds from ref_ns (ns arithmetic keeps the precision)."""
+    specs = {s.topic: s for s in mapping.topics}
+    times: dict[str, list[int]] = {t: [] for t in specs}
+    samples: dict[str, list[list[np.ndarray]]] = {t: [] for t in specs}
+    connections = [c for c in reader.connections if c.topic in specs]
+    for connection, receive_ns, data in reader.messages(connections=connections):
+        spec = specs[connection.topic]
+        msg = reader.deserialize(data, connection.msgtype)
+        try:
+            samples[spec.topic].append([raw_values(feed, msg) for feed in spec.feeds])
+        except (AttributeError, TypeError, ValueError) as err:
+            raise InputError(bag, f"topic '{spec.topic}' ({spec.msgtype}): {err}") from err
+        times[spec.topic].append(stamp_ns(msg, receive_ns, spec, bag))
+    series = [topic_series(specs[t], bag, times[t], samples[t], ref_ns) for t in specs]
+    for s in series:
+        check_series(s, mapping.rig.max_gap_s)
+    return series
+
+
+def image_rgb(msg: object, bag: Path, topic: str) -> np.ndarray:
+    """sensor_msgs Image (rgb8, bgr8, rgba8, bgra8, mono8) or CompressedImage -> RGB uint8 (h, w, 3)."""
+    if msg.__msgtype__ == "sensor_msgs/msg/CompressedImage":
+        bgr = cv2.imdecode(np.asarray(msg.data, dtype=np.uint8), cv2.IMREAD_COLOR)
+        if bgr is None:
+            raise InputError(bag, f"topic '{topic}': a compressed frame ({msg.format}) cannot be decoded")
+        return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+    if msg.encoding not in ENCODINGS:
+        raise InputError(bag, f"topic '{topic}': image encoding '{msg.encoding}' is not supported; use one of {list(ENCODINGS)}")
+    depth, reverse = ENCODINGS[msg.encoding]
+    h, w, step = int(msg.height), int(msg.width), int(msg.step)
+    data = np.asarray(msg.data, dtype=np.uint8)
+    if step < w * depth or data.size < h * step:
+        raise InputError(bag, f"topic '{topic}': image data ({data.size} bytes, step {step}) is too short for {w}x{h} {msg.encoding}")
+    pixels = data[: h * step].reshape(h, step)[:, : w * depth].reshape(h, w, depth)
+    if depth == 1:
+        return np.repeat(pixels, 3, axis=2)
+    return np.ascontiguousarray(pixels[..., 2::-1] if reverse else pixels[..., :3])
+
+
+def camera_frames(reader: AnyReader, bag: Path, spec: TopicSpec, ref_ns: int) -> Iterator[tuple[float, object]]:
+    """(time, loader) per image message; decoding waits until the frame is selected."""
+    connections = [c for c in reader.connections if c.topic == spec.topic]
+    for connection, receive_ns, data in reader.messages(connections=connections):
+        msg = reader.deserialize(data, connection.msgtype)
+        yield (stamp_ns(msg, receive_ns, spec, bag) - ref_ns) / 1e9, functools.partial(image_rgb, msg, bag, spec.topic)
+
+
+def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> None:
+    bag = entry.path
+    with open_bag(bag, mapping) as reader:
+        check_bag(reader, bag, mapping)
+        ref_ns = reader.start_time
+        start, end, signals = resample(read_signals(reader, bag, mapping, ref_ns), mapping.rig.rate_hz, bag)
+        frames = camera_frames(reader, bag, mapping.image, ref_ns)
+        write_sequence(directory, signals, select_frames(frames, (start, end), mapping.rig, bag, f"topic '{mapping.image.topic}'"), None)
+
+
+def import_rosbag(mapping_path: Path | str, recordings_path: Path | str, out: Path | str) -> dict:
+    """Convert every bag listed in the recordings file into the raw dataset `out` (all or nothing)."""
+    mapping = load_rosbag_mapping(mapping_path)
+    recordings = load_recordings(recordings_path)
+    return write_dataset(out, mapping.path, mapping.rig, recordings, "rosbag", lambda e, d: import_bag(e, d, mapping))
