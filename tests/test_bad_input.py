@@ -118,7 +118,7 @@ def test_metadata_channel_with_wrong_unit(raw_copy, tmp_path):
 def test_missing_frame_file(raw_copy, tmp_path):
     frame = recording(raw_copy) / "frames/0007.png"
     frame.unlink()
-    expect_failure(raw_copy, tmp_path, "does not exist").where == str(frame)
+    assert expect_failure(raw_copy, tmp_path, "does not exist").where == str(frame)
 
 
 def label(root, out):

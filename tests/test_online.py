@@ -128,10 +128,9 @@ def test_cli_replays_a_recording(tiny_raw, tmp_path):
 def test_live_runs_the_twin_in_real_time(tmp_path):
     import time
 
+    from conftest import REPO
     from xmodal.cli import main
     from xmodal.objects import load_objects  # noqa: F401 (the CLI loads the object set from the config)
-
-    from conftest import REPO
 
     torch.manual_seed(0)
     torch.save({"model": HapticLSTM().state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30}, tmp_path / "model.pt")

@@ -46,6 +46,9 @@ def test_dry_run_lists_the_whole_data_dag(workdir):
         ({"windwos": {"length": 250}}, "windwos"),
         ({"simulation": {"motion": {"tilt_degs": 30}}}, "tilt_degs"),
         ({"labelling": {"min_area_px": -3}}, "min_area_px"),
+        ({"data": {"source": "path"}}, "data.path"),
+        ({"data": {"source": "path", "path": "no/such/folder"}}, "no/such/folder"),
+        ({"data": {"source": "ftp"}}, "ftp"),
     ],
 )
 def test_invalid_config_fails_before_any_job(workdir, tmp_path, override, key):
@@ -134,6 +137,16 @@ def test_changing_the_window_reruns_windows_and_phase2_only(quick_run, tmp_path)
     # window_short keeps its own
     assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 7 and jobs["transfer_latent"] == 4
     assert "train_vision" not in jobs and not DATA_JOBS & set(jobs)
+
+
+@pytest.mark.slow
+def test_path_source_reads_an_existing_folder_without_the_twin(quick_run, tmp_path):
+    """data.source path: a lab's raw folder goes through the same DAG; nothing simulated, no truth checks."""
+    workdir = quick_run[0]
+    lab = {"dataset": "lab", "data": {"source": "path", "path": str(workdir / "data/raw/twin-quick")}}
+    jobs = planned_after(workdir, tmp_path, lab)
+    assert jobs["ingest_sequences"] == 9 and jobs["train_haptic"] == 4  # quick: 4 train + 4 test + 1 untrained; 4 strategies
+    assert not {"simulate_sequences", "describe_dataset", "audit_labels", "check_twin_physics", "write_paper"} & set(jobs)
 
 
 @pytest.mark.slow

@@ -28,7 +28,7 @@ class Camera:
     height_mm: float
 
     @classmethod
-    def from_metadata(cls, meta: dict) -> "Camera":
+    def from_metadata(cls, meta: dict) -> Camera:
         cam = meta["camera"]
         return cls(cam["width_px"], cam["height_px"], cam["fovy_deg"], cam["height_mm"])
 

@@ -15,8 +15,8 @@ dropped no prediction is emitted, so no output is ever computed from invented da
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping
 
 import numpy as np
 from filterpy.discrete_bayes import update as bayes_update

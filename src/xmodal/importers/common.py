@@ -7,9 +7,9 @@ import glob
 import logging
 import os
 import re
+from collections.abc import Callable, Hashable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Iterator
 
 import numpy as np
 import pandas as pd
@@ -51,6 +51,8 @@ def _mapping_without_duplicates(loader: _StrictLoader, node: yaml.MappingNode) -
     seen = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node)
+        if not isinstance(key, Hashable):  # construct_mapping reports those itself
+            continue
         if key in seen:
             raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
         seen.add(key)
@@ -85,9 +87,10 @@ def check_keys(path: Path, block: object, context: str, required: Iterable[str] 
 
 
 def positive(path: Path, value: object, context: str) -> float:
+    """The value itself (an int stays an int in dataset.yaml), once checked."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
         raise InputError(path, f"{context} must be a positive number, got {value!r}")
-    return float(value)
+    return value
 
 
 def number(path: Path, value: object, context: str) -> float:
@@ -130,7 +133,7 @@ def parse_rig(path: Path, raw: dict) -> Rig:
         rate_hz=positive(path, raw["rate_hz"], "rate_hz"),
         frame_rate_hz=positive(path, raw["frame_rate_hz"], "frame_rate_hz"),
         camera=dict(camera),
-        box={"inner_mm": [float(v) for v in inner]},
+        box={"inner_mm": list(inner)},
         max_gap_s=positive(path, raw.get("max_gap_s", DEFAULT_MAX_GAP_S), "max_gap_s"),
     )
 
@@ -411,9 +414,11 @@ def load_recordings(path: Path | str, csv_frames: bool = False) -> Recordings:
 def check_output(out: Path, inputs: list[Path]) -> None:
     """The import replaces `out` as a whole: refuse a folder that is not a dataset, or one holding inputs."""
     out = out.resolve()
-    for item in inputs:
-        if item.resolve() == out or out in item.resolve().parents:
+    for item in map(Path.resolve, inputs):
+        if item == out or out in item.parents:
             raise InputError(out, f"the output folder holds the input {item}; the import would delete it")
+        if item.is_dir() and item in out.parents:
+            raise InputError(out, f"the output folder lies inside the input {item}; inputs are never written to")
     if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / "dataset.yaml").is_file())):
         raise InputError(out, "exists and is not a raw dataset (no dataset.yaml); refusing to replace it")
 

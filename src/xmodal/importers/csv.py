@@ -4,9 +4,9 @@ a folder of camera frames indexed by its frames.csv (file + the same time column
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 import pandas as pd

@@ -4,10 +4,11 @@
 from __future__ import annotations
 
 import functools
+import struct
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
 
 import cv2
 import numpy as np
@@ -43,6 +44,8 @@ IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
 STAMPS = ("auto", "header", "receive")  # auto: header.stamp when the message has a header
 # encoding -> (bytes per pixel, channel order reversed)
 ENCODINGS = {"rgb8": (3, False), "bgr8": (3, True), "rgba8": (4, False), "bgra8": (4, True), "mono8": (1, False)}
+# what rosbags raises on damaged bytes; decoding and unpacking errors can slip through its own wrapping
+BAG_ERRORS = (AnyReaderError, Ros1ReaderError, Ros2ReaderError, UnicodeDecodeError, struct.error)
 
 
 @dataclass(frozen=True)
@@ -135,11 +138,11 @@ def open_bag(path: Path, mapping: RosMapping) -> Iterator[AnyReader]:
     try:
         reader = AnyReader([path], default_typestore=mapping.typestore)
         reader.open()
-    except (AnyReaderError, OSError) as err:
+    except (*BAG_ERRORS, OSError) as err:
         raise InputError(path, f"not a readable ROS 1 or ROS 2 bag ({err})") from err
     try:
         yield reader
-    except (AnyReaderError, Ros1ReaderError, Ros2ReaderError) as err:
+    except BAG_ERRORS as err:
         raise InputError(path, f"the bag is damaged ({err})") from err
     finally:
         reader.close()

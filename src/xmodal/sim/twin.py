@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pandas as pd
-from scipy.spatial.transform import Rotation
-
-import mujoco
 from mujoco import rollout
+from scipy.spatial.transform import Rotation
 
 from xmodal.channels import CHANNEL_NAMES, TIME_COLUMN
 from xmodal.objects import ObjectSpec
