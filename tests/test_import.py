@@ -10,7 +10,6 @@ config/import/recordings.example.yaml names, for workflow-level tests of an impo
 
 from __future__ import annotations
 
-import hashlib
 import sqlite3
 import subprocess
 import sys
@@ -26,6 +25,8 @@ from rosbags.rosbag2 import Writer as Ros2Writer
 from rosbags.typesys import Stores, get_typestore
 from scipy.spatial.transform import Rotation
 
+from conftest import tree_digest
+from workflow_helpers import copy_workflow, snakemake
 from xmodal.channels import CHANNEL_NAMES
 from xmodal.errors import InputError
 from xmodal.objects import ObjectSpec, load_objects
@@ -182,13 +183,6 @@ def write_example_inputs(root: Path | str, seconds: float = SECONDS, stills: int
         write_stills(root / Path(entry["images"]).parent, objects.get(entry["object"]), stills)
     (root / "recordings.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
     return root / "recordings.yaml"
-
-
-def tree_digest(root: Path) -> str:
-    digest = hashlib.sha256()
-    for path in sorted(p for p in root.rglob("*") if p.is_file()):
-        digest.update(str(path.relative_to(root)).encode() + path.read_bytes())
-    return digest.hexdigest()
 
 
 def run_data_stages(raw: Path, work: Path, train_objects: list[str], test_objects: list[str], snapshot_splits: dict) -> dict:
@@ -486,3 +480,24 @@ def test_cli_reports_a_bad_bag_and_exits_1(tmp_path):
     assert result.returncode == 1
     assert "xmodal: bad input:" in result.stderr and "'/tactile/forces'" in result.stderr and str(bag) in result.stderr
     assert "Traceback" not in result.stderr and not (tmp_path / "raw").exists()
+
+
+@pytest.mark.slow
+def test_the_whole_dag_runs_on_imported_bags(imported, tmp_path):
+    """data.source path on the imported ROS 1 + ROS 2 dataset: every rule of `all`, quick settings."""
+    _, out = imported
+    workdir = copy_workflow(tmp_path / "wf")
+    lab = tmp_path / "lab.yaml"
+    lab.write_text(yaml.safe_dump({
+        "dataset": "lab",
+        "data": {"source": "path", "path": str(out), "objects": ["prism_wood", "sphere_small", "u_sphere_medium"]},
+    }))
+    before = tree_digest(out)
+    result = snakemake(workdir, "--cores", "2", "all", "--configfile", "config/quick.yaml", str(lab))
+    assert result.returncode == 0, result.stderr[-4000:]
+    assert tree_digest(out) == before  # the user's folder is only read
+    results = workdir / "results/lab/reproduction"
+    assert (results / "evaluation/summary.json").is_file() and (results / "figures/latent_pca.png").stat().st_size > 10_000
+    online = pd.read_csv(results / "online/errors.csv")
+    assert set(online["output"]) == {"raw", "lowpass", "tracked"}
+    assert not (workdir / "data/raw").exists() and not (workdir / "results/lab/label_audit").exists()
