@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install reproduce quick test lint dry-run benchmark
+.PHONY: install reproduce quick test lint dry-run benchmark pull
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -25,9 +25,15 @@ test: install
 
 lint: install
 	$(BIN)/snakemake --lint
+	$(BIN)/ruff check .
 
 dry-run: install
 	$(BIN)/snakemake -n
+
+# after a fresh clone: fetch the shared data and models, then mark them up to date (docs/sharing.md)
+pull: install
+	$(BIN)/dvc pull
+	$(BIN)/snakemake --touch --cores 1 published
 
 benchmark: install
 	$(BIN)/python benchmarks/simulator_realtime.py
