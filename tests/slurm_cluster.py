@@ -93,10 +93,11 @@ class LocalSlurm:
 
     # -- configuration -------------------------------------------------------------------------------
     def env(self) -> dict[str, str]:
-        return {"SLURM_CONF": str(self.conf)}
+        """SLURM_CONF for the clients, and bin/ (the srun wrapper, see write_config) first on PATH."""
+        return {"SLURM_CONF": str(self.conf), "PATH": f"{self.root / 'bin'}{os.pathsep}{os.environ.get('PATH', '')}"}
 
     def write_config(self) -> None:
-        for sub in ("etc", "log", "state", "spool", "run", "munge", "munge/lib"):
+        for sub in ("bin", "etc", "log", "state", f"spool/slurmd-{self.host}", "run", "munge", "munge/lib"):
             (self.root / sub).mkdir(parents=True, exist_ok=True)
         os.chmod(self.root / "munge", 0o700)
         key = self.root / "munge" / "munge.key"
@@ -124,6 +125,7 @@ SlurmdPidFile={r}/run/slurmd-%n.pid
 SlurmctldLogFile={self.logs['slurmctld']}
 SlurmdLogFile={self.logs['slurmd']}
 SlurmctldDebug=info
+MailProg=/bin/true
 SlurmdDebug=info
 # No cgroups, no accounting daemon: processes are tracked by /proc, status comes from squeue.
 ProctrackType=proctrack/linuxproc
@@ -146,8 +148,15 @@ NodeName={self.host} NodeAddr=127.0.0.1 {node} State=UNKNOWN
 PartitionName={self.partition} Nodes={self.host} Default=YES MaxTime=INFINITE State=UP
 """
         )
-        # Read by slurmd even with TaskPlugin=task/none and ProctrackType=proctrack/linuxproc.
-        (self.root / "etc" / "cgroup.conf").write_text("CgroupPlugin=autodetect\nIgnoreSystemd=yes\n")
+        # Inside each job, snakemake-executor-plugin-slurm-jobstep drops every SLURM_* variable but the
+        # job's ids before it calls `srun`, SLURM_CONF included; srun then looks for /etc/slurm/slurm.conf
+        # and /run/slurm/conf/slurm.conf, finds neither and fails ("srun: fatal: Could not establish a
+        # configuration source"). A real cluster has its config there; this one must not write /etc or
+        # /run, so an `srun` wrapper first on PATH puts SLURM_CONF back.
+        real_srun = shutil.which("srun")
+        wrapper = self.root / "bin" / "srun"
+        wrapper.write_text(f'#!/bin/sh\nSLURM_CONF={self.conf} exec {real_srun} "$@"\n')
+        os.chmod(wrapper, 0o755)
 
     # -- daemons -------------------------------------------------------------------------------------
     def _spawn(self, name: str, cmd: list[str]) -> None:

@@ -49,6 +49,7 @@ def test_dry_run_lists_the_whole_data_dag(workdir):
         ({"data": {"source": "path"}}, "data.path"),
         ({"data": {"source": "path", "path": "no/such/folder"}}, "no/such/folder"),
         ({"data": {"source": "ftp"}}, "ftp"),
+        ({"data": {"source": "dvc"}}, "data/raw/twin.dvc is missing"),
     ],
 )
 def test_invalid_config_fails_before_any_job(workdir, tmp_path, override, key):

@@ -40,6 +40,8 @@ if SOURCE == "path":
         UNTRAINED_OBJECTS = check_raw_folder(RAW, TRAIN_OBJECTS, selected_objects(config, OBJECT_SET, "untrained"))
     except InputError as err:
         raise WorkflowError(f"invalid data.path: {err}") from None
+if SOURCE == "dvc" and not Path(f"{RAW}.dvc").is_file():
+    raise WorkflowError(f"data.source is dvc, but {RAW}.dvc is missing: it comes from `snakemake publish` (docs/sharing.md)")
 # the label audit and the physics check compare against the pose only the simulator knows
 HAS_TRUTH = SOURCE == "simulate"
 SEQUENCE_SPLITS = ["train", "test"] + (["untrained"] if UNTRAINED_OBJECTS else [])
