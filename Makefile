@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install reproduce quick test lint dry-run benchmark pull
+.PHONY: install reproduce quick test test-cluster lint dry-run benchmark pull
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -22,6 +22,10 @@ quick: install
 
 test: install
 	$(BIN)/pytest
+
+# the quick DAG through a single-node SLURM cluster started on this machine (root, apt-get; ~15 min)
+test-cluster: install
+	$(BIN)/pytest -m cluster tests/test_slurm.py
 
 lint: install
 	$(BIN)/snakemake --lint

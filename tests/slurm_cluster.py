@@ -1,6 +1,6 @@
 """A throwaway single-node SLURM cluster on this machine, for tests (root only).
 
-`LocalSlurm(root).start()` writes a munge key, slurm.conf and cgroup.conf under `root`, starts
+`LocalSlurm(root).start()` writes a munge key, slurm.conf and an `srun` wrapper under `root`, starts
 munged, slurmctld and slurmd in the foreground as child processes (so they can be stopped by their
 own process ids, nothing else), and waits until the node is idle. Every path and port is private to
 `root`: nothing under /etc, /run or /var is written, and the machine's own services are untouched.
@@ -13,7 +13,6 @@ exits or a node that never becomes idle); its message carries the daemon's own l
 from __future__ import annotations
 
 import os
-import re
 import shutil
 import signal
 import socket
@@ -196,7 +195,7 @@ PartitionName={self.partition} Nodes={self.host} Default=YES MaxTime=INFINITE St
         out = self._run("sinfo", "--noheader", "-N", "-o", "%T", "-n", self.host)
         return out.stdout.strip().lower() if out.returncode == 0 else ""
 
-    def start(self, timeout: float = 60) -> "LocalSlurm":
+    def start(self, timeout: float = 60) -> LocalSlurm:
         if os.geteuid() != 0:
             raise CannotStart("slurmd must run as root (to launch jobs as their user); this is not root")
         ensure_installed()
@@ -242,22 +241,8 @@ PartitionName={self.partition} Nodes={self.host} Default=YES MaxTime=INFINITE St
                 proc.kill()
                 proc.wait(timeout=10)
 
-    def __enter__(self) -> "LocalSlurm":
+    def __enter__(self) -> LocalSlurm:
         return self.start()
 
     def __exit__(self, *exc) -> None:
         self.stop()
-
-
-def version() -> str:
-    out = subprocess.run(["slurmd", "-V"], capture_output=True, text=True)
-    return out.stdout.strip()
-
-
-def parse_hms(text: str) -> float:
-    """'1:02:03' or '02:03' or '3' -> seconds (used for reporting job times)."""
-    parts = [float(p) for p in re.split(r"[:]", text.strip())]
-    seconds = 0.0
-    for p in parts:
-        seconds = seconds * 60 + p
-    return seconds

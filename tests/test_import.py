@@ -491,6 +491,7 @@ def test_the_whole_dag_runs_on_imported_bags(imported, tmp_path):
     lab.write_text(yaml.safe_dump({
         "dataset": "lab",
         "data": {"source": "path", "path": str(out), "objects": ["prism_wood", "sphere_small", "u_sphere_medium"]},
+        "learning": {"strategies": ["head", "none"]},  # transfer and baseline; the other strategies add nothing here
     }))
     before = tree_digest(out)
     result = snakemake(workdir, "--cores", "2", "all", "--configfile", "config/quick.yaml", str(lab))

@@ -3,7 +3,9 @@ through a real single-node SLURM cluster on this machine, compared with a local 
 
 from __future__ import annotations
 
+import csv
 import hashlib
+import io
 import os
 import re
 import shutil
@@ -12,8 +14,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from slurm_cluster import CannotStart, LocalSlurm
+
 from workflow_helpers import REPO, SNAKEMAKE, copy_workflow, snakemake
 
 PROFILE = REPO / "profiles" / "slurm" / "config.yaml"
@@ -31,7 +33,7 @@ def evaluated(value, attempt: int = 1):
     return eval(value, {"attempt": attempt}) if isinstance(value, str) else value
 
 
-def planned_jobs(output: str) -> list[tuple[str, dict[str, str]]]:
+def planned_resources(output: str) -> list[tuple[str, dict[str, str]]]:
     """(rule, resources) of every job in a dry run's listing."""
     jobs = []
     for block in re.split(r"\n(?=(?:local)?rule \w+:\n)", output):
@@ -89,7 +91,7 @@ def test_dry_run_plans_default_dag_with_profile_resources(tmp_path, monkeypatch)
     assert "Using profiles profiles/slurm" in log
 
     prof = profile()
-    jobs = planned_jobs(result.stdout)
+    jobs = planned_resources(result.stdout)
     rules = [rule for rule, _ in jobs]
     for rule in (*TRAINING, "transfer_latent", "simulate_sequences", "evaluate_online"):
         assert rule in rules, f"{rule} not planned"
@@ -111,34 +113,32 @@ def test_dry_run_plans_default_dag_with_profile_resources(tmp_path, monkeypatch)
             assert int(res["gpu"]) == prof["set-resources"][rule]["gpu"] == 1
             assert int(res["mem_mb"]) >= 4000
 
-    # Without the variable, no partition is sent: SLURM's default partition applies.
+    # Without the variable the profile names no partition; the plugin then takes SLURM's default one.
     monkeypatch.delenv("XMODAL_SLURM_PARTITION")
     again = snakemake(workdir, "-n", "--profile", "profiles/slurm", timeout=300)
     assert again.returncode == 0, (again.stdout + again.stderr)[-4000:]
-    assert not any("slurm_partition" in res for _, res in planned_jobs(again.stdout))
+    assert not any("slurm_partition" in res for _, res in planned_resources(again.stdout))
 
 
 # ---------------------------------------------------------------------------------------------------
 # The quick configuration through a real single-node cluster.
 
-# Outputs compared byte for byte between the SLURM run and a local run (two local runs agree on these).
-COMPARED = [
-    "data/processed/twin-quick/windows/*/*.npz",
-    "data/processed/twin-quick/snapshots/*.npz",
-    "data/processed/twin-quick/scalers.json",
-    "results/twin-quick/phase1/*/seed*/metrics.json",
-    "results/twin-quick/phase1/*/seed*/latents.npz",
-    "results/twin-quick/*/phase2/*/seed*/metrics.json",
-    "results/twin-quick/*/phase2/*/seed*/predictions.parquet",
-    "results/twin-quick/reproduction/evaluation/*.csv",
-]
-
-
-def digests(root: Path) -> dict[str, str]:
+def comparable(root: Path) -> dict[str, str]:
+    """sha256 of every file under data/ and results/twin-quick/, except what records wall time: the
+    benchmark TSVs, the `seconds` column of training histories, and SVG figures (matplotlib writes the
+    date and random clip-path ids into them; the PNGs of the same figures are compared)."""
     out = {}
-    for pattern in COMPARED:
-        for path in sorted(root.glob(pattern)):
-            out[str(path.relative_to(root))] = hashlib.sha256(path.read_bytes()).hexdigest()
+    for top in ("data", "results/twin-quick"):
+        for path in sorted((root / top).rglob("*")):
+            rel = path.relative_to(root).as_posix()
+            if not path.is_file() or "/benchmarks/" in rel or path.suffix == ".svg":
+                continue
+            data = path.read_bytes()
+            if path.name == "history.csv":
+                rows = list(csv.reader(io.StringIO(data.decode())))
+                drop = rows[0].index("seconds")
+                data = "\n".join(",".join(r[:drop] + r[drop + 1:]) for r in rows).encode()
+            out[rel] = hashlib.sha256(data).hexdigest()
     return out
 
 
@@ -162,8 +162,16 @@ def write_test_profile(workdir: Path, logdir: Path) -> Path:
     return folder
 
 
+# about 15 minutes on 2 cores (85 jobs, two Snakemake start-ups each): too long for CI, so opt-in
+# with `make test-cluster` (pytest -m cluster)
 @pytest.mark.slow
-def test_quick_config_through_slurm_matches_local(tmp_path, monkeypatch):
+@pytest.mark.cluster
+def test_quick_config_through_slurm_matches_local(quick_run, tmp_path, monkeypatch):
+    """The quick configuration (targets all, ablations) submitted job by job to a real single-node
+    SLURM cluster started here gives the same files as the local `--cores 2` run of the conftest
+    fixture `quick_run`. Skips only when the cluster itself cannot start."""
+    local_dir, local = quick_run
+    assert local.returncode == 0, local.stderr[-4000:]
     cluster = LocalSlurm(tmp_path / "cluster")
     try:
         try:
@@ -178,28 +186,26 @@ def test_quick_config_through_slurm_matches_local(tmp_path, monkeypatch):
         slurm_dir = copy_workflow(tmp_path / "slurm")
         write_test_profile(slurm_dir, tmp_path / "slurm-logs")
         start = time.monotonic()
-        run = snakemake(slurm_dir, "--profile", "profiles/slurm-test", "all", "--configfile", "config/quick.yaml",
-                        timeout=3600)
-        slurm_seconds = time.monotonic() - start
+        run = snakemake(slurm_dir, "--profile", "profiles/slurm-test", "all", "ablations",
+                        "--configfile", "config/quick.yaml", timeout=3600)
+        seconds = time.monotonic() - start
         log = run.stdout + run.stderr
         assert run.returncode == 0, log[-6000:]
-        submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", log)
-        assert len(submitted) >= 80, f"only {len(submitted)} jobs went through sbatch"
-        job_logs = list((tmp_path / "slurm-logs").rglob("*.log"))
-        assert any("rule_train_haptic" in str(p) for p in job_logs)
     finally:
         cluster.stop()
 
-    local_dir = copy_workflow(tmp_path / "local")
-    start = time.monotonic()
-    local = snakemake(local_dir, "--cores", "2", "all", "--configfile", "config/quick.yaml", timeout=3600)
-    local_seconds = time.monotonic() - start
-    assert local.returncode == 0, (local.stdout + local.stderr)[-6000:]
+    # Every job but the input-only targets went through sbatch, and the jobs' SLURM logs name them.
+    submitted = re.findall(r"Job \d+ has been submitted with SLURM jobid (\d+)", log)
+    planned = {rule: int(n) for rule, n in re.findall(r"^(\w+)\s+(\d+)$", log.split("Job stats:")[1], re.M)}
+    expected_jobs = planned["total"] - planned.get("all", 0) - planned.get("ablations", 0)
+    assert len(set(submitted)) == len(submitted) == expected_jobs, (len(submitted), planned)
+    job_logs = {p.parts[len((tmp_path / "slurm-logs").parts)] for p in (tmp_path / "slurm-logs").rglob("*.log")}
+    assert {"rule_train_vision", "rule_train_haptic", "rule_simulate_sequences"} <= job_logs
 
-    expected, got = digests(local_dir), digests(slurm_dir)
-    assert len(expected) > 20 and any("phase2" in k for k in expected)
-    assert got.keys() == expected.keys()
+    expected, got = comparable(local_dir), comparable(slurm_dir)
+    assert len(expected) > 500 and any(k.endswith("model.pt") for k in expected)
+    assert sorted(got) == sorted(expected)
     differ = sorted(k for k in expected if expected[k] != got[k])
-    assert not differ, f"differ between the SLURM and the local run: {differ}"
-    print(f"quick configuration: SLURM {slurm_seconds:.0f} s ({len(submitted)} sbatch jobs), "
-          f"local --cores 2 {local_seconds:.0f} s")
+    assert not differ, f"{len(differ)} of {len(expected)} files differ between the SLURM and the local run: {differ[:20]}"
+    print(f"quick configuration through SLURM: {seconds:.0f} s, {len(submitted)} sbatch jobs, "
+          f"{len(expected)} files identical to the local run")
