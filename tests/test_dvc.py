@@ -51,7 +51,7 @@ def local_remote(tmp_path):
 @pytest.fixture
 def s3_remote():
     """An S3-compatible server (moto) on loopback, stopped when the test ends."""
-    boto3 = pytest.importorskip("boto3")
+    import boto3
     from moto.server import ThreadedMotoServer
 
     port = free_port()
@@ -126,14 +126,14 @@ def test_clone_pull_reuses_data_and_models(published):
     # pulled files carry new timestamps in no particular order: mark them up to date once
     result = snakemake(clone, "--touch", "--cores", "1", "published", "--configfile", "config/quick.yaml")
     assert result.returncode == 0, result.stderr[-3000:]
-    jobs = planned(clone, "all", "ablations")
-    assert not RECOMPUTE & set(jobs), jobs
-    assert jobs["evaluate_experiment"] >= 1  # evaluation is not shared: it reruns, from the pulled models
-    # provenance was recorded by the touch: a phase-2 change reruns that experiment's training only
+    after_pull = planned(clone, "all", "ablations")
+    assert not RECOMPUTE & set(after_pull), after_pull
+    assert after_pull["evaluate_experiment"] >= 1  # evaluation is not shared: it reruns, from the pulled models
+    # provenance was recorded by the touch: a phase-2 change adds phase-2 training and nothing else
     override = base / "lr.yaml"
     override.write_text(yaml.safe_dump({"learning": {"phase2": {"lr": 0.001}}}))
     jobs = planned(clone, "all", "ablations", overrides=(override,))
-    assert jobs["train_haptic"] > 0 and not {"train_vision", "make_windows", "simulate_sequences"} & set(jobs), jobs
+    assert set(jobs) - set(after_pull) == {"train_haptic"}, jobs
 
 
 @pytest.mark.slow

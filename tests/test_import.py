@@ -364,7 +364,13 @@ BAD_BAGS = {  # case -> (how to spoil the recording, words the error must contai
     "empty_bag": (lambda topics, ros1: [items.clear() for _, items in topics.values()], ["no messages"]),
     "out_of_order": (lambda topics, ros1: swap_stamps(topics, "/ft_sensor/wrench", 10), ["'/ft_sensor/wrench'", "out of order"]),
     "bad_encoding": (bad_encoding, ["'/camera/top/image_raw'", "16UC1"]),
+    "camera_stops_early": (lambda topics, ros1: drop_second_half(topics["/camera/top/image_raw"][1]),
+                           ["'/camera/top/image_raw'", "the camera stops"]),
 }
+
+
+def drop_second_half(items: list) -> None:
+    del items[len(items) // 2:]
 
 
 def one_recording(tmp_path: Path, bag: Path) -> Path:
@@ -502,3 +508,16 @@ def test_the_whole_dag_runs_on_imported_bags(imported, tmp_path):
     online = pd.read_csv(results / "online/errors.csv")
     assert set(online["output"]) == {"raw", "lowpass", "tracked"}
     assert not (workdir / "data/raw").exists() and not (workdir / "results/lab/label_audit").exists()
+
+
+def test_angles_agree_across_recordings_that_start_either_side_of_180():
+    from xmodal.importers.common import quaternion_to_ypr
+
+    def quats(rolls):
+        return Rotation.from_euler("ZYX", np.column_stack([np.zeros_like(rolls), np.zeros_like(rolls), rolls]), degrees=True).as_quat()
+
+    up, down = np.linspace(178.0, 186.0, 20), np.linspace(183.0, 175.0, 20)
+    for rolls in (up, down):
+        roll = quaternion_to_ypr(quats(rolls), (0.0, 0.0, 180.0))[:, 2]
+        np.testing.assert_allclose(roll, rolls, atol=1e-6)  # continuous and on the same side, whatever the start
+    assert quaternion_to_ypr(quats(up), (0.0, 0.0, 0.0))[:, 2].max() < 0  # default centre: the nearest turn to 0

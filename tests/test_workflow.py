@@ -140,6 +140,16 @@ def test_changing_the_window_reruns_windows_and_phase2_only(quick_run, tmp_path)
     assert "train_vision" not in jobs and not DATA_JOBS & set(jobs)
 
 
+def test_the_twin_never_writes_into_recorded_data(tmp_path):
+    workdir = copy_workflow(tmp_path / "wf")
+    lab = workdir / "data/raw/lab"
+    lab.mkdir(parents=True)
+    (lab / "dataset.yaml").write_text(yaml.safe_dump({"format_version": 1, "name": "lab", "source": "rosbag"}))
+    result = snakemake(workdir, "-n", "--config", "dataset=lab")
+    assert result.returncode != 0 and "holds recorded data" in result.stdout + result.stderr
+    assert sorted(p.name for p in lab.iterdir()) == ["dataset.yaml"]
+
+
 @pytest.mark.slow
 def test_path_source_reads_an_existing_folder_without_the_twin(quick_run, tmp_path):
     """data.source path: a lab's raw folder goes through the same DAG; nothing simulated, no truth checks."""

@@ -50,3 +50,4 @@ columns:
 quaternion:
   columns: [qx, qy, qz, qw]
   channels: [ee_yaw, ee_pitch, ee_roll]
+  centre_deg: [0, 0, 180]   # the hand points down: roll lives around 180° (see rosbag-mapping.yaml)

@@ -19,7 +19,9 @@ box: {inner_mm: [87.4, 107.4, 57.4]}
 #   fields:     channel: field.path            or  channel: {field: field.path, scale: s, offset: o}
 #               value = raw * scale + offset (scale defaults to 1, offset to 0)
 #   quaternion: {field: path to a geometry_msgs Quaternion, channels: [yaw, pitch, roll]}
-#               converted to intrinsic ZYX angles in degrees, unwrapped so they stay continuous
+#               converted to intrinsic ZYX angles in degrees, unwrapped so they stay continuous;
+#               optional centre_deg: [yaw, pitch, roll]: every recording is shifted by whole turns
+#               so its median lies within ±180° of it (default 0, 0, 0)
 #   array:      {field: data, channels: [...], scale: s, offset: o}   element i feeds channel i
 #   stamp:      auto (default: header.stamp when the message has a header, else the bag's receive
 #               time), header, or receive
@@ -42,6 +44,7 @@ topics:
     quaternion:
       field: pose.orientation
       channels: [ee_yaw, ee_pitch, ee_roll]
+      centre_deg: [0, 0, 180]             # this hand points down: roll lives around 180°
   /tactile/forces:                        # 16 units: sensors 1-2 on the +x finger, 3-4 on the -x finger
     type: std_msgs/msg/Float32MultiArray
     array:

@@ -48,6 +48,9 @@ def atomic_directory(final: Path | str):
     final = Path(final)
     final.parent.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    scratch.chmod(0o777 & ~umask)  # mkdtemp makes it private; the result is shared like any folder
     try:
         yield scratch
         if final.exists():

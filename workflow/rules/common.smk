@@ -1,3 +1,4 @@
+import os
 import sys
 from pathlib import Path
 
@@ -24,7 +25,7 @@ except InputError as err:
 
 DS = config["dataset"]
 SOURCE = config["data"]["source"]
-RAW = config["data"]["path"] if SOURCE == "path" else f"data/raw/{DS}"
+RAW = os.path.normpath(config["data"]["path"]) if SOURCE == "path" else f"data/raw/{DS}"
 INTERIM = f"data/interim/{DS}"
 PROCESSED = f"data/processed/{DS}"
 RESULTS = f"results/{DS}"
@@ -40,6 +41,18 @@ if SOURCE == "path":
         UNTRAINED_OBJECTS = check_raw_folder(RAW, TRAIN_OBJECTS, selected_objects(config, OBJECT_SET, "untrained"))
     except InputError as err:
         raise WorkflowError(f"invalid data.path: {err}") from None
+def recorded_source(meta_path):
+    """The `source` a dataset.yaml declares, or None when there is none to read."""
+    try:
+        meta = yaml.safe_load(Path(meta_path).read_text())
+    except (OSError, yaml.YAMLError):
+        return None
+    return meta.get("source") if isinstance(meta, dict) else None
+
+
+# never simulate into a lab's recordings: an imported folder is read through data.source path
+if SOURCE == "simulate" and recorded_source(f"{RAW}/dataset.yaml") not in (None, "simulate"):
+    raise WorkflowError(f"{RAW} holds recorded data, not the twin's: use data.source path with data.path {RAW}")
 if SOURCE == "dvc" and not Path(f"{RAW}.dvc").is_file():
     raise WorkflowError(f"data.source is dvc, but {RAW}.dvc is missing: it comes from `snakemake publish` (docs/sharing.md)")
 # the label audit and the physics check compare against the pose only the simulator knows

@@ -7,12 +7,12 @@ rule make_windows:
         signals=lambda w: expand(f"{INTERIM}/signals/{w.split}/{{object}}.parquet", object=objects_of(w.split)),
         labels=lambda w: expand(f"{INTERIM}/labels/{w.split}/{{object}}.parquet", object=objects_of(w.split)),
         scalers=f"{PROCESSED}/scalers.json",
+        metadata=f"{RAW}/dataset.yaml",  # the camera rate the labels were taken at
     output:
         f"{PROCESSED}/windows/L{{length}}_S{{stride}}/{{split}}.npz",
     params:
         length=lambda w: int(w.length),
         stride=lambda w: int(w.stride),
-        frame_rate_hz=SIM["frame_rate_hz"],
     log:
         f"{LOGS}/make_windows/L{{length}}_S{{stride}}/{{split}}.log",
     benchmark:

@@ -1,7 +1,18 @@
 # DVC versions data and models; Snakemake owns the DAG. `publish` records what this run made in
 # pointer files (commit them, then `dvc push`); with data.source dvc the raw dataset is pulled.
 
+# DVC talks to the remote and hashes the repository: from the machine Snakemake runs on, not a cluster node
+localrules:
+    publish_artifacts,
+    publish,
+    published,
+
+
 if SOURCE == "dvc":
+
+    localrules:
+        pull_dataset,
+
 
     rule pull_dataset:
         input:

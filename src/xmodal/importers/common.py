@@ -153,12 +153,21 @@ class Feed:
     channels: tuple[str, ...]
     scale: float = 1.0
     offset: float = 0.0
+    centre_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)  # quaternion only: see quaternion_to_ypr
 
     def finish(self, raw: np.ndarray) -> np.ndarray:
         """(n, k) raw values -> (n, len(channels)) channel values in the channels' units."""
         if self.kind == "quaternion":
-            return quaternion_to_ypr(raw)
+            return quaternion_to_ypr(raw, self.centre_deg)
         return raw * self.scale + self.offset
+
+
+def parse_centre(path: Path, spec: dict, context: str) -> tuple[float, float, float]:
+    """Optional `centre_deg: [yaw, pitch, roll]` of a quaternion feed (default 0, 0, 0)."""
+    centre = spec.get("centre_deg", [0.0, 0.0, 0.0])
+    if not isinstance(centre, list) or len(centre) != 3:
+        raise InputError(path, f"{context}.centre_deg must be [yaw, pitch, roll] in degrees, got {centre!r}")
+    return tuple(number(path, c, f"{context}.centre_deg") for c in centre)
 
 
 def parse_scalar_feeds(path: Path, block: object, context: str, key: str) -> list[Feed]:
@@ -200,17 +209,20 @@ def check_coverage(path: Path, feeds: list[tuple[str, str]]) -> None:
         raise InputError(path, f"channel(s) {missing} are not fed by the mapping; every channel needs exactly one source")
 
 
-def quaternion_to_ypr(quat_xyzw: np.ndarray) -> np.ndarray:
+def quaternion_to_ypr(quat_xyzw: np.ndarray, centre_deg=(0.0, 0.0, 0.0)) -> np.ndarray:
     """(n, 4) x, y, z, w -> (n, 3) intrinsic ZYX yaw, pitch, roll in degrees, unwrapped over time.
 
     Unwrapping keeps an angle continuous where it crosses ±180° (a gripper pointing down sits at
-    roll ≈ 180°): interpolation and min-max scaling would otherwise see a 360° jump.
+    roll ≈ 180°): interpolation and min-max scaling would otherwise see a 360° jump. Each recording
+    is then shifted by whole turns so that its median lies within ±180° of `centre_deg`: the same
+    pose gets the same number in every recording, whichever side of ±180° the recording starts on.
     """
     norms = np.linalg.norm(quat_xyzw, axis=1)
     if not (norms > 1e-9).all():
         raise ValueError(f"zero quaternion at sample {int(np.argmin(norms))}")
-    ypr = Rotation.from_quat(quat_xyzw).as_euler("ZYX", degrees=True)
-    return np.unwrap(ypr, period=360.0, axis=0)
+    ypr = np.unwrap(Rotation.from_quat(quat_xyzw).as_euler("ZYX", degrees=True), period=360.0, axis=0)
+    turns = np.round((np.median(ypr, axis=0) - np.asarray(centre_deg, dtype=float)) / 360.0)
+    return ypr - 360.0 * turns
 
 
 # --- time series and the uniform grid --------------------------------------------------------
@@ -272,7 +284,8 @@ def select_frames(frames: Iterable[tuple[float, Callable[[], np.ndarray]]], span
     the previous one by at least 3/4 of a frame period: a faster camera is thinned, jitter is kept.
     """
     start, end = span
-    min_step = 0.75 / rig.frame_rate_hz
+    period = 1.0 / rig.frame_rate_hz
+    min_step = 0.75 * period
     previous, last_kept, kept = -np.inf, -np.inf, 0
     for t, load in frames:
         if not np.isfinite(t):
@@ -287,10 +300,18 @@ def select_frames(frames: Iterable[tuple[float, Callable[[], np.ndarray]]], span
         if rgb.shape != want:
             raise InputError(where, f"{what}: frame at {t:.3f} s is {rgb.shape[1]}x{rgb.shape[0]} px, the camera block says "
                                     f"{want[1]}x{want[0]} (rectify or crop the frames to the camera described)")
+        # the labels come from these frames: every part of the signals needs one within a few periods
+        reach = start if kept == 0 else last_kept
+        if t - reach > 3 * period:
+            raise InputError(where, f"{what}: no camera frame between {reach - start:.3f} and {t - start:.3f} s of the signals "
+                                    f"(more than 3 frame periods), so windows there would have no label")
         last_kept, kept = t, kept + 1
         yield t - start, rgb
     if kept == 0:
         raise InputError(where, f"{what}: no camera frame inside the span of the signals ({start:.3f}-{end:.3f} s)")
+    if end - last_kept > 3 * period:
+        raise InputError(where, f"{what}: the camera stops at {last_kept - start:.3f} s, the signals at {end - start:.3f} s; "
+                                f"windows at the end would have no label")
 
 
 # --- the recordings file ---------------------------------------------------------------------

@@ -25,6 +25,7 @@ from xmodal.importers.common import (
     check_series,
     load_recordings,
     load_yaml,
+    parse_centre,
     parse_rig,
     parse_scalar_feeds,
     positive,
@@ -58,11 +59,12 @@ def parse_time(path: Path, block: object) -> tuple[str, float]:
 
 
 def parse_quaternion(path: Path, block: object) -> Feed:
-    check_keys(path, block, "quaternion", ("columns", "channels"))
+    check_keys(path, block, "quaternion", ("columns", "channels"), ("centre_deg",))
     columns = block["columns"]
     if not isinstance(columns, list) or len(columns) != 4 or not all(isinstance(c, str) for c in columns):
         raise InputError(path, f"quaternion.columns must name the x, y, z, w columns, got {columns!r}")
-    return Feed("quaternion", tuple(columns), channel_list(path, block["channels"], "quaternion.channels", 3))
+    return Feed("quaternion", tuple(columns), channel_list(path, block["channels"], "quaternion.channels", 3),
+                centre_deg=parse_centre(path, block, "quaternion"))
 
 
 def load_csv_mapping(path: Path | str) -> CsvMapping:

@@ -32,6 +32,7 @@ from xmodal.importers.common import (
     load_recordings,
     load_yaml,
     number,
+    parse_centre,
     parse_rig,
     parse_scalar_feeds,
     resample,
@@ -98,8 +99,9 @@ def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
                           number(path, spec.get("scale", 1.0), f"{context}.array.scale"),
                           number(path, spec.get("offset", 0.0), f"{context}.array.offset")))
     if "quaternion" in block:
-        spec = check_keys(path, block["quaternion"], f"{context}.quaternion", ("field", "channels"))
-        feeds.append(Feed("quaternion", str(spec["field"]), channel_list(path, spec["channels"], f"{context}.quaternion.channels", 3)))
+        spec = check_keys(path, block["quaternion"], f"{context}.quaternion", ("field", "channels"), ("centre_deg",))
+        feeds.append(Feed("quaternion", str(spec["field"]), channel_list(path, spec["channels"], f"{context}.quaternion.channels", 3),
+                          centre_deg=parse_centre(path, spec, f"{context}.quaternion")))
     if not feeds:
         raise InputError(path, f"{context} feeds no channel: give fields, array or quaternion")
     return TopicSpec(str(topic), full_msgtype(block["type"]), parse_stamp(path, block, context), tuple(feeds))
