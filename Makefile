@@ -43,3 +43,4 @@ benchmark: install
 	$(BIN)/python benchmarks/simulator_realtime.py
 	$(BIN)/python benchmarks/phase2_epoch.py
 	$(BIN)/python benchmarks/online_latency.py
+	$(BIN)/python benchmarks/dvc_round_trip.py
