@@ -1,7 +1,8 @@
 # How one rig's CSV logs map onto xmodal's 30 channels (see docs/import.md).
 # Use with: xmodal import-csv --mapping config/import/csv-mapping.yaml --recordings R.yaml --out data/raw/<dataset>
-# One CSV file per recording, one row per sample, a header row with the column names. The sensors may
-# run at any rate; every channel is interpolated onto a uniform grid at rate_hz.
+# One CSV file per recording, one row per sample, a header row with the column names. Rows may come
+# at any rate (every channel is interpolated onto a uniform grid at rate_hz), but each row must fill
+# every column: sensors logged at different rates need one row per sample of the fastest, filled in.
 
 rate_hz: 50
 frame_rate_hz: 10        # camera frames are kept about this far apart

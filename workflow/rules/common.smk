@@ -69,6 +69,11 @@ def objects_of(split):
     return UNTRAINED_OBJECTS if split == "untrained" else TRAIN_OBJECTS
 
 
+# (split, object) of every raw shard: sequences of all splits, snapshots of train and test
+SEQUENCE_SHARDS = [(s, o) for s in SEQUENCE_SPLITS for o in objects_of(s)]
+SNAPSHOT_SHARDS = [(s, o) for s in ("train", "test") for o in TRAIN_OBJECTS]
+
+
 def code(*patterns):
     """Package sources as job inputs, so that editing the code reruns the jobs that use it."""
     return sorted(str(p) for pattern in patterns for p in Path("src/xmodal").glob(pattern))
@@ -130,9 +135,7 @@ ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in 
 
 # --- sharing through DVC (rules in dvc.smk) ---
 DVC = f"{sys.executable} -m dvc"  # the DVC installed beside this Snakemake, activated or not
-RAW_SHARDS = [f"{RAW}/sequences/{s}/{o}" for s in SEQUENCE_SPLITS for o in objects_of(s)] + [
-    f"{RAW}/snapshots/{s}/{o}" for s in ("train", "test") for o in TRAIN_OBJECTS
-]
+RAW_SHARDS = [f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS] + [f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS]
 # the experiments whose models `all` needs, and the folders a colleague pulls instead of recomputing;
 # a raw folder that came from DVC or from a user's own path is not republished
 PUBLISHED_EXPERIMENTS = [REPRODUCTION] + (

@@ -37,10 +37,6 @@ rule label_snapshots:
         "../scripts/label_snapshots.py"
 
 
-SEQUENCE_SHARDS = [(s, o) for s in SEQUENCE_SPLITS for o in objects_of(s)]
-SNAPSHOT_SHARDS = [(s, o) for s in ("train", "test") for o in TRAIN_OBJECTS]
-
-
 rule audit_labels:
     input:
         code=code(*CORE_CODE, "audit.py"),

@@ -33,7 +33,7 @@ rule transfer_latent:
         code=code(*CORE_CODE, *LEARN_CODE),
         model=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/model.pt",
         windows=lambda w: expand(f"{PROCESSED}/windows/{w.windows}/{{split}}.npz", split=SEQUENCE_SPLITS),
-        shards=[f"{RAW}/sequences/{s}/{o}" for s in SEQUENCE_SPLITS for o in objects_of(s)],
+        shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
     output:
         f"{RESULTS}/transfer/{{phase1}}/{{windows}}/seed{{seed}}/transfer.pt",
     params:

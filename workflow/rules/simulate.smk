@@ -65,7 +65,7 @@ rule simulate_snapshots:
 rule check_twin_physics:
     input:
         code=code(*CORE_CODE, "ingest.py", "sim/diagnostics.py"),
-        shards=[f"{RAW}/sequences/{s}/{o}" for s in SEQUENCE_SPLITS for o in objects_of(s)],
+        shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
         metadata=f"{RAW}/dataset.yaml",
     output:
         table=f"{RESULTS}/data_checks/twin_physics.csv",
