@@ -10,7 +10,7 @@ import yaml
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from xmodal.objects import load_objects  # noqa: E402
-from xmodal.rawformat import dataset_metadata, sequence_shard, snapshot_shard, write_metadata  # noqa: E402
+from xmodal.rawformat import sequence_shard, snapshot_shard, twin_metadata, write_metadata  # noqa: E402
 from xmodal.sim.record import simulate_sequences, simulate_snapshots  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -45,7 +45,7 @@ def tiny_raw(tmp_path_factory, quick_config, objects) -> Path:
     root = tmp_path_factory.mktemp("raw") / "tiny"
     sim = quick_config["simulation"]
     records = [r for r in objects.to_records() if r["id"] in TINY_OBJECTS]
-    write_metadata(root / "dataset.yaml", dataset_metadata("tiny", sim, records, objects.shape_classes, "simulate"))
+    write_metadata(root / "dataset.yaml", twin_metadata("tiny", sim, records, objects.shape_classes))
     for oid in TINY_OBJECTS:
         simulate_sequences(sequence_shard(root, "train", oid), objects.get(oid), sim, "train", 1)
         simulate_snapshots(snapshot_shard(root, "train", oid), objects.get(oid), sim, "train", 2)

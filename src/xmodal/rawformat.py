@@ -88,30 +88,34 @@ def write_sequence(directory: Path, signals: pd.DataFrame, frames: list, truth: 
         truth.to_parquet(directory / "truth.parquet", index=False)
 
 
-def dataset_metadata(name: str, sim: dict, objects: list[dict], shape_classes: dict, source: str) -> dict:
-    cam = sim["camera"]
-    w, l, h = sim["box"]["outer_mm"]
-    wall = sim["box"]["wall_mm"]
+def dataset_metadata(name: str, source: str, rate_hz: float, frame_rate_hz: float, objects: list[dict],
+                     shape_classes: dict, box_inner_mm: list, camera: dict) -> dict:
+    """dataset.yaml of any source: the twin, an importer, a lab's own converter."""
     return {
         "format_version": FORMAT_VERSION,
         "name": name,
         "source": source,
-        "rate_hz": sim["rate_hz"],
-        "frame_rate_hz": sim["frame_rate_hz"],
+        "rate_hz": rate_hz,
+        "frame_rate_hz": frame_rate_hz,
         "channels": CHANNELS,
         "shape_classes": shape_classes,
         "objects": objects,
-        "box": {"inner_mm": [w - 2 * wall, l - 2 * wall, h - 2 * wall]},
-        # pinhole camera above the inner floor centre, looking down the box's -z axis;
-        # image columns grow with +x, image rows grow with -y.
-        "camera": {
-            "model": "pinhole",
-            "width_px": cam["width_px"],
-            "height_px": cam["height_px"],
-            "fovy_deg": cam["fovy_deg"],
-            "height_mm": cam["height_mm"],
-        },
+        "box": {"inner_mm": list(box_inner_mm)},
+        "camera": camera,
     }
+
+
+def twin_metadata(name: str, sim: dict, objects: list[dict], shape_classes: dict) -> dict:
+    """dataset.yaml of the simulated twin, from its simulation config."""
+    cam = sim["camera"]
+    w, l, h = sim["box"]["outer_mm"]
+    wall = sim["box"]["wall_mm"]
+    # pinhole camera above the inner floor centre, looking down the box's -z axis;
+    # image columns grow with +x, image rows grow with -y.
+    camera = {"model": "pinhole", "width_px": cam["width_px"], "height_px": cam["height_px"],
+              "fovy_deg": cam["fovy_deg"], "height_mm": cam["height_mm"]}
+    return dataset_metadata(name, "simulate", sim["rate_hz"], sim["frame_rate_hz"], objects, shape_classes,
+                            [w - 2 * wall, l - 2 * wall, h - 2 * wall], camera)
 
 
 def write_metadata(path: Path | str, metadata: dict) -> None:

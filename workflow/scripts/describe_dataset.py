@@ -1,8 +1,8 @@
 from xmodal.logs import run_step
-from xmodal.rawformat import dataset_metadata, write_metadata
+from xmodal.rawformat import twin_metadata, write_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 run_step(sm.log[0], lambda: write_metadata(
     sm.output[0],
-    dataset_metadata(sm.params.name, sm.params.sim, sm.params.objects, sm.params.shape_classes, "simulate"),
+    twin_metadata(sm.params.name, sm.params.sim, sm.params.objects, sm.params.shape_classes),
 ))

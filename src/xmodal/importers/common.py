@@ -16,13 +16,13 @@ import pandas as pd
 import yaml
 from scipy.spatial.transform import Rotation
 
-from xmodal.channels import CHANNEL_NAMES, CHANNELS, TIME_COLUMN
+from xmodal.channels import CHANNEL_NAMES, TIME_COLUMN
 from xmodal.errors import InputError
 from xmodal.objects import ObjectSet, load_objects
 from xmodal.rawformat import (
-    FORMAT_VERSION,
     SPLITS,
     atomic_directory,
+    dataset_metadata,
     read_image,
     read_metadata,
     recording_id,
@@ -445,18 +445,8 @@ def check_output(out: Path, inputs: list[Path]) -> None:
 
 
 def metadata(recordings: Recordings, rig: Rig, source: str) -> dict:
-    return {
-        "format_version": FORMAT_VERSION,
-        "name": recordings.name,
-        "source": source,
-        "rate_hz": rig.rate_hz,
-        "frame_rate_hz": rig.frame_rate_hz,
-        "channels": CHANNELS,
-        "shape_classes": dict(recordings.objects.shape_classes),
-        "objects": recordings.used_objects(),
-        "box": rig.box,
-        "camera": rig.camera,
-    }
+    return dataset_metadata(recordings.name, source, rig.rate_hz, rig.frame_rate_hz, recordings.used_objects(),
+                            dict(recordings.objects.shape_classes), rig.box["inner_mm"], rig.camera)
 
 
 def copy_snapshots(root: Path, entry: SnapshotEntry, rig: Rig) -> None:
