@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import yaml
+
 from xmodal.errors import InputError
 from xmodal.experiments import check_experiments
 from xmodal.objects import ObjectSet
@@ -75,3 +77,28 @@ def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list
     if missing:
         raise InputError(root, f"{len(missing)} shard folder(s) missing, e.g. {missing[:3]}")
     return untrained_ids if has_untrained else []
+
+
+def check_data_source(source: str, raw: Path | str, train_ids: list[str], untrained_ids: list[str]) -> list[str]:
+    """Check the raw folder against data.source before any job; return the untrained ids to use.
+
+    path: the folder must exist and hold the selected objects. simulate: the twin never writes into a
+    folder whose dataset.yaml says it was recorded. dvc: the pointer that `dvc pull` needs must exist.
+    """
+    raw = Path(raw)
+    if source == "path":
+        return check_raw_folder(raw, train_ids, untrained_ids)
+    if source == "simulate" and recorded_source(raw / "dataset.yaml") not in (None, "simulate"):
+        raise InputError(raw, f"holds recorded data, not the twin's: read it with data.source path and data.path {raw}")
+    if source == "dvc" and not raw.with_name(raw.name + ".dvc").is_file():
+        raise InputError("config: data.source", f"dvc pulls {raw}.dvc, but {raw}.dvc is missing: it comes from `snakemake publish` (docs/sharing.md)")
+    return untrained_ids
+
+
+def recorded_source(meta_path: Path) -> str | None:
+    """The `source` a dataset.yaml declares; None when there is none to read (the twin will rewrite it)."""
+    try:
+        meta = yaml.safe_load(meta_path.read_text())
+    except (OSError, yaml.YAMLError):
+        return None
+    return meta.get("source") if isinstance(meta, dict) else None

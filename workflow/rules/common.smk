@@ -1,4 +1,5 @@
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -7,7 +8,7 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import check_config, check_raw_folder, selected_objects  # noqa: E402
+from xmodal.config import check_config, check_data_source, selected_objects  # noqa: E402
 from xmodal.errors import InputError  # noqa: E402
 from xmodal.experiments import resolve  # noqa: E402
 from xmodal.objects import parse_objects  # noqa: E402
@@ -35,26 +36,12 @@ SIM = config["simulation"]
 SIM_RECORDING = {k: v for k, v in SIM.items() if k not in ("sequences_per_object", "snapshots_per_object")}
 SIM_DESCRIPTION = {k: SIM[k] for k in ("rate_hz", "frame_rate_hz", "camera", "box")}
 TRAIN_OBJECTS = selected_objects(config, OBJECT_SET, "train")
-UNTRAINED_OBJECTS = selected_objects(config, OBJECT_SET, "untrained") if SIM["sequences_per_object"]["untrained"] else []
-if SOURCE == "path":
-    try:
-        UNTRAINED_OBJECTS = check_raw_folder(RAW, TRAIN_OBJECTS, selected_objects(config, OBJECT_SET, "untrained"))
-    except InputError as err:
-        raise WorkflowError(f"invalid data.path: {err}") from None
-def recorded_source(meta_path):
-    """The `source` a dataset.yaml declares, or None when there is none to read."""
-    try:
-        meta = yaml.safe_load(Path(meta_path).read_text())
-    except (OSError, yaml.YAMLError):
-        return None
-    return meta.get("source") if isinstance(meta, dict) else None
-
-
-# never simulate into a lab's recordings: an imported folder is read through data.source path
-if SOURCE == "simulate" and recorded_source(f"{RAW}/dataset.yaml") not in (None, "simulate"):
-    raise WorkflowError(f"{RAW} holds recorded data, not the twin's: use data.source path with data.path {RAW}")
-if SOURCE == "dvc" and not Path(f"{RAW}.dvc").is_file():
-    raise WorkflowError(f"data.source is dvc, but {RAW}.dvc is missing: it comes from `snakemake publish` (docs/sharing.md)")
+# the twin simulates the untrained objects only when asked for sequences of them
+UNTRAINED_OBJECTS = selected_objects(config, OBJECT_SET, "untrained") if SIM["sequences_per_object"]["untrained"] or SOURCE == "path" else []
+try:
+    UNTRAINED_OBJECTS = check_data_source(SOURCE, RAW, TRAIN_OBJECTS, UNTRAINED_OBJECTS)
+except InputError as err:
+    raise WorkflowError(f"invalid data source: {err}") from None
 # the label audit and the physics check compare against the pose only the simulator knows
 HAS_TRUTH = SOURCE == "simulate"
 SEQUENCE_SPLITS = ["train", "test"] + (["untrained"] if UNTRAINED_OBJECTS else [])
@@ -134,7 +121,7 @@ ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in 
 
 
 # --- sharing through DVC (rules in dvc.smk) ---
-DVC = f"{sys.executable} -m dvc"  # the DVC installed beside this Snakemake, activated or not
+DVC = f"{shlex.quote(sys.executable)} -m dvc"  # the DVC installed beside this Snakemake, activated or not
 RAW_SHARDS = [f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS] + [f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS]
 # the experiments whose models `all` needs, and the folders a colleague pulls instead of recomputing;
 # a raw folder that came from DVC or from a user's own path is not republished
