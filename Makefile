@@ -25,11 +25,12 @@ test: install
 
 # the quick DAG through a single-node SLURM cluster started on this machine (root, apt-get; ~15 min)
 test-cluster: install
-	$(BIN)/pytest -m cluster tests/test_slurm.py
+	$(BIN)/pytest -m cluster tests/workflow/test_slurm.py
 
 lint: install
 	$(BIN)/snakemake --lint
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports
 
 dry-run: install
 	$(BIN)/snakemake -n

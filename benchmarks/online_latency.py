@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from xmodal.channels import CHANNEL_NAMES
-from xmodal.models.haptic import HapticLSTM
-from xmodal.online import Recognizer, load_haptic
+from xmodal.core.channels import CHANNEL_NAMES
+from xmodal.learn.haptic import load_haptic
+from xmodal.learn.models.haptic import HapticLSTM
+from xmodal.online.recogniser import Recognizer
 
 REPO = Path(__file__).resolve().parents[1]
 META = {"box": {"inner_mm": [87.4, 107.4, 57.4]},

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import torch
 
-from xmodal.models.haptic import HapticLSTM, prediction_error
+from xmodal.learn.models.haptic import HapticLSTM, prediction_error
 
 REPO = Path(__file__).resolve().parents[1]
 

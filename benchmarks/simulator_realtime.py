@@ -21,8 +21,8 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
-from xmodal.objects import load_objects  # noqa: E402
-from xmodal.seeding import generator  # noqa: E402
+from xmodal.core.seeding import generator  # noqa: E402
+from xmodal.raw.objects import load_objects  # noqa: E402
 from xmodal.sim.twin import Twin  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]

@@ -1,5 +1,4 @@
 import copy
-import hashlib
 import os
 import shutil
 from pathlib import Path
@@ -9,11 +8,12 @@ import yaml
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from xmodal.objects import load_objects  # noqa: E402
-from xmodal.rawformat import sequence_shard, snapshot_shard, twin_metadata, write_metadata  # noqa: E402
+from helpers.workflow import REPO, copy_workflow, snakemake  # noqa: E402
+from xmodal.raw.format import sequence_shard, snapshot_shard, write_metadata  # noqa: E402
+from xmodal.raw.objects import load_objects  # noqa: E402
+from xmodal.sim.metadata import twin_metadata  # noqa: E402
 from xmodal.sim.record import simulate_sequences, simulate_snapshots  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[1]
 TINY_OBJECTS = ["prism_wood", "sphere_small"]
 
 
@@ -60,19 +60,10 @@ def raw_copy(tiny_raw, tmp_path) -> Path:
     return dest
 
 
-def tree_digest(root: Path) -> str:
-    digest = hashlib.sha256()
-    for path in sorted(p for p in Path(root).rglob("*") if p.is_file()):
-        digest.update(str(path.relative_to(root)).encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
-
 
 @pytest.fixture(scope="session")
 def quick_run(tmp_path_factory):
     """A private copy of the workflow after the quick configuration ran through every rule."""
-    from workflow_helpers import copy_workflow, snakemake
-
     workdir = copy_workflow(tmp_path_factory.mktemp("quick"))
     result = snakemake(workdir, "--cores", "2", "all", "ablations", "--configfile", "config/quick.yaml")
     return workdir, result

@@ -73,7 +73,7 @@ set-resources:
     mem_mb: 4000 * attempt    # (1.5-3.3 s/epoch; window_400 is the slowest)
     runtime: 60 * attempt     # paper-budget (20000 epochs): up to ~18 h on the CPU
     gpu: 1
-  transfer_latent:            # max_rss 703 MB, 10.7-20.1 s. No GPU on purpose: xmodal.transfer runs the
+  transfer_latent:            # max_rss 703 MB, 10.7-20.1 s. No GPU on purpose: xmodal.learn.transfer runs the
     mem_mb: 2000              # phase-1 encoder on the CPU (one thread) and never moves to CUDA
     runtime: 15
   evaluate_experiment:        # max_rss 335 MB, 7.0-10.8 s (figures, bootstrap CIs)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from xmodal.errors import InputError
+from xmodal.core.errors import InputError
 
 
 def live_rows(recognizer, args: argparse.Namespace) -> list[dict]:
@@ -18,9 +18,9 @@ def live_rows(recognizer, args: argparse.Namespace) -> list[dict]:
 
     import yaml
 
-    from xmodal.objects import load_objects
-    from xmodal.online import prediction_row
-    from xmodal.seeding import generator
+    from xmodal.core.seeding import generator
+    from xmodal.online.recogniser import prediction_row
+    from xmodal.raw.objects import load_objects
     from xmodal.sim.twin import Twin
 
     config = yaml.safe_load(Path(args.config).read_text())
@@ -41,9 +41,11 @@ def live_rows(recognizer, args: argparse.Namespace) -> list[dict]:
 
 
 def online(args: argparse.Namespace) -> None:
-    from xmodal.ingest import load_scalers, read_signals, validate_signals
-    from xmodal.online import Recognizer, load_haptic, replay
-    from xmodal.rawformat import read_metadata
+    from xmodal.ingest.scaling import load_scalers
+    from xmodal.ingest.signals import read_signals, validate_signals
+    from xmodal.learn.haptic import load_haptic
+    from xmodal.online.recogniser import Recognizer, replay
+    from xmodal.raw.format import read_metadata
 
     meta = read_metadata(args.metadata)
     recognizer = Recognizer(load_haptic(args.model), load_scalers(args.scalers), meta, args.window, float(meta["rate_hz"]))

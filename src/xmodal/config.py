@@ -6,10 +6,10 @@ from pathlib import Path
 
 import yaml
 
-from xmodal.errors import InputError
-from xmodal.experiments import check_experiments
-from xmodal.objects import ObjectSet
-from xmodal.rawformat import read_metadata, sequence_shard, snapshot_shard
+from xmodal.core.errors import InputError
+from xmodal.learn.experiments import check_experiments
+from xmodal.raw.format import read_metadata, sequence_shard, snapshot_shard
+from xmodal.raw.objects import ObjectSet
 
 
 def check_config(config: dict, objects: ObjectSet) -> None:

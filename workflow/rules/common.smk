@@ -9,9 +9,10 @@ from snakemake.utils import validate
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
 from xmodal.config import check_config, check_data_source, selected_objects  # noqa: E402
-from xmodal.errors import InputError  # noqa: E402
-from xmodal.experiments import resolve  # noqa: E402
-from xmodal.objects import parse_objects  # noqa: E402
+from xmodal.core.errors import InputError  # noqa: E402
+from xmodal.core.sources import package_sources  # noqa: E402
+from xmodal.learn.experiments import resolve  # noqa: E402
+from xmodal.raw.objects import parse_objects  # noqa: E402
 
 
 validate(config, "../schemas/config.schema.yaml")
@@ -61,15 +62,9 @@ SEQUENCE_SHARDS = [(s, o) for s in SEQUENCE_SPLITS for o in objects_of(s)]
 SNAPSHOT_SHARDS = [(s, o) for s in ("train", "test") for o in TRAIN_OBJECTS]
 
 
-def code(*patterns):
-    """Package sources as job inputs, so that editing the code reruns the jobs that use it."""
-    return sorted(str(p) for pattern in patterns for p in Path("src/xmodal").glob(pattern))
-
-
-CORE_CODE = ["__init__.py", "errors.py", "logs.py", "channels.py", "rawformat.py"]
-VISION_CODE = ["targets.py", "models/__init__.py", "models/vision.py", "training/__init__.py", "training/loop.py", "training/phase1.py"]
-LEARN_CODE = ["targets.py", "transfer.py", "models/*.py", "training/*.py"]
-SIM_CODE = ["sim/__init__.py", "sim/scene.py", "sim/motion.py", "sim/twin.py", "sim/record.py"]
+def code(rule):
+    """The package files the rule's script imports (transitively), as inputs: editing one reruns its consumers."""
+    return package_sources(Path(workflow.basedir) / "workflow" / "scripts" / f"{rule}.py", "src")
 
 
 REPRODUCTION = config["reproduce"]

@@ -3,7 +3,7 @@
 
 rule make_windows:
     input:
-        code=code(*CORE_CODE, "ingest.py", "windows.py"),
+        code=code("make_windows"),
         signals=lambda w: expand(f"{INTERIM}/signals/{w.split}/{{object}}.parquet", object=objects_of(w.split)),
         labels=lambda w: expand(f"{INTERIM}/labels/{w.split}/{{object}}.parquet", object=objects_of(w.split)),
         scalers=f"{PROCESSED}/scalers.json",
@@ -25,7 +25,7 @@ rule make_windows:
 
 rule build_snapshot_set:
     input:
-        code=code(*CORE_CODE, "ingest.py", "windows.py"),
+        code=code("build_snapshot_set"),
         shards=expand(f"{RAW}/snapshots/{{{{split}}}}/{{object}}", object=TRAIN_OBJECTS),
         labels=expand(f"{INTERIM}/snapshot_labels/{{{{split}}}}/{{object}}.parquet", object=TRAIN_OBJECTS),
     output:
@@ -40,7 +40,7 @@ rule build_snapshot_set:
 
 rule check_informativeness:
     input:
-        code=code(*CORE_CODE, "ingest.py", "informativeness.py", "targets.py", "windows.py"),
+        code=code("check_informativeness"),
         train=f"{PROCESSED}/windows/{WINDOWS}/train.npz",
         test=f"{PROCESSED}/windows/{WINDOWS}/test.npz",
     output:

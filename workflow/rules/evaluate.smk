@@ -3,7 +3,7 @@
 
 rule evaluate_experiment:
     input:
-        code=code(*CORE_CODE, "targets.py", "evaluation.py", "figures.py"),
+        code=code("evaluate_experiment"),
         latents=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/latents.npz", seed=EXPERIMENTS[w.experiment]["seeds"]),
         predictions=lambda w: phase2_files(w, "predictions.parquet"),
         histories=lambda w: phase2_files(w, "history.csv"),
@@ -41,7 +41,7 @@ ONLINE_SPLITS = [s for s in SEQUENCE_SPLITS if s != "train"]
 
 rule evaluate_online:
     input:
-        code=code(*CORE_CODE, "targets.py", "ingest.py", "windows.py", "online.py", "online_eval.py", "models/*.py"),
+        code=code("evaluate_online"),
         model=lambda w: f"{RESULTS}/{w.experiment}/phase2/{ONLINE_STRATEGY}/seed{EXPERIMENTS[w.experiment]['seeds'][0]}/model.pt",
         scalers=f"{PROCESSED}/scalers.json",
         metadata=f"{RAW}/dataset.yaml",

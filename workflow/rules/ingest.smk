@@ -3,7 +3,7 @@
 
 rule ingest_sequences:
     input:
-        code=code(*CORE_CODE, "ingest.py"),
+        code=code("ingest_sequences"),
         shard=f"{RAW}/sequences/{{split}}/{{object}}",
         metadata=f"{RAW}/dataset.yaml",
     output:
@@ -22,7 +22,7 @@ rule ingest_sequences:
 
 rule fit_scalers:
     input:
-        code=code(*CORE_CODE, "ingest.py"),
+        code=code("fit_scalers"),
         signals=expand(f"{INTERIM}/signals/train/{{object}}.parquet", object=TRAIN_OBJECTS),
     output:
         f"{PROCESSED}/scalers.json",

@@ -3,7 +3,7 @@
 
 rule label_frames:
     input:
-        code=code(*CORE_CODE, "labelling.py", "ingest.py"),
+        code=code("label_frames"),
         shard=f"{RAW}/sequences/{{split}}/{{object}}",
         metadata=f"{RAW}/dataset.yaml",
     output:
@@ -22,7 +22,7 @@ rule label_frames:
 
 rule label_snapshots:
     input:
-        code=code(*CORE_CODE, "labelling.py", "ingest.py"),
+        code=code("label_snapshots"),
         shard=f"{RAW}/snapshots/{{split}}/{{object}}",
         metadata=f"{RAW}/dataset.yaml",
     output:
@@ -39,7 +39,7 @@ rule label_snapshots:
 
 rule audit_labels:
     input:
-        code=code(*CORE_CODE, "audit.py"),
+        code=code("audit_labels"),
         frame_labels=[f"{INTERIM}/labels/{s}/{o}.parquet" for s, o in SEQUENCE_SHARDS],
         frame_shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
         snapshot_labels=[f"{INTERIM}/snapshot_labels/{s}/{o}.parquet" for s, o in SNAPSHOT_SHARDS],

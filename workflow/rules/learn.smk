@@ -3,7 +3,7 @@
 
 rule train_vision:
     input:
-        code=code(*CORE_CODE, *VISION_CODE),
+        code=code("train_vision"),
         train=f"{PROCESSED}/snapshots/train.npz",
         test=f"{PROCESSED}/snapshots/test.npz",
         metadata=f"{RAW}/dataset.yaml",
@@ -30,7 +30,7 @@ rule train_vision:
 
 rule transfer_latent:
     input:
-        code=code(*CORE_CODE, *LEARN_CODE),
+        code=code("transfer_latent"),
         model=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/model.pt",
         windows=lambda w: expand(f"{PROCESSED}/windows/{w.windows}/{{split}}.npz", split=SEQUENCE_SPLITS),
         shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
@@ -53,7 +53,7 @@ rule transfer_latent:
 
 rule train_haptic:
     input:
-        code=code(*CORE_CODE, *LEARN_CODE),
+        code=code("train_haptic"),
         windows=lambda w: expand(f"{PROCESSED}/windows/{EXPERIMENTS[w.experiment]['windows_key']}/{{split}}.npz", split=SEQUENCE_SPLITS),
         transfer=transfer_input,
         metadata=f"{RAW}/dataset.yaml",
@@ -81,7 +81,7 @@ rule train_haptic:
 
 rule summarise_experiment:
     input:
-        code=code(*CORE_CODE, "summary.py"),
+        code=code("summarise_experiment"),
         vision=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/metrics.json", seed=EXPERIMENTS[w.experiment]["seeds"]),
         haptic=lambda w: expand(f"{RESULTS}/{w.experiment}/phase2/{{strategy}}/seed{{seed}}/metrics.json",
                                 strategy=EXPERIMENTS[w.experiment]["strategies"], seed=EXPERIMENTS[w.experiment]["seeds"]),

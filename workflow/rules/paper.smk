@@ -3,7 +3,7 @@
 
 rule collect_ablations:
     input:
-        code=code(*CORE_CODE, "ablations.py"),
+        code=code("collect_ablations"),
         overall=expand(f"{RESULTS}/{{experiment}}/evaluation/overall.csv", experiment=ABLATION_EXPERIMENTS),
     output:
         table=f"{RESULTS}/ablations/ablations.csv",
@@ -33,7 +33,7 @@ rule ablations:
 
 rule write_paper:
     input:
-        code=code(*CORE_CODE, "paper.py"),
+        code=code("write_paper"),
         evaluation=f"{RESULTS}/{REPRODUCTION}/evaluation/summary.json",
         figures=expand(f"{RESULTS}/{REPRODUCTION}/figures/{{name}}.png", name=FIGURES),
         audit_png=f"{RESULTS}/label_audit/label_audit.png",

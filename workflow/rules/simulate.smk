@@ -3,7 +3,7 @@
 
 rule describe_dataset:
     input:
-        code=code(*CORE_CODE, "objects.py"),
+        code=code("describe_dataset"),
         objects=config["data"]["objects_file"],
     output:
         f"{RAW}/dataset.yaml",
@@ -22,7 +22,7 @@ rule describe_dataset:
 
 rule simulate_sequences:
     input:
-        code=code(*CORE_CODE, "objects.py", "seeding.py", *SIM_CODE),
+        code=code("simulate_sequences"),
         objects=config["data"]["objects_file"],
     output:
         directory(f"{RAW}/sequences/{{split}}/{{object}}"),
@@ -44,7 +44,7 @@ rule simulate_sequences:
 
 rule simulate_snapshots:
     input:
-        code=code(*CORE_CODE, "objects.py", "seeding.py", *SIM_CODE),
+        code=code("simulate_snapshots"),
         objects=config["data"]["objects_file"],
     output:
         directory(f"{RAW}/snapshots/{{split}}/{{object}}"),
@@ -64,7 +64,7 @@ rule simulate_snapshots:
 
 rule check_twin_physics:
     input:
-        code=code(*CORE_CODE, "ingest.py", "sim/diagnostics.py"),
+        code=code("check_twin_physics"),
         shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
         metadata=f"{RAW}/dataset.yaml",
     output:

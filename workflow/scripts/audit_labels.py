@@ -1,5 +1,5 @@
-from xmodal.audit import audit
-from xmodal.logs import run_step
+from xmodal.core.logs import run_step
+from xmodal.label.audit import audit
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, o = sm.input, sm.output

@@ -1,5 +1,5 @@
-from xmodal.informativeness import check
-from xmodal.logs import run_step
+from xmodal.core.logs import run_step
+from xmodal.datasets.informativeness import check
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 p = sm.params

@@ -1,5 +1,5 @@
-from xmodal.ablations import collect
-from xmodal.logs import run_step
+from xmodal.core.logs import run_step
+from xmodal.evaluate.ablations import collect
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 o, p = sm.output, sm.params

@@ -1,5 +1,6 @@
-from xmodal.logs import run_step
-from xmodal.rawformat import twin_metadata, write_metadata
+from xmodal.core.logs import run_step
+from xmodal.raw.format import write_metadata
+from xmodal.sim.metadata import twin_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 run_step(sm.log[0], lambda: write_metadata(

@@ -1,6 +1,6 @@
-from xmodal.evaluation import evaluate_experiment
-from xmodal.logs import run_step
-from xmodal.rawformat import read_metadata
+from xmodal.core.logs import run_step
+from xmodal.evaluate.evaluation import evaluate_experiment
+from xmodal.raw.format import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, p = sm.input, sm.params

@@ -1,6 +1,6 @@
-from xmodal.ingest import ingest_shard
-from xmodal.logs import run_step
-from xmodal.rawformat import read_metadata
+from xmodal.core.logs import run_step
+from xmodal.ingest.signals import ingest_shard
+from xmodal.raw.format import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 run_step(sm.log[0], lambda: ingest_shard(

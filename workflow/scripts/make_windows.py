@@ -1,7 +1,7 @@
-from xmodal.ingest import load_scalers
-from xmodal.logs import run_step
-from xmodal.rawformat import read_metadata
-from xmodal.windows import make_windows
+from xmodal.core.logs import run_step
+from xmodal.datasets.windows import make_windows
+from xmodal.ingest.scaling import load_scalers
+from xmodal.raw.format import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 p = sm.params

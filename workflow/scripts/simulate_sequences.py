@@ -1,5 +1,5 @@
-from xmodal.logs import run_step
-from xmodal.objects import load_objects
+from xmodal.core.logs import run_step
+from xmodal.raw.objects import load_objects
 from xmodal.sim.record import simulate_sequences
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)

@@ -1,4 +1,4 @@
-from xmodal.logs import run_step
+from xmodal.core.logs import run_step
 from xmodal.paper import write_paper
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)

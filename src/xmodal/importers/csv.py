@@ -11,29 +11,25 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from xmodal.errors import InputError
-from xmodal.importers.common import (
+from xmodal.core.errors import InputError
+from xmodal.importers.mapping import (
     RIG_OPTIONAL,
     RIG_REQUIRED,
     Feed,
     Rig,
-    SequenceEntry,
-    Series,
     channel_list,
     check_coverage,
     check_keys,
-    check_series,
-    load_recordings,
     load_yaml,
     parse_centre,
     parse_rig,
     parse_scalar_feeds,
     positive,
-    resample,
-    select_frames,
-    write_dataset,
 )
-from xmodal.rawformat import read_image, write_sequence
+from xmodal.importers.recordings import SequenceEntry, load_recordings
+from xmodal.importers.series import Series, check_series, resample, select_frames
+from xmodal.importers.writer import write_dataset
+from xmodal.raw.format import read_image, write_sequence
 
 FRAME_INDEX = "frames.csv"
 

@@ -17,29 +17,25 @@ from rosbags.rosbag1 import ReaderError as Ros1ReaderError
 from rosbags.rosbag2 import ReaderError as Ros2ReaderError
 from rosbags.typesys import Stores, get_typestore
 
-from xmodal.errors import InputError
-from xmodal.importers.common import (
+from xmodal.core.errors import InputError
+from xmodal.importers.mapping import (
     RIG_OPTIONAL,
     RIG_REQUIRED,
     Feed,
     Rig,
-    SequenceEntry,
-    Series,
     channel_list,
     check_coverage,
     check_keys,
-    check_series,
-    load_recordings,
     load_yaml,
     number,
     parse_centre,
     parse_rig,
     parse_scalar_feeds,
-    resample,
-    select_frames,
-    write_dataset,
 )
-from xmodal.rawformat import write_sequence
+from xmodal.importers.recordings import SequenceEntry, load_recordings
+from xmodal.importers.series import Series, check_series, resample, select_frames
+from xmodal.importers.writer import write_dataset
+from xmodal.raw.format import write_sequence
 
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
 STAMPS = ("auto", "header", "receive")  # auto: header.stamp when the message has a header

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from xmodal.ingest import recordings_in
+from xmodal.ingest.signals import recordings_in
 
 TOUCH_MM = 1.0  # closer than this to a wall counts as touching it
 DEBOUNCE_STEPS = 5  # contact onsets chatter when round objects roll: merge onsets closer than 0.1 s

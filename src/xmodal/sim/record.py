@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from xmodal.objects import ObjectSpec
-from xmodal.rawformat import atomic_directory, recording_id, write_image, write_sequence
-from xmodal.seeding import generator
+from xmodal.core.seeding import generator
+from xmodal.raw.format import atomic_directory, recording_id, write_image, write_sequence
+from xmodal.raw.objects import ObjectSpec
 from xmodal.sim.twin import Twin
 
 log = logging.getLogger("xmodal.sim")

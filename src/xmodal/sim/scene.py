@@ -1,5 +1,10 @@
 """MJCF scene of the twin: 6-DoF end effector, two-finger gripper with compliant pads, box, one object.
 
+The scene is data: its MJCF is the template scene.xml next to this module, which `build_scene_xml`
+fills with values computed from the config (str.format, the number formats live in the template).
+The few repeated elements (grasp springs, actuators) and the object's geometry are rendered here
+from the small element templates below.
+
 The box hangs in the grasp on six spring joints whose stiffness is the sum of the tactile units'
 normal and shear stiffness over the pad layout (a lumped model of compliant pads that do not slip).
 That keeps the grasp stable (no creep, no solver-dependent slip) while the pads still deflect, in
@@ -9,10 +14,12 @@ normal and shear, under the loads the object puts on the box: the tactile signal
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
+from importlib import resources
 
 import numpy as np
 
-from xmodal.objects import ObjectSpec
+from xmodal.raw.objects import ObjectSpec
 
 MM = 1e-3
 ARM_JOINTS = ("ee_x", "ee_y", "ee_z", "ee_yaw", "ee_pitch", "ee_roll")
@@ -64,18 +71,50 @@ def grasp_stiffness(units: np.ndarray, centre: np.ndarray, k_normal: float, k_sh
     return np.concatenate([trans, [rx, ry, rz]])
 
 
-def _geom_xml(obj: ObjectSpec, rolling: float) -> str:
-    s = np.array(obj.size_mm) * MM
+ARM_KINDS = ("slide",) * 3 + ("hinge",) * 3  # scene.xml spells out each arm joint in its body
+GRASP_AXES = ("1 0 0", "0 1 0", "0 0 1") * 2
+GRASP_KINDS = ("slide",) * 3 + ("hinge",) * 3
+
+# Element templates of the repeated and object-dependent parts, formatted like scene.xml: one tuple per
+# element, one entry per line of attributes (continuation lines are indented under the first attribute).
+_GRASP_JOINT = (
+    '<joint name="{name}" type="{kind}" axis="{axis}" pos="0 0 {z:.5f}"',
+    'stiffness="{stiffness:.4f}" damping="{damping:.5f}"/>',
+)
+_ACTUATOR = ('<position name="act_{joint}" joint="{joint}" kp="{kp}" kv="{kv:.3f}"/>',)
+_OBJECT_GEOM = {
+    "box": ('<geom type="box" size="{sx:.5f} {sy:.5f} {sz:.5f}" condim="4" friction="{friction} 0.005 0.0001"',),
+    # MuJoCo cylinders run along z: turn the axis onto the body's x
+    "cylinder": (
+        '<geom type="cylinder" size="{sy:.5f} {sx:.5f}" euler="0 90 0" condim="6"',
+        'friction="{friction} 0.005 {rolling}"',
+    ),
+    "sphere": ('<geom type="sphere" size="{sx:.5f}" condim="6" friction="{friction} 0.005 {rolling}"',),
+}
+_OBJECT_COMMON = (
+    'name="object" rgba="0.10 0.22 0.85 1" material="matte" mass="{mass:.6f}"',
+    'contype="2" conaffinity="1" solref="0.004 1"/>',
+)
+
+
+@cache
+def scene_template() -> str:
+    """The MJCF template, scene.xml, installed next to this module."""
+    return resources.files(__package__).joinpath("scene.xml").read_text(encoding="utf-8")
+
+
+def _element(template: tuple[str, ...], indent: int, **values) -> str:
+    """One element from its template lines, indented by `indent` spaces."""
+    first, *rest = (line.format(**values) for line in template)
+    hang = "\n" + " " * (indent + first.index(" ") + 1)
+    return " " * indent + hang.join([first, *rest])
+
+
+def _geom_xml(obj: ObjectSpec, rolling: float, indent: int = 0) -> str:
+    half = dict(zip(("sx", "sy", "sz"), np.array(obj.size_mm) * MM / 2))  # as many as the geometry has
+    geom = _OBJECT_GEOM[obj.geometry if obj.geometry in ("box", "cylinder") else "sphere"]
     mass = obj.mass_g * 1e-3
-    common = f'name="object" rgba="0.10 0.22 0.85 1" material="matte" mass="{mass:.6f}" contype="2" conaffinity="1" solref="0.004 1"'
-    if obj.geometry == "box":
-        return f'<geom type="box" size="{s[0] / 2:.5f} {s[1] / 2:.5f} {s[2] / 2:.5f}" condim="4" friction="{obj.friction} 0.005 0.0001" {common}/>'
-    if obj.geometry == "cylinder":  # MuJoCo cylinders run along z: turn the axis onto the body's x
-        return (
-            f'<geom type="cylinder" size="{s[1] / 2:.5f} {s[0] / 2:.5f}" euler="0 90 0" condim="6" '
-            f'friction="{obj.friction} 0.005 {rolling}" {common}/>'
-        )
-    return f'<geom type="sphere" size="{s[0] / 2:.5f}" condim="6" friction="{obj.friction} 0.005 {rolling}" {common}/>'
+    return _element(geom + _OBJECT_COMMON, indent, **half, friction=obj.friction, rolling=rolling, mass=mass)
 
 
 def object_rest_height_m(obj: ObjectSpec) -> float:
@@ -88,86 +127,61 @@ def build_scene_xml(obj: ObjectSpec, sim: dict) -> str:
     w, l, h = np.array(box.outer_mm) * MM / 2  # half extents
     t = box.wall_mm * MM
     iw, il, ih = box.inner_mm * MM / 2
+    box_mass = sim["box"]["mass_kg"]
     pad = sim["pads"]
     centre = np.array([0.0, 0.0, pad["grasp_height_mm"] * MM])
     units = taxel_layout({**pad, "box_half_width_mm": box.outer_mm[0] / 2})
     stiff = grasp_stiffness(units, centre, pad["k_normal_n_per_m"], pad["k_shear_n_per_m"])
     damp = 2 * pad["damping_ratio"] * np.sqrt(stiff * np.array([0.3, 0.3, 0.3, 4e-4, 4e-4, 4e-4]))
     cam = sim["camera"]
-    # MuJoCo takes the larger friction of two geoms in contact: low on the box, so the object's own value rules
-    wall = 'material="wood" solref="0.004 1" friction="0.01 0.001 0.00001" contype="1" conaffinity="2"'
     arm = sim["arm"]
     home = np.array(arm["home_m"])
-    joints_xml = []
-    for name, axis, kind in zip(ARM_JOINTS, ["1 0 0", "0 1 0", "0 0 1", "0 0 1", "0 1 0", "1 0 0"], ["slide"] * 3 + ["hinge"] * 3):
-        joints_xml.append(f'<joint name="{name}" type="{kind}" axis="{axis}" armature="{arm["armature"]}" damping="0"/>')
-    grasp_xml = []
-    for i, (name, axis) in enumerate(zip(GRASP_JOINTS, ["1 0 0", "0 1 0", "0 0 1"] * 2)):
-        kind = "slide" if i < 3 else "hinge"
-        grasp_xml.append(
-            f'<joint name="{name}" type="{kind}" axis="{axis}" pos="0 0 {centre[2]:.5f}" '
-            f'stiffness="{stiff[i]:.4f}" damping="{damp[i]:.5f}"/>'
-        )
+    grasp_joints = [
+        _element(_GRASP_JOINT, 18, name=name, kind=kind, axis=axis, z=centre[2], stiffness=stiff[i], damping=damp[i])
+        for i, (name, kind, axis) in enumerate(zip(GRASP_JOINTS, GRASP_KINDS, GRASP_AXES))
+    ]
     actuators = []
-    for name, kind in zip(ARM_JOINTS, ["slide"] * 3 + ["hinge"] * 3):
+    for name, kind in zip(ARM_JOINTS, ARM_KINDS):
         kp = arm["kp_slide"] if kind == "slide" else arm["kp_hinge"]
-        kv = 2 * np.sqrt(kp * arm["armature"])
-        actuators.append(f'<position name="act_{name}" joint="{name}" kp="{kp}" kv="{kv:.3f}"/>')
+        actuators.append(_element(_ACTUATOR, 4, joint=name, kp=kp, kv=2 * np.sqrt(kp * arm["armature"])))
     finger_x = w + 0.006
     mic_x = finger_x + 0.006
-    return f"""
-<mujoco model="xmodal_twin_{obj.id}">
-  <compiler angle="degree" autolimits="true"/>
-  <option timestep="{sim["physics_timestep_s"]}" solver="Newton" iterations="50" cone="elliptic" impratio="1"
-          integrator="implicitfast"/>
-  <visual><global offwidth="{cam["width_px"]}" offheight="{cam["height_px"]}"/>
-    <quality shadowsize="0"/><headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0 0 0"/></visual>
-  <asset>
-    <material name="wood" rgba="0.78 0.62 0.44 1" specular="0" shininess="0" reflectance="0"/>
-    <material name="matte" specular="0" shininess="0" reflectance="0"/>
-    <material name="metal" rgba="0.35 0.35 0.38 1" specular="0.2"/>
-  </asset>
-  <worldbody>
-    <body name="base" pos="{home[0]} {home[1]} {home[2]}">
-      <inertial pos="0 0 0" mass="1" diaginertia="0.01 0.01 0.01"/>
-      {joints_xml[0]}
-      <body name="link_y"><inertial pos="0 0 0" mass="1" diaginertia="0.01 0.01 0.01"/>{joints_xml[1]}
-      <body name="link_z"><inertial pos="0 0 0" mass="1" diaginertia="0.01 0.01 0.01"/>{joints_xml[2]}
-      <body name="link_yaw"><inertial pos="0 0 0" mass="0.5" diaginertia="0.005 0.005 0.005"/>{joints_xml[3]}
-      <body name="link_pitch"><inertial pos="0 0 0" mass="0.5" diaginertia="0.005 0.005 0.005"/>{joints_xml[4]}
-      <body name="hand" pos="0 0 0">
-        {joints_xml[5]}
-        <site name="ee" pos="0 0 0"/>
-        <site name="wrist_ft" pos="0 0 0.09"/>
-        <geom name="palm" group="{HIDDEN_GROUP}" type="box" size="0.07 0.02 0.01" pos="0 0 0.075" material="metal" mass="{arm["hand_mass_kg"] * 0.6:.4f}" contype="0" conaffinity="0"/>
-        <geom name="finger_pos" group="{HIDDEN_GROUP}" type="box" size="0.004 0.025 0.04" pos="{finger_x:.4f} 0 0.03" material="metal" mass="{arm["hand_mass_kg"] * 0.2:.4f}" contype="0" conaffinity="0"/>
-        <geom name="finger_neg" group="{HIDDEN_GROUP}" type="box" size="0.004 0.025 0.04" pos="{-finger_x:.4f} 0 0.03" material="metal" mass="{arm["hand_mass_kg"] * 0.2:.4f}" contype="0" conaffinity="0"/>
-        <site name="mic_pos" pos="{mic_x:.4f} 0 0"/>
-        <site name="mic_neg" pos="{-mic_x:.4f} 0 0"/>
-        <body name="box" pos="0 0 {-centre[2]:.5f}">
-          {"".join(grasp_xml)}
-          <inertial pos="0 0 {ih:.4f}" mass="{sim["box"]["mass_kg"]}" diaginertia="{sim["box"]["mass_kg"] * (4 * il**2 + 4 * ih**2) / 12:.6f} {sim["box"]["mass_kg"] * (4 * iw**2 + 4 * ih**2) / 12:.6f} {sim["box"]["mass_kg"] * (4 * iw**2 + 4 * il**2) / 12:.6f}"/>
-          <geom name="floor" type="box" size="{w:.5f} {l:.5f} {t / 2:.5f}" pos="0 0 {-t / 2:.5f}" {wall} mass="0"/>
-          <geom name="wall_xp" type="box" size="{t / 2:.5f} {l:.5f} {ih:.5f}" pos="{iw + t / 2:.5f} 0 {ih:.5f}" {wall} mass="0"/>
-          <geom name="wall_xn" type="box" size="{t / 2:.5f} {l:.5f} {ih:.5f}" pos="{-iw - t / 2:.5f} 0 {ih:.5f}" {wall} mass="0"/>
-          <geom name="wall_yp" type="box" size="{iw:.5f} {t / 2:.5f} {ih:.5f}" pos="0 {il + t / 2:.5f} {ih:.5f}" {wall} mass="0"/>
-          <geom name="wall_yn" type="box" size="{iw:.5f} {t / 2:.5f} {ih:.5f}" pos="0 {-il - t / 2:.5f} {ih:.5f}" {wall} mass="0"/>
-          <geom name="lid" type="box" size="{w:.5f} {l:.5f} {t / 2:.5f}" pos="0 0 {2 * ih + t / 2:.5f}" {wall} mass="0" group="{HIDDEN_GROUP}"/>
-          <camera name="top" pos="0 0 {cam["height_mm"] * MM:.4f}" fovy="{cam["fovy_deg"]}"/>
-          <light name="box_light" pos="0 0 {cam["height_mm"] * MM:.4f}" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
-        </body>
-      </body></body></body></body></body>
-    </body>
-    <body name="object" pos="0 0 {home[2] + object_rest_height_m(obj):.5f}">
-      <freejoint name="object_free"/>
-      {_geom_xml(obj, sim["rolling_friction"])}
-    </body>
-  </worldbody>
-  <actuator>{"".join(actuators)}</actuator>
-  <sensor>
-    <force name="ft_force" site="wrist_ft"/>
-    <torque name="ft_torque" site="wrist_ft"/>
-    <contact name="object_box" geom1="object" body2="box" data="found force pos" reduce="netforce" num="1"/>
-  </sensor>
-</mujoco>
-"""
+    return scene_template().format(
+        object_id=obj.id,
+        timestep=sim["physics_timestep_s"],
+        camera_width=cam["width_px"],
+        camera_height=cam["height_px"],
+        camera_z=cam["height_mm"] * MM,
+        camera_fovy=cam["fovy_deg"],
+        hidden_group=HIDDEN_GROUP,
+        home_x=home[0],
+        home_y=home[1],
+        home_z=home[2],
+        armature=arm["armature"],
+        palm_mass=arm["hand_mass_kg"] * 0.6,
+        finger_mass=arm["hand_mass_kg"] * 0.2,
+        finger_x=finger_x,
+        finger_neg_x=-finger_x,
+        mic_x=mic_x,
+        mic_neg_x=-mic_x,
+        box_z=-centre[2],
+        grasp_joints="\n".join(grasp_joints),
+        box_mass=box_mass,
+        box_ixx=box_mass * (4 * il**2 + 4 * ih**2) / 12,
+        box_iyy=box_mass * (4 * iw**2 + 4 * ih**2) / 12,
+        box_izz=box_mass * (4 * iw**2 + 4 * il**2) / 12,
+        half_w=w,
+        half_l=l,
+        half_t=t / 2,
+        inner_half_w=iw,
+        inner_half_h=ih,
+        floor_z=-t / 2,
+        wall_xp_x=iw + t / 2,
+        wall_xn_x=-iw - t / 2,
+        wall_yp_y=il + t / 2,
+        wall_yn_y=-il - t / 2,
+        lid_z=2 * ih + t / 2,
+        object_z=home[2] + object_rest_height_m(obj),
+        object_geom=_geom_xml(obj, sim["rolling_friction"], indent=6),
+        actuators="\n".join(actuators),
+    )

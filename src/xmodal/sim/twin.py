@@ -8,8 +8,8 @@ import pandas as pd
 from mujoco import rollout
 from scipy.spatial.transform import Rotation
 
-from xmodal.channels import CHANNEL_NAMES, TIME_COLUMN
-from xmodal.objects import ObjectSpec
+from xmodal.core.channels import CHANNEL_NAMES, TIME_COLUMN
+from xmodal.raw.objects import ObjectSpec
 from xmodal.sim.motion import random_trajectory
 from xmodal.sim.scene import ARM_JOINTS, GRASP_JOINTS, HIDDEN_GROUP, MM, BoxGeometry, build_scene_xml, object_rest_height_m, taxel_layout
 

@@ -1,0 +1,100 @@
+"""Time series from a log, their checks, resampling onto one uniform grid, and camera-frame selection."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from xmodal.core.channels import CHANNEL_NAMES, TIME_COLUMN
+from xmodal.core.errors import InputError
+from xmodal.importers.mapping import Rig
+
+
+@dataclass(frozen=True)
+class Series:
+    """Samples of some channels on one clock; `where` (a file) and `what` (topic, column) name it in errors."""
+
+    where: Path
+    what: str
+    times: np.ndarray  # seconds, strictly increasing, on the recording's clock
+    values: np.ndarray  # (n, len(channels))
+    channels: tuple[str, ...]
+
+
+def check_series(series: Series, max_gap_s: float) -> None:
+    t, where, what = series.times, series.where, series.what
+    if len(t) < 2:
+        raise InputError(where, f"{what}: {len(t)} sample(s); need at least 2")
+    if not np.isfinite(t).all():
+        raise InputError(where, f"{what}: NaN/inf timestamp at sample {int(np.argmin(np.isfinite(t)))}")
+    dt = np.diff(t)
+    if (dt <= 0).any():
+        i = int(np.argmax(dt <= 0)) + 1
+        raise InputError(where, f"{what}: timestamps out of order: sample {i} at {t[i]:.6f} s is not after sample {i - 1} at {t[i - 1]:.6f} s")
+    if dt.max() > max_gap_s:
+        i = int(np.argmax(dt))
+        raise InputError(where, f"{what}: gap of {dt[i]:.3f} s after {t[i]:.3f} s, longer than max_gap_s ({max_gap_s} s)")
+    bad = ~np.isfinite(series.values)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise InputError(where, f"{what}: NaN/inf value for channel '{series.channels[col]}' at sample {row}")
+
+
+def resample(series: list[Series], rate_hz: float, where: Path) -> tuple[float, float, pd.DataFrame]:
+    """Interpolate every channel onto one grid at rate_hz over the span all sources cover.
+
+    Returns the span (start, end) on the sources' clock and the signals with time_s from the start.
+    """
+    start, end = max(s.times[0] for s in series), min(s.times[-1] for s in series)
+    n = int(np.floor((end - start) * rate_hz + 1e-9)) + 1 if end > start else 0
+    if n < 2:
+        spans = ", ".join(f"{s.what} {s.times[0]:.3f}-{s.times[-1]:.3f} s" for s in series)
+        raise InputError(where, f"the signal sources do not overlap in time ({spans})")
+    grid = start + np.arange(n) / rate_hz
+    columns = {TIME_COLUMN: grid - start}
+    for s in series:
+        for j, channel in enumerate(s.channels):
+            columns[channel] = np.interp(grid, s.times, s.values[:, j])
+    return start, end, pd.DataFrame({c: columns[c] for c in [TIME_COLUMN, *CHANNEL_NAMES]})
+
+
+def select_frames(frames: Iterable[tuple[float, Callable[[], np.ndarray]]], span: tuple[float, float], rig: Rig,
+                  where: Path, what: str) -> Iterator[tuple[float, np.ndarray]]:
+    """Yield (time_s from span start, RGB) for the frames inside the span, about frame_rate_hz apart.
+
+    `frames` yields (time, loader) so that skipped frames are never decoded. A kept frame follows
+    the previous one by at least 3/4 of a frame period: a faster camera is thinned, jitter is kept.
+    """
+    start, end = span
+    period = 1.0 / rig.frame_rate_hz
+    min_step = 0.75 * period
+    previous, last_kept, kept = -np.inf, -np.inf, 0
+    for t, load in frames:
+        if not np.isfinite(t):
+            raise InputError(where, f"{what}: a frame has no valid timestamp ({t})")
+        if t <= previous:
+            raise InputError(where, f"{what}: frame timestamps out of order ({t:.6f} s after {previous:.6f} s)")
+        previous = t
+        if t < start or t > end or t - last_kept < min_step:
+            continue
+        rgb = load()
+        want = (int(rig.camera["height_px"]), int(rig.camera["width_px"]), 3)
+        if rgb.shape != want:
+            raise InputError(where, f"{what}: frame at {t:.3f} s is {rgb.shape[1]}x{rgb.shape[0]} px, the camera block says "
+                                    f"{want[1]}x{want[0]} (rectify or crop the frames to the camera described)")
+        # the labels come from these frames: every part of the signals needs one within a few periods
+        reach = start if kept == 0 else last_kept
+        if t - reach > 3 * period:
+            raise InputError(where, f"{what}: no camera frame between {reach - start:.3f} and {t - start:.3f} s of the signals "
+                                    f"(more than 3 frame periods), so windows there would have no label")
+        last_kept, kept = t, kept + 1
+        yield t - start, rgb
+    if kept == 0:
+        raise InputError(where, f"{what}: no camera frame inside the span of the signals ({start:.3f}-{end:.3f} s)")
+    if end - last_kept > 3 * period:
+        raise InputError(where, f"{what}: the camera stops at {last_kept - start:.3f} s, the signals at {end - start:.3f} s; "
+                                f"windows at the end would have no label")

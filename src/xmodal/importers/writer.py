@@ -1,0 +1,73 @@
+"""Writing an imported dataset: the raw-format folder, replaced atomically as a whole."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from pathlib import Path
+
+import pandas as pd
+
+from xmodal.core.errors import InputError
+from xmodal.importers.mapping import Rig
+from xmodal.importers.recordings import Recordings, SequenceEntry, SnapshotEntry
+from xmodal.raw.format import (
+    atomic_directory,
+    dataset_metadata,
+    read_image,
+    read_metadata,
+    sequence_shard,
+    snapshot_shard,
+    write_image,
+    write_metadata,
+)
+
+log = logging.getLogger("xmodal.importers")
+
+
+def check_output(out: Path, inputs: list[Path]) -> None:
+    """The import replaces `out` as a whole: refuse a folder that is not a dataset, or one holding inputs."""
+    out = out.resolve()
+    for item in map(Path.resolve, inputs):
+        if item == out or out in item.parents:
+            raise InputError(out, f"the output folder holds the input {item}; the import would delete it")
+        if item.is_dir() and item in out.parents:
+            raise InputError(out, f"the output folder lies inside the input {item}; inputs are never written to")
+    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / "dataset.yaml").is_file())):
+        raise InputError(out, "exists and is not a raw dataset (no dataset.yaml); refusing to replace it")
+
+
+def metadata(recordings: Recordings, rig: Rig, source: str) -> dict:
+    return dataset_metadata(recordings.name, source, rig.rate_hz, rig.frame_rate_hz, recordings.used_objects(),
+                            dict(recordings.objects.shape_classes), rig.box["inner_mm"], rig.camera)
+
+
+def copy_snapshots(root: Path, entry: SnapshotEntry, rig: Rig) -> None:
+    """Re-encode each still as PNG (the labeller reads *.png), after checking it matches the camera."""
+    shard = snapshot_shard(root, entry.split, entry.object)
+    shard.mkdir(parents=True, exist_ok=True)
+    want = (int(rig.camera["height_px"]), int(rig.camera["width_px"]), 3)
+    for image_path in entry.images:
+        rgb = read_image(image_path)
+        if rgb.shape != want:
+            raise InputError(image_path, f"snapshot is {rgb.shape[1]}x{rgb.shape[0]} px, the camera block says {want[1]}x{want[0]}")
+        write_image(shard / f"{image_path.stem}.png", rgb)
+
+
+def write_dataset(out: Path | str, mapping_path: Path, rig: Rig, recordings: Recordings, source: str,
+                  import_sequence: Callable[[SequenceEntry, Path], None]) -> dict:
+    """Write the whole raw dataset to `out` atomically; `import_sequence(entry, folder)` writes one
+    recording folder (rawformat.write_sequence). Returns counts for the caller to report."""
+    out = Path(out)
+    check_output(out, [mapping_path, *recordings.inputs()])
+    with atomic_directory(out) as scratch:
+        for entry in recordings.sequences:
+            directory = sequence_shard(scratch, entry.split, entry.object) / entry.name
+            import_sequence(entry, directory)
+            log.info("%s -> %s/%s/%s: %d frames", entry.path, entry.split, entry.object, entry.name,
+                     len(pd.read_csv(directory / "frames.csv")))
+        for snapshots in recordings.snapshots:
+            copy_snapshots(scratch, snapshots, rig)
+        write_metadata(scratch / "dataset.yaml", metadata(recordings, rig, source))
+        read_metadata(scratch / "dataset.yaml")
+    return {"out": str(out), "sequences": len(recordings.sequences), "snapshots": sum(len(s.images) for s in recordings.snapshots)}

@@ -1,0 +1,40 @@
+"""Min-max scalers fitted on the training split, and the normalisation every consumer applies."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from xmodal.core.channels import CHANNEL_NAMES
+
+
+def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float, high: float) -> dict:
+    """Per-channel min and max over the training split only; saved for every later stage."""
+    mins, maxs = None, None
+    for path in train_paths:
+        values = pd.read_parquet(path, columns=CHANNEL_NAMES).to_numpy()
+        lo, hi = values.min(axis=0), values.max(axis=0)
+        mins = lo if mins is None else np.minimum(mins, lo)
+        maxs = hi if maxs is None else np.maximum(maxs, hi)
+    scalers = {
+        "low": low,
+        "high": high,
+        "channels": {c: {"min": float(a), "max": float(b)} for c, a, b in zip(CHANNEL_NAMES, mins, maxs)},
+    }
+    Path(out_path).write_text(json.dumps(scalers, indent=2))
+    return scalers
+
+
+def load_scalers(path: Path | str) -> dict:
+    return json.loads(Path(path).read_text())
+
+
+def normalise(values: np.ndarray, scalers: dict) -> np.ndarray:
+    """Min-max scale (n, 30) raw channel values into [low, high] of the training split (not clipped)."""
+    lo = np.array([scalers["channels"][c]["min"] for c in CHANNEL_NAMES])
+    hi = np.array([scalers["channels"][c]["max"] for c in CHANNEL_NAMES])
+    span = np.where(hi > lo, hi - lo, 1.0)
+    return scalers["low"] + (values - lo) / span * (scalers["high"] - scalers["low"])

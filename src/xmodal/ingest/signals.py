@@ -1,0 +1,134 @@
+"""Ingestion: validate raw recordings, resample them to the model rate, fit the scalers."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from xmodal.core.channels import CHANNEL_NAMES, CHANNELS, TIME_COLUMN
+from xmodal.core.errors import InputError
+
+log = logging.getLogger("xmodal.ingest.signals")
+RATE_TOLERANCE = 0.05  # measured rate may differ from the declared one by 5 %
+MAX_GAP_PERIODS = 3  # a pause longer than 3 sample periods is a gap, not jitter
+
+
+def check_channels(meta_path: Path | str, meta: dict) -> None:
+    """The metadata must declare exactly the 30 channels, with their units."""
+    declared = {c["name"]: c for c in meta["channels"]}
+    for expected in CHANNELS:
+        got = declared.get(expected["name"])
+        if got is None:
+            raise InputError(meta_path, f"channel '{expected['name']}' is missing from the metadata")
+        if got["unit"] != expected["unit"]:
+            raise InputError(meta_path, f"channel '{expected['name']}' has unit {got['unit']!r}, expected {expected['unit']!r}")
+    extra = sorted(set(declared) - set(CHANNEL_NAMES))
+    if extra:
+        raise InputError(meta_path, f"unknown channels {extra}")
+
+
+def read_signals(path: Path) -> pd.DataFrame:
+    try:
+        table = pq.read_table(path)
+    except (OSError, pa.ArrowException) as err:
+        raise InputError(path, f"not a readable Parquet file ({err})") from err
+    frame = table.to_pandas()
+    missing = [c for c in [TIME_COLUMN, *CHANNEL_NAMES] if c not in frame.columns]
+    if missing:
+        raise InputError(path, f"missing channel column(s) {missing}")
+    for col in [TIME_COLUMN, *CHANNEL_NAMES]:
+        if not pd.api.types.is_numeric_dtype(frame[col]):
+            raise InputError(path, f"column '{col}' is not numeric")
+    return frame[[TIME_COLUMN, *CHANNEL_NAMES]].astype(float)
+
+
+def validate_signals(path: Path, frame: pd.DataFrame, rate_hz: float) -> None:
+    values = frame.to_numpy()
+    bad = ~np.isfinite(values)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise InputError(path, f"{bad.sum()} NaN/inf value(s), first in '{frame.columns[col]}' at row {row}")
+    time = frame[TIME_COLUMN].to_numpy()
+    if len(time) < 2:
+        raise InputError(path, f"only {len(time)} sample(s)")
+    dt = np.diff(time)
+    if (dt <= 0).any():
+        i = int(np.argmax(dt <= 0))
+        raise InputError(path, f"timestamps are not strictly increasing at row {i + 1} (t={time[i + 1]:.4f} s after {time[i]:.4f} s)")
+    measured = 1.0 / float(np.median(dt))
+    if abs(measured - rate_hz) > RATE_TOLERANCE * rate_hz:
+        raise InputError(path, f"sampling rate {measured:.2f} Hz does not match the declared {rate_hz} Hz")
+    if dt.max() > MAX_GAP_PERIODS / rate_hz:
+        i = int(np.argmax(dt))
+        raise InputError(path, f"gap of {dt[i]:.3f} s in the timestamps at t={time[i]:.3f} s")
+
+
+def resample(frame: pd.DataFrame, rate_hz: float) -> pd.DataFrame:
+    """Linear interpolation onto a uniform grid at rate_hz from the first sample, on the recording's
+    own clock (the one frames.csv uses, so labels and signals stay aligned)."""
+    time = frame[TIME_COLUMN].to_numpy()
+    rel = time - time[0]
+    grid = np.arange(int(np.floor(rel[-1] * rate_hz + 1e-6)) + 1) / rate_hz
+    out = {TIME_COLUMN: time[0] + grid}
+    for col in CHANNEL_NAMES:
+        out[col] = np.interp(grid, rel, frame[col].to_numpy())
+    return pd.DataFrame(out)
+
+
+def validate_frames_index(rec_dir: Path) -> None:
+    index_path = rec_dir / "frames.csv"
+    try:
+        index = pd.read_csv(index_path)
+    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+        raise InputError(index_path, f"cannot read the frame index ({err})") from err
+    if not {"file", "time_s"} <= set(index.columns) or index.empty:
+        raise InputError(index_path, "needs columns 'file' and 'time_s' and at least one frame")
+    if (np.diff(index["time_s"].to_numpy()) <= 0).any():
+        raise InputError(index_path, "frame timestamps are not strictly increasing")
+    if not pd.api.types.is_numeric_dtype(index["time_s"]):
+        raise InputError(index_path, "column 'time_s' is not numeric")
+    for name in index["file"]:
+        if not (rec_dir / name).is_file():
+            raise InputError(rec_dir / name, "frame listed in frames.csv does not exist")
+
+
+def recordings_in(shard: Path | str) -> list[Path]:
+    shard = Path(shard)
+    recs = sorted(p for p in shard.iterdir() if p.is_dir()) if shard.is_dir() else []
+    if not recs:
+        raise InputError(shard, "no recordings in this folder")
+    return recs
+
+
+def ingest_shard(shard: Path | str, meta_path: Path | str, meta: dict, out_path: Path | str, rate_hz: float) -> pd.DataFrame:
+    """Validate every recording of a shard and write them, resampled, as one long Parquet table.
+
+    Whether a recording holds at least one window is checked where windows are cut: the window
+    length is an experiment parameter, and changing it must not re-run ingestion.
+    """
+    check_channels(meta_path, meta)
+    parts = []
+    for rec in recordings_in(shard):
+        signals_path = rec / "signals.parquet"
+        if not signals_path.is_file():
+            raise InputError(signals_path, "signals file is missing")
+        frame = read_signals(signals_path)
+        validate_signals(signals_path, frame, float(meta["rate_hz"]))
+        out = resample(frame, rate_hz)
+        validate_frames_index(rec)
+        out.insert(0, "step", np.arange(len(out)))
+        out.insert(0, "source", str(signals_path))
+        out.insert(0, "recording", rec.name)
+        parts.append(out)
+        log.info("%s: %d samples -> %d steps at %g Hz", rec.name, len(frame), len(out), rate_hz)
+    table = pd.concat(parts, ignore_index=True)
+    Path(out_path).parent.mkdir(parents=True, exist_ok=True)
+    table.to_parquet(out_path, index=False)
+    return table
+
+

@@ -1,0 +1,69 @@
+"""Experiments are config entries: each overrides a few learning or window settings.
+
+Phase-1 jobs are keyed by their own settings (not by experiment), so experiments that differ only
+in phase-2 or window settings share one phase-1 model per seed.
+"""
+
+from __future__ import annotations
+
+import copy
+
+from xmodal.core.digests import digest
+from xmodal.core.errors import InputError
+
+TRANSFER_STRATEGIES = ("head", "distill", "init_state")
+PHASE1_OVERRIDES = {"alpha": "alpha", "beta": "beta", "latent_dim": "latent_dim", "phase1_epochs": "epochs"}
+PHASE2_OVERRIDES = {"hidden": "hidden", "phase2_epochs": "epochs"}
+
+
+def resolve(config: dict, name: str) -> dict:
+    """The full settings of one experiment: phase1, phase2, windows, strategies, seeds, phase1_key."""
+    over = config["experiments"][name] or {}
+    learning = config["learning"]
+    phase1 = copy.deepcopy(learning["phase1"])
+    phase2 = copy.deepcopy(learning["phase2"])
+    for key, target in PHASE1_OVERRIDES.items():
+        if key in over:
+            phase1[target] = over[key]
+    for key, target in PHASE2_OVERRIDES.items():
+        if key in over:
+            phase2[target] = over[key]
+    if "latent_dim" in over and "hidden" not in over:
+        phase2["hidden"] = over["latent_dim"]  # keep the LSTM in the latent's space
+    windows = {"length": over.get("window_length", config["windows"]["length"]),
+               "stride": over.get("stride", config["windows"]["stride"])}
+    return {
+        "name": name,
+        "phase1": phase1,
+        "phase2": phase2,
+        "windows": windows,
+        "windows_key": f"L{windows['length']}_S{windows['stride']}",
+        "strategies": list(over.get("strategies", learning["strategies"])),
+        "seeds": list(over.get("seeds", learning["seeds"])),
+        "phase1_key": phase1_key(phase1),
+    }
+
+
+def phase1_key(phase1: dict) -> str:
+    return f"a{phase1['alpha']}_b{phase1['beta']}_z{phase1['latent_dim']}_{digest(phase1)[:6]}"
+
+
+def check_experiments(config: dict) -> None:
+    steps = config["simulation"]["sequence_steps"]
+    known = set(config["experiments"])
+    if config["reproduce"] not in known:
+        raise InputError("config: reproduce", f"{config['reproduce']!r} is not an entry of experiments")
+    for axis, names in config["ablations"].items():
+        unknown = sorted(set(names) - known)
+        if unknown:
+            raise InputError(f"config: ablations.{axis}", f"unknown experiment(s) {unknown}")
+    used = {config["reproduce"]} | {n for names in config["ablations"].values() for n in names}
+    for name in sorted(used):
+        exp = resolve(config, name)
+        where = f"config: experiments.{name}"
+        if exp["windows"]["length"] > steps:
+            raise InputError(f"{where}.window_length", f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})")
+        uses_transfer = any(s in TRANSFER_STRATEGIES for s in exp["strategies"])
+        if uses_transfer and exp["phase2"]["hidden"] != exp["phase1"]["latent_dim"]:
+            raise InputError(f"{where}", f"phase-2 hidden size {exp['phase2']['hidden']} does not fit the phase-1 latent "
+                             f"({exp['phase1']['latent_dim']}): transfer strategies {exp['strategies']} need them equal")

@@ -1,0 +1,139 @@
+"""The raw-recording layout shared by the simulated twin and real robots (see docs/raw-format.md).
+
+    <root>/dataset.yaml                                    metadata: rate, channels, objects, camera
+    <root>/sequences/<split>/<object>/<recording>/signals.parquet   time_s + the 30 channels
+    <root>/sequences/<split>/<object>/<recording>/frames.csv        frame file, time_s
+    <root>/sequences/<split>/<object>/<recording>/frames/*.png      top-down RGB frames (labelling only)
+    <root>/sequences/<split>/<object>/<recording>/truth.parquet     optional: simulator truth
+    <root>/snapshots/<split>/<object>/<recording>.png               still images of the open box
+    <root>/snapshots/<split>/<object>/truth.csv                     optional: simulator truth
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+import yaml
+
+from xmodal.core.channels import CHANNELS
+from xmodal.core.errors import InputError
+
+FORMAT_VERSION = 1
+SPLITS = ("train", "test", "untrained")
+METADATA_KEYS = ("format_version", "name", "rate_hz", "frame_rate_hz", "channels", "objects", "shape_classes", "camera", "box")
+
+
+def sequence_shard(root: Path | str, split: str, object_id: str) -> Path:
+    return Path(root) / "sequences" / split / object_id
+
+
+def snapshot_shard(root: Path | str, split: str, object_id: str) -> Path:
+    return Path(root) / "snapshots" / split / object_id
+
+
+def recording_id(split: str, object_id: str, index: int) -> str:
+    return f"{split}-{object_id}-{index:03d}"
+
+
+@contextmanager
+def atomic_directory(final: Path | str):
+    """Yield a scratch directory that replaces `final` only if the block succeeds: no partial output."""
+    final = Path(final)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=f".{final.name}.", dir=final.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    scratch.chmod(0o777 & ~umask)  # mkdtemp makes it private; the result is shared like any folder
+    try:
+        yield scratch
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(scratch, final)
+    finally:
+        if scratch.exists():
+            shutil.rmtree(scratch)
+
+
+def write_image(path: Path, rgb: np.ndarray) -> None:
+    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
+        raise OSError(f"cannot write {path}")
+
+
+def read_image(path: Path | str) -> np.ndarray:
+    """RGB uint8 image; a missing or unreadable file is an InputError naming it."""
+    bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    if bgr is None:
+        raise InputError(path, "frame is missing or not a readable image")
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def write_sequence(directory: Path, signals: pd.DataFrame, frames: list, truth: pd.DataFrame | None) -> None:
+    directory.mkdir(parents=True)
+    signals.to_parquet(directory / "signals.parquet", index=False)
+    (directory / "frames").mkdir()
+    rows = []
+    for k, (time_s, image) in enumerate(frames):
+        name = f"frames/{k:04d}.png"
+        write_image(directory / name, image)
+        rows.append({"file": name, "time_s": time_s})
+    pd.DataFrame(rows).to_csv(directory / "frames.csv", index=False)
+    if truth is not None:
+        truth.to_parquet(directory / "truth.parquet", index=False)
+
+
+def dataset_metadata(name: str, source: str, rate_hz: float, frame_rate_hz: float, objects: list[dict],
+                     shape_classes: dict, box_inner_mm: list, camera: dict) -> dict:
+    """dataset.yaml of any source: the twin, an importer, a lab's own converter."""
+    return {
+        "format_version": FORMAT_VERSION,
+        "name": name,
+        "source": source,
+        "rate_hz": rate_hz,
+        "frame_rate_hz": frame_rate_hz,
+        "channels": CHANNELS,
+        "shape_classes": shape_classes,
+        "objects": objects,
+        "box": {"inner_mm": list(box_inner_mm)},
+        "camera": camera,
+    }
+
+
+def write_metadata(path: Path | str, metadata: dict) -> None:
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(yaml.safe_dump(metadata, sort_keys=False))
+
+
+def read_metadata(path: Path | str) -> dict:
+    """Parse and check dataset.yaml; malformed metadata is an InputError naming the key."""
+    path = Path(path)
+    try:
+        meta = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise InputError(path, f"cannot read dataset metadata ({err})") from err
+    if not isinstance(meta, dict):
+        raise InputError(path, "dataset metadata must be a mapping")
+    for key in METADATA_KEYS:
+        if key not in meta:
+            raise InputError(path, f"metadata lacks the key '{key}'")
+    if meta["format_version"] != FORMAT_VERSION:
+        raise InputError(path, f"format_version {meta['format_version']!r} is not {FORMAT_VERSION}")
+    for key in ("rate_hz", "frame_rate_hz"):
+        if not isinstance(meta[key], (int, float)) or meta[key] <= 0:
+            raise InputError(path, f"'{key}' must be a positive number, got {meta[key]!r}")
+    for key, fields in (("camera", ("width_px", "height_px", "fovy_deg", "height_mm")), ("box", ("inner_mm",))):
+        if not isinstance(meta[key], dict) or any(f not in meta[key] for f in fields):
+            raise InputError(path, f"'{key}' needs {list(fields)}")
+    for i, obj in enumerate(meta["objects"] or []):
+        if not isinstance(obj, dict) or not {"id", "geometry", "size_mm", "shape_label"} <= set(obj):
+            raise InputError(path, f"objects[{i}] needs id, geometry, size_mm and shape_label")
+    for i, ch in enumerate(meta["channels"]):
+        if not isinstance(ch, dict) or not {"name", "unit", "group"} <= set(ch):
+            raise InputError(path, f"channels[{i}] needs name, unit and group")
+    return meta

@@ -1,0 +1,1 @@
+"""Helpers shared by the tests: private workflow copies, Snakemake runs, digests, a local SLURM."""

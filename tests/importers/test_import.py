@@ -1,0 +1,523 @@
+"""Importers: ROS 1 / ROS 2 bags and CSV logs -> raw format -> the data stages of the pipeline.
+
+The bags are written with rosbags' own writers. Every signal is a known function of time (linear,
+so interpolation is exact), the camera shows the object at a known pose, and the tests check the
+imported values, the quaternion -> yaw/pitch/roll conversion, the labels and the windows.
+
+`write_example_inputs` is public: it writes bags and stills at the paths that
+config/import/recordings.example.yaml names, for workflow-level tests of an imported dataset.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from rosbags.rosbag1 import Writer as Ros1Writer
+from rosbags.rosbag2 import Writer as Ros2Writer
+from rosbags.typesys import Stores, get_typestore
+from scipy.spatial.transform import Rotation
+
+from helpers.workflow import REPO, copy_workflow, snakemake, tree_digest
+from xmodal.core.channels import CHANNEL_NAMES
+from xmodal.core.errors import InputError
+from xmodal.raw.format import read_metadata, sequence_shard, snapshot_shard, write_image
+from xmodal.raw.objects import ObjectSpec, load_objects
+
+ROS_MAPPING = REPO / "config/import/rosbag-mapping.yaml"
+CSV_MAPPING = REPO / "config/import/csv-mapping.yaml"
+EXAMPLE = REPO / "config/import/recordings.example.yaml"
+OBJECTS_FILE = REPO / "config/objects.yaml"
+LABELLING = yaml.safe_load((REPO / "config/config.yaml").read_text())["labelling"]
+CAMERA = yaml.safe_load(ROS_MAPPING.read_text())["camera"]
+
+T0_NS = 1_700_000_000 * 10**9  # an epoch-like clock, as real bags have
+LATENCY_NS = 3_000_000  # receive time = header stamp + 3 ms
+SECONDS = 3.0
+# topic: (rate Hz, first sample s); the signals overlap from 0.1 s (tactile starts last)
+TIMING = {"/ft_sensor/wrench": (100, 0.0), "/ee_pose": (60, 0.05), "/tactile/forces": (40, 0.1), "/mic/rms": (50, 0.02),
+          "/camera/top/image_raw": (20, 0.0)}
+SPAN_START = 0.1
+ANGLES = {"ee_yaw": (10.0, 5.0), "ee_pitch": (-5.0, 3.0), "ee_roll": (170.0, 10.0)}  # roll crosses 180 deg at t = 1 s
+WOOD, BLUE = (199, 158, 112), (26, 56, 217)  # the twin's box floor and object colours (sim/scene.py)
+WINDOW, STRIDE = 20, 10
+
+
+def expected(channel: str, t: np.ndarray) -> np.ndarray:
+    """The true value of a channel at t seconds after T0: linear in time, a different line per channel."""
+    if channel in ANGLES:
+        a, b = ANGLES[channel]
+    else:
+        i = CHANNEL_NAMES.index(channel)
+        a, b = 1.0 + i, 0.25 * (i % 7) - 0.5
+    return a + b * np.asarray(t, dtype=float)
+
+
+def object_pose(t: float, variant: int) -> tuple[float, float, float]:
+    """x_mm, y_mm, theta_deg of the object at time t: a slow slide and turn, different per recording."""
+    return -8.0 + 3.0 * variant + 4.0 * t, 5.0 - 3.0 * t, 20.0 + 25.0 * variant + 15.0 * t
+
+
+def top_view(obj: ObjectSpec, x: float, y: float, theta_deg: float) -> np.ndarray:
+    """The camera's view of the object at (x, y, theta) on the box floor, outline on its centre plane."""
+    h, w = CAMERA["height_px"], CAMERA["width_px"]
+    focal = (h / 2) / np.tan(np.radians(CAMERA["fovy_deg"]) / 2)
+    depth = CAMERA["height_mm"] - obj.height_mm / 2
+    if obj.is_sphere:
+        a = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+        outline = obj.size_mm[0] / 2 * np.stack([np.cos(a), np.sin(a)], axis=1)
+    else:
+        half = np.array([obj.size_mm[0], obj.size_mm[1]]) / 2
+        outline = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * half
+        c, s = np.cos(np.radians(theta_deg)), np.sin(np.radians(theta_deg))
+        outline = outline @ np.array([[c, s], [-s, c]])
+    points = outline + [x, y]
+    uv = np.stack([points[:, 0] / depth * focal + (w - 1) / 2, -points[:, 1] / depth * focal + (h - 1) / 2], axis=1)
+    image = np.full((h, w, 3), WOOD, np.uint8)
+    cv2.fillPoly(image, [np.round(uv * 16).astype(np.int32)], BLUE, lineType=cv2.LINE_AA, shift=4)
+    return image
+
+
+def sample_times(topic: str, seconds: float) -> np.ndarray:
+    rate, first = TIMING[topic]
+    return first + np.arange(int(np.floor((seconds - first) * rate + 1e-9)) + 1) / rate
+
+
+def ns(t: float) -> int:
+    return T0_NS + round(t * 1e9)
+
+
+class Messages:
+    """Builds the messages of one recording with a ROS 1 or ROS 2 typestore."""
+
+    def __init__(self, ros1: bool):
+        self.ros1 = ros1
+        self.store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+        self.types = self.store.types
+
+    def header(self, stamp_ns: int):
+        stamp = self.types["builtin_interfaces/msg/Time"](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9)
+        extra = {"seq": 0} if self.ros1 else {}
+        return self.types["std_msgs/msg/Header"](stamp=stamp, frame_id="box", **extra)
+
+    def wrench(self, stamp_ns: int, t: float):
+        v = self.types["geometry_msgs/msg/Vector3"]
+        f = [float(expected(c, t)) for c in ("ft_fx", "ft_fy", "ft_fz", "ft_tx", "ft_ty", "ft_tz")]
+        wrench = self.types["geometry_msgs/msg/Wrench"](force=v(x=f[0], y=f[1], z=f[2]), torque=v(x=f[3], y=f[4], z=f[5]))
+        return self.types["geometry_msgs/msg/WrenchStamped"](header=self.header(stamp_ns), wrench=wrench)
+
+    def pose(self, stamp_ns: int, t: float):
+        x, y, z = (float(expected(c, t)) / 1000 for c in ("ee_x", "ee_y", "ee_z"))  # metres in the bag
+        q = Rotation.from_euler("ZYX", [float(expected(c, t)) for c in ANGLES], degrees=True).as_quat()
+        pose = self.types["geometry_msgs/msg/Pose"](position=self.types["geometry_msgs/msg/Point"](x=x, y=y, z=z),
+                                                    orientation=self.types["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3]))
+        return self.types["geometry_msgs/msg/PoseStamped"](header=self.header(stamp_ns), pose=pose)
+
+    def array(self, values: list[float]):
+        layout = self.types["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
+        return self.types["std_msgs/msg/Float32MultiArray"](layout=layout, data=np.array(values, dtype=np.float32))
+
+    def image(self, stamp_ns: int, rgb: np.ndarray, encoding: str = "rgb8"):
+        h, w, _ = rgb.shape
+        return self.types["sensor_msgs/msg/Image"](header=self.header(stamp_ns), height=h, width=w, encoding=encoding,
+                                                   is_bigendian=0, step=w * 3, data=rgb.reshape(-1).copy())
+
+    def recording(self, obj: ObjectSpec, seconds: float = SECONDS, variant: int = 0) -> dict:
+        """topic -> (message type, [(receive ns, message)]): what the example mapping expects."""
+        tactile = [c for c in CHANNEL_NAMES if c.startswith("tactile")]
+        out = {}
+        stamped = {"/ft_sensor/wrench": ("geometry_msgs/msg/WrenchStamped", self.wrench),
+                   "/ee_pose": ("geometry_msgs/msg/PoseStamped", self.pose)}
+        for topic, (msgtype, make) in stamped.items():
+            out[topic] = (msgtype, [(ns(t) + LATENCY_NS, make(ns(t), t)) for t in sample_times(topic, seconds)])
+        for topic, channels in (("/tactile/forces", tactile), ("/mic/rms", ["mic_1", "mic_2"])):  # no header: receive time
+            out[topic] = ("std_msgs/msg/Float32MultiArray",
+                          [(ns(t), self.array([float(expected(c, t)) for c in channels])) for t in sample_times(topic, seconds)])
+        out["/camera/top/image_raw"] = ("sensor_msgs/msg/Image", [
+            (ns(t) + LATENCY_NS, self.image(ns(t), top_view(obj, *object_pose(t, variant))))
+            for t in sample_times("/camera/top/image_raw", seconds)])
+        return out
+
+
+def write_bag(path: Path, topics: dict, ros1: bool) -> Path:
+    """Write `topics` (from Messages.recording) as a ROS 1 .bag file or a ROS 2 bag folder."""
+    messages = Messages(ros1)
+    writer = Ros1Writer(path) if ros1 else Ros2Writer(path, version=9)
+    serialize = messages.store.serialize_ros1 if ros1 else messages.store.serialize_cdr
+    with writer:
+        for topic, (msgtype, items) in topics.items():
+            connection = writer.add_connection(topic, msgtype, typestore=messages.store)
+            for receive_ns, msg in items:
+                writer.write(connection, receive_ns, serialize(msg, msgtype))
+    return path
+
+
+def write_stills(folder: Path, obj: ObjectSpec, count: int) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    for k in range(count):
+        write_image(folder / f"still_{k}.png", top_view(obj, *object_pose(0.5 * k, k + 1)))
+
+
+def write_example_inputs(root: Path | str, seconds: float = SECONDS, stills: int = 2) -> Path:
+    """Bags (.bag -> ROS 1, folder -> ROS 2) and stills at the paths the example recordings file names,
+    under `root`, plus root/recordings.yaml: the example with objects_file pointing at config/objects.yaml."""
+    root = Path(root)
+    spec = yaml.safe_load(EXAMPLE.read_text())
+    spec["objects_file"] = str(OBJECTS_FILE)
+    objects = load_objects(OBJECTS_FILE)
+    for k, entry in enumerate(spec["sequences"]):
+        path = root / entry["path"]
+        path.parent.mkdir(parents=True, exist_ok=True)
+        ros1 = path.suffix == ".bag"
+        write_bag(path, Messages(ros1).recording(objects.get(entry["object"]), seconds, variant=k % 3), ros1)
+    for entry in spec["snapshots"]:
+        write_stills(root / Path(entry["images"]).parent, objects.get(entry["object"]), stills)
+    (root / "recordings.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
+    return root / "recordings.yaml"
+
+
+def run_data_stages(raw: Path, work: Path, train_objects: list[str], test_objects: list[str], snapshot_splits: dict) -> dict:
+    """What the workflow does after the raw data exists (workflow/scripts/*.py), on one dataset."""
+    from xmodal.datasets.snapshots import build_snapshot_set
+    from xmodal.datasets.windows import make_windows
+    from xmodal.ingest.scaling import fit_scalers
+    from xmodal.ingest.signals import ingest_shard
+    from xmodal.label.labelling import label_frames, label_snapshots
+
+    meta_path = raw / "dataset.yaml"
+    meta = read_metadata(meta_path)
+    paths = {}
+    for split, objects in (("train", train_objects), ("test", test_objects)):
+        for oid in objects:
+            shard = sequence_shard(raw, split, oid)
+            sig, lab = work / f"signals/{split}/{oid}.parquet", work / f"labels/{split}/{oid}.parquet"
+            ingest_shard(shard, meta_path, meta, sig, 50)
+            label_frames(shard, meta, oid, LABELLING, lab)
+            paths.setdefault(split, []).append((sig, lab))
+    scalers = fit_scalers([s for s, _ in paths["train"]], work / "scalers.json", 0.2, 0.8)
+    windows = {split: make_windows([s for s, _ in pairs], [lab for _, lab in pairs], scalers, WINDOW, STRIDE, meta["frame_rate_hz"],
+                                   work / f"windows/{split}.npz") for split, pairs in paths.items()}
+    snapshots = {}
+    for split, objects in snapshot_splits.items():
+        shards = [snapshot_shard(raw, split, oid) for oid in objects]
+        labels = [work / f"snapshot_labels/{split}/{oid}.parquet" for oid in objects]
+        for shard, lab, oid in zip(shards, labels, objects):
+            label_snapshots(shard, meta, oid, LABELLING, lab)
+        snapshots[split] = build_snapshot_set(shards, labels, work / f"snapshots/{split}.npz")
+    return {"windows": windows, "snapshots": snapshots}
+
+
+def check_recording(rec: Path, variant: int, obj_id: str, labels: pd.DataFrame | None = None) -> None:
+    """Imported signals equal the known functions of time; frames are 10 Hz on the same clock."""
+    signals = pd.read_parquet(rec / "signals.parquet")
+    t = signals["time_s"].to_numpy()
+    assert np.allclose(np.diff(t), 1 / 50) and t[0] == 0
+    for channel in CHANNEL_NAMES:
+        assert np.allclose(signals[channel], expected(channel, SPAN_START + t), rtol=1e-6, atol=1e-4), channel
+    assert signals["ee_roll"].max() > 185  # unwrapped across 180 deg, no jump to -180
+    frames = pd.read_csv(rec / "frames.csv")
+    assert np.allclose(frames["time_s"], 0.1 * np.arange(len(frames)), atol=1e-6)
+    assert frames["time_s"].iloc[-1] < t[-1] + 1 / 50 and len(frames) >= 25
+    if labels is not None:
+        rows = labels[labels["recording"] == rec.name]
+        truth = np.array([object_pose(SPAN_START + s, variant) for s in rows["time_s"]])
+        assert np.abs(rows["x_mm"] - truth[:, 0]).max() < 1.0 and np.abs(rows["y_mm"] - truth[:, 1]).max() < 1.0
+        if obj_id.startswith("prism"):
+            turn = (rows["theta_deg"].to_numpy() - truth[:, 2] + 90) % 180 - 90
+            assert np.abs(turn).max() < 3.0
+
+
+# --- ROS 1 and ROS 2 bags through the data stages --------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def imported(tmp_path_factory):
+    """The example recordings (ROS 1 and ROS 2 bags mixed) imported through the CLI."""
+    from xmodal.cli import main
+
+    root = tmp_path_factory.mktemp("import")
+    recordings = write_example_inputs(root / "lab")
+    before = tree_digest(root / "lab")
+    out = root / "raw" / "lab"
+    assert main(["import-rosbag", "--mapping", str(ROS_MAPPING), "--recordings", str(recordings), "--out", str(out)]) == 0
+    assert tree_digest(root / "lab") == before  # inputs untouched
+    return root, out
+
+
+def test_rosbag_import_writes_the_raw_format(imported):
+    _, out = imported
+    meta = read_metadata(out / "dataset.yaml")
+    assert meta["source"] == "rosbag" and meta["name"] == "lab" and meta["rate_hz"] == 50 and meta["frame_rate_hz"] == 10
+    assert [o["id"] for o in meta["objects"]] == ["prism_wood", "sphere_small", "u_sphere_medium"]
+    assert meta["camera"] == CAMERA and meta["box"] == {"inner_mm": [87.4, 107.4, 57.4]}
+    assert sorted(p.name for p in sequence_shard(out, "train", "prism_wood").iterdir()) == ["train-prism_wood-000", "train-prism_wood-001"]
+    assert (sequence_shard(out, "test", "sphere_small") / "test-sphere_small-extra").is_dir()
+    assert sorted(p.name for p in snapshot_shard(out, "test", "prism_wood").iterdir()) == ["still_0.png", "still_1.png"]
+    check_recording(sequence_shard(out, "train", "prism_wood") / "train-prism_wood-001", 1, "prism_wood")  # ROS 1
+    check_recording(sequence_shard(out, "train", "sphere_small") / "train-sphere_small-000", 0, "sphere_small")  # ROS 2
+
+
+def test_imported_bags_run_through_the_data_stages(imported):
+    root, out = imported
+    work = root / "interim"
+    objects = ["prism_wood", "sphere_small"]
+    result = run_data_stages(out, work, objects, objects, {"train": objects, "test": objects})
+    labels = pd.read_parquet(work / "labels/train/prism_wood.parquet")
+    check_recording(sequence_shard(out, "train", "prism_wood") / "train-prism_wood-000", 0, "prism_wood", labels)
+    check_recording(sequence_shard(out, "train", "prism_wood") / "train-prism_wood-001", 1, "prism_wood", labels)
+    steps = len(pd.read_parquet(out / "sequences/train/prism_wood/train-prism_wood-000/signals.parquet"))
+    train = result["windows"]["train"]
+    assert train["X"].shape == (4 * ((steps - WINDOW) // STRIDE + 1), WINDOW, 30)
+    assert np.isfinite(train["X"]).all() and np.isfinite(train["y"]).all()
+    assert result["snapshots"]["train"]["images"].shape == (4, 96, 96, 3)
+    # the untrained split ingests and labels as well
+    meta = read_metadata(out / "dataset.yaml")
+    from xmodal.ingest.signals import ingest_shard
+    from xmodal.label.labelling import label_frames
+
+    shard = sequence_shard(out, "untrained", "u_sphere_medium")
+    ingest_shard(shard, out / "dataset.yaml", meta, work / "u.parquet", 50)
+    assert len(label_frames(shard, meta, "u_sphere_medium", LABELLING, work / "u_labels.parquet")) >= 25
+
+
+# --- CSV logs ---------------------------------------------------------------------------------
+
+
+def write_csv_recording(path: Path, obj: ObjectSpec, variant: int, seconds: float = SECONDS) -> None:
+    """A CSV log at 100 Hz with the columns of config/import/csv-mapping.yaml, and its frames folder."""
+    mapping = yaml.safe_load(CSV_MAPPING.read_text())
+    t = np.arange(int(seconds * 100) + 1) / 100
+    table = {"t": 1.7e9 + t}
+    for channel, spec in mapping["columns"].items():
+        column, scale = (spec, 1.0) if isinstance(spec, str) else (spec["column"], spec.get("scale", 1.0))
+        table[column] = expected(channel, t) / scale
+    quat = Rotation.from_euler("ZYX", np.stack([expected(c, t) for c in ANGLES], axis=1), degrees=True).as_quat()
+    table.update(dict(zip(mapping["quaternion"]["columns"], quat.T)))
+    pd.DataFrame(table).to_csv(path, index=False)
+    frames = path.with_suffix("")
+    frames.mkdir()
+    ft = np.arange(0.0, seconds + 1e-9, 1 / 30)  # a 30 Hz camera, thinned to about 10 Hz
+    for k, s in enumerate(ft):
+        write_image(frames / f"img_{k:03d}.png", top_view(obj, *object_pose(s, variant)))
+    pd.DataFrame({"file": [f"img_{k:03d}.png" for k in range(len(ft))], "t": 1.7e9 + ft}).to_csv(frames / "frames.csv", index=False)
+
+
+def test_csv_import_runs_through_the_data_stages(tmp_path):
+    from xmodal.cli import main
+
+    objects = load_objects(OBJECTS_FILE)
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    sequences = []
+    for k, oid in enumerate(["prism_wood", "sphere_small"]):
+        write_csv_recording(logs / f"{oid}.csv", objects.get(oid), k)
+        write_stills(logs / "stills" / oid, objects.get(oid), 2)
+        sequences.append({"split": "train", "object": oid, "path": f"logs/{oid}.csv"})
+    snapshots = [{"split": "train", "object": oid, "images": f"logs/stills/{oid}/*.png"} for oid in ["prism_wood", "sphere_small"]]
+    recordings = tmp_path / "recordings.yaml"
+    recordings.write_text(yaml.safe_dump({"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": sequences, "snapshots": snapshots}))
+    out = tmp_path / "raw"
+    assert main(["import-csv", "--mapping", str(CSV_MAPPING), "--recordings", str(recordings), "--out", str(out)]) == 0
+    assert read_metadata(out / "dataset.yaml")["source"] == "csv"
+    rec = sequence_shard(out, "train", "prism_wood") / "train-prism_wood-000"
+    signals = pd.read_parquet(rec / "signals.parquet")
+    for channel in CHANNEL_NAMES:
+        assert np.allclose(signals[channel], expected(channel, signals["time_s"]), rtol=1e-6, atol=1e-5), channel
+    frame_times = pd.read_csv(rec / "frames.csv")["time_s"].to_numpy()
+    assert np.all(np.diff(frame_times) > 0.075) and np.all(np.diff(frame_times) < 0.11) and len(frame_times) >= 25
+    result = run_data_stages(out, tmp_path / "interim", ["prism_wood", "sphere_small"], [], {"train": ["prism_wood"]})
+    assert result["windows"]["train"]["X"].shape[1:] == (WINDOW, 30)
+    labels = pd.read_parquet(tmp_path / "interim/labels/train/prism_wood.parquet")
+    truth = np.array([object_pose(s, 0) for s in labels["time_s"]])
+    assert np.abs(labels["x_mm"] - truth[:, 0]).max() < 1.0
+
+
+# --- bad bags and bad mappings ----------------------------------------------------------------
+
+
+def swap_stamps(topics: dict, topic: str, i: int) -> None:
+    items = topics[topic][1]
+    (_, m1), (_, m2) = items[i], items[i + 1]
+    m1.header.stamp, m2.header.stamp = m2.header.stamp, m1.header.stamp
+
+
+def bad_encoding(topics: dict, ros1: bool) -> None:
+    for _, msg in topics["/camera/top/image_raw"][1]:
+        msg.encoding = "16UC1"
+
+
+def wrong_type(topics: dict, ros1: bool) -> None:
+    topics["/ft_sensor/wrench"] = topics["/ee_pose"]
+
+
+BAD_BAGS = {  # case -> (how to spoil the recording, words the error must contain)
+    "missing_topic": (lambda topics, ros1: topics.pop("/tactile/forces"), ["'/tactile/forces'", "not in the bag"]),
+    "wrong_type": (wrong_type, ["'/ft_sensor/wrench'", "PoseStamped", "expects geometry_msgs/msg/WrenchStamped"]),
+    "empty_topic": (lambda topics, ros1: topics["/mic/rms"][1].clear(), ["'/mic/rms'", "no messages"]),
+    "empty_bag": (lambda topics, ros1: [items.clear() for _, items in topics.values()], ["no messages"]),
+    "out_of_order": (lambda topics, ros1: swap_stamps(topics, "/ft_sensor/wrench", 10), ["'/ft_sensor/wrench'", "out of order"]),
+    "bad_encoding": (bad_encoding, ["'/camera/top/image_raw'", "16UC1"]),
+    "camera_stops_early": (lambda topics, ros1: drop_second_half(topics["/camera/top/image_raw"][1]),
+                           ["'/camera/top/image_raw'", "the camera stops"]),
+}
+
+
+def drop_second_half(items: list) -> None:
+    del items[len(items) // 2:]
+
+
+def one_recording(tmp_path: Path, bag: Path) -> Path:
+    recordings = tmp_path / "recordings.yaml"
+    recordings.write_text(yaml.safe_dump({"name": "bad", "objects_file": str(OBJECTS_FILE),
+                                          "sequences": [{"split": "train", "object": "prism_wood", "path": bag.name}]}))
+    return recordings
+
+
+def expect_import_error(tmp_path: Path, bag: Path, words: list[str], mapping: Path = ROS_MAPPING) -> str:
+    from xmodal.importers import import_rosbag
+
+    out = tmp_path / "raw"
+    with pytest.raises(InputError) as err:
+        import_rosbag(mapping, one_recording(tmp_path, bag), out)
+    message = str(err.value)
+    assert str(bag) in message, message
+    for word in words:
+        assert word in message, message
+    assert not out.exists() and not list(tmp_path.glob(".raw.*"))  # no partial output
+    return message
+
+
+@pytest.mark.parametrize("ros1", [False, True], ids=["ros2", "ros1"])
+@pytest.mark.parametrize("case", sorted(BAD_BAGS))
+def test_bad_bags_name_the_bag_and_topic(tmp_path, case, ros1):
+    spoil, words = BAD_BAGS[case]
+    topics = Messages(ros1).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0)
+    spoil(topics, ros1)
+    bag = write_bag(tmp_path / ("rec.bag" if ros1 else "rec"), topics, ros1)
+    expect_import_error(tmp_path, bag, words)
+
+
+def test_unknown_message_type(tmp_path):
+    """A ROS 2 bag without a definition of the F/T topic's type (and no such type in the default store)."""
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0)
+    bag = write_bag(tmp_path / "rec", topics, ros1=False)
+    with sqlite3.connect(bag / "rec.db3") as db:
+        db.execute("DELETE FROM message_definitions WHERE topic_type = 'geometry_msgs/msg/WrenchStamped'")
+    expect_import_error(tmp_path, bag, ["'/ft_sensor/wrench'", "unknown"])
+
+
+@pytest.mark.parametrize("name", ["garbage.bag", "truncated.bag", "garbage_ros2"])
+def test_corrupt_bags_name_the_file(tmp_path, name):
+    bag = tmp_path / name
+    if name == "truncated.bag":
+        write_bag(bag, Messages(True).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0), ros1=True)
+        bag.write_bytes(bag.read_bytes()[: bag.stat().st_size // 2])
+    elif name == "garbage.bag":
+        bag.write_bytes(b"not a bag" * 100)
+    else:
+        bag.mkdir()
+        (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: [")
+    expect_import_error(tmp_path, bag, [])
+
+
+def edited_mapping(tmp_path: Path, edit) -> Path:
+    mapping = yaml.safe_load(ROS_MAPPING.read_text())
+    edit(mapping)
+    path = tmp_path / "mapping.yaml"
+    path.write_text(yaml.safe_dump(mapping))
+    return path
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].pop("ft_tz"), ["'ft_tz'", "not fed"]),
+    (lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].update(mic_2="wrench.force.x"), ["'mic_2'", "fed twice"]),
+    (lambda m: m["topics"]["/ee_pose"].update(feilds={}), ["feilds", "unknown key"]),
+    (lambda m: m.update(image={"topic": "/cam", "type": "sensor_msgs/msg/PointCloud2"}), ["image.type"]),
+], ids=["missing_channel", "duplicate_channel", "unknown_key", "image_type"])
+def test_bad_mappings_name_the_file_and_channel(tmp_path, edit, words):
+    from xmodal.importers.rosbag import load_rosbag_mapping
+
+    path = edited_mapping(tmp_path, edit)
+    with pytest.raises(InputError) as err:
+        load_rosbag_mapping(path)
+    assert str(path) in str(err.value) and all(w in str(err.value) for w in words), str(err.value)
+
+
+def test_duplicate_yaml_keys_fail(tmp_path):
+    from xmodal.importers.csv import load_csv_mapping
+
+    path = tmp_path / "mapping.yaml"
+    path.write_text(CSV_MAPPING.read_text().replace("  ft_fy: fy\n", "  ft_fy: fy\n  ft_fy: fz\n"))
+    with pytest.raises(InputError, match="duplicate key 'ft_fy'"):
+        load_csv_mapping(path)
+
+
+def test_output_folder_is_never_an_input_or_a_stranger(tmp_path):
+    from xmodal.importers import import_rosbag
+
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0)
+    bag = write_bag(tmp_path / "rec", topics, ros1=False)
+    recordings = one_recording(tmp_path, bag)
+    with pytest.raises(InputError, match="holds the input"):
+        import_rosbag(ROS_MAPPING, recordings, tmp_path)
+    with pytest.raises(InputError, match="inside the input"):
+        import_rosbag(ROS_MAPPING, recordings, bag / "raw")
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "notes.txt").write_text("keep me")
+    with pytest.raises(InputError, match="not a raw dataset"):
+        import_rosbag(ROS_MAPPING, recordings, tmp_path / "other")
+    assert (tmp_path / "other" / "notes.txt").read_text() == "keep me"
+
+
+def test_cli_reports_a_bad_bag_and_exits_1(tmp_path):
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0)
+    topics.pop("/tactile/forces")
+    bag = write_bag(tmp_path / "rec", topics, ros1=False)
+    result = subprocess.run([sys.executable, "-m", "xmodal.cli", "import-rosbag", "--mapping", str(ROS_MAPPING),
+                             "--recordings", str(one_recording(tmp_path, bag)), "--out", str(tmp_path / "raw")],
+                            check=False, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 1
+    assert "xmodal: bad input:" in result.stderr and "'/tactile/forces'" in result.stderr and str(bag) in result.stderr
+    assert "Traceback" not in result.stderr and not (tmp_path / "raw").exists()
+
+
+@pytest.mark.slow
+def test_the_whole_dag_runs_on_imported_bags(imported, tmp_path):
+    """data.source path on the imported ROS 1 + ROS 2 dataset: every rule of `all`, quick settings."""
+    _, out = imported
+    workdir = copy_workflow(tmp_path / "wf")
+    lab = tmp_path / "lab.yaml"
+    lab.write_text(yaml.safe_dump({
+        "dataset": "lab",
+        "data": {"source": "path", "path": str(out), "objects": ["prism_wood", "sphere_small", "u_sphere_medium"]},
+        "learning": {"strategies": ["head", "none"]},  # transfer and baseline; the other strategies add nothing here
+    }))
+    before = tree_digest(out)
+    result = snakemake(workdir, "--cores", "2", "all", "--configfile", "config/quick.yaml", str(lab))
+    assert result.returncode == 0, result.stderr[-4000:]
+    assert tree_digest(out) == before  # the user's folder is only read
+    results = workdir / "results/lab/reproduction"
+    assert (results / "evaluation/summary.json").is_file() and (results / "figures/latent_pca.png").stat().st_size > 10_000
+    online = pd.read_csv(results / "online/errors.csv")
+    assert set(online["output"]) == {"raw", "lowpass", "tracked"}
+    assert not (workdir / "data/raw").exists() and not (workdir / "results/lab/label_audit").exists()
+
+
+def test_angles_agree_across_recordings_that_start_either_side_of_180():
+    from xmodal.importers.mapping import quaternion_to_ypr
+
+    def quats(rolls):
+        return Rotation.from_euler("ZYX", np.column_stack([np.zeros_like(rolls), np.zeros_like(rolls), rolls]), degrees=True).as_quat()
+
+    up, down = np.linspace(178.0, 186.0, 20), np.linspace(183.0, 175.0, 20)
+    for rolls in (up, down):
+        roll = quaternion_to_ypr(quats(rolls), (0.0, 0.0, 180.0))[:, 2]
+        np.testing.assert_allclose(roll, rolls, atol=1e-6)  # continuous and on the same side, whatever the start
+    assert quaternion_to_ypr(quats(up), (0.0, 0.0, 0.0))[:, 2].max() < 0  # default centre: the nearest turn to 0

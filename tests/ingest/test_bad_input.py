@@ -1,0 +1,168 @@
+"""Every kind of bad input gets an InputError naming the file and the problem, with no partial output."""
+
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from helpers.workflow import tree_digest
+from xmodal.core.errors import InputError
+from xmodal.datasets.windows import make_windows
+from xmodal.ingest.scaling import fit_scalers
+from xmodal.ingest.signals import ingest_shard
+from xmodal.label.labelling import label_frames, label_snapshots
+from xmodal.raw.format import read_metadata, sequence_shard, snapshot_shard
+
+OBJ = "prism_wood"
+
+
+def recording(root):
+    return next(sequence_shard(root, "train", OBJ).iterdir())
+
+
+def ingest(root, out):
+    meta_path = root / "dataset.yaml"
+    return ingest_shard(sequence_shard(root, "train", OBJ), meta_path, read_metadata(meta_path), out, 50)
+
+
+def rewrite_signals(root, change):
+    path = recording(root) / "signals.parquet"
+    frame = pd.read_parquet(path)
+    change(frame).to_parquet(path, index=False)
+    return path
+
+
+def expect_failure(root, tmp_path, match, action=None):
+    """Run ingestion (or `action`), expect InputError matching `match`; no output, raw untouched."""
+    out = tmp_path / "out.parquet"
+    before = tree_digest(root)
+    with pytest.raises(InputError, match=match) as info:
+        (action or (lambda: ingest(root, out)))()
+    assert not out.exists()
+    assert tree_digest(root) == before
+    return info.value
+
+
+def test_clean_recording_ingests(raw_copy, tmp_path):
+    table = ingest(raw_copy, tmp_path / "ok.parquet")
+    assert len(table) == 300 and np.allclose(np.diff(table["time_s"]), 0.02)
+
+
+def test_truncated_parquet(raw_copy, tmp_path):
+    path = recording(raw_copy) / "signals.parquet"
+    path.write_bytes(path.read_bytes()[:300])
+    err = expect_failure(raw_copy, tmp_path, "not a readable Parquet")
+    assert err.where == str(path)
+
+
+def test_missing_channel(raw_copy, tmp_path):
+    path = rewrite_signals(raw_copy, lambda f: f.drop(columns=["ft_fz"]))
+    err = expect_failure(raw_copy, tmp_path, r"missing channel column\(s\) \['ft_fz'\]")
+    assert err.where == str(path)
+
+
+def test_nan(raw_copy, tmp_path):
+    def poison(frame):
+        frame.loc[42, "tactile_s2_u3"] = np.nan
+        return frame
+
+    rewrite_signals(raw_copy, poison)
+    expect_failure(raw_copy, tmp_path, "NaN/inf.*tactile_s2_u3.*row 42")
+
+
+def test_non_monotonic_time(raw_copy, tmp_path):
+    def swap(frame):
+        frame.loc[10, "time_s"], frame.loc[11, "time_s"] = frame.loc[11, "time_s"], frame.loc[10, "time_s"]
+        return frame
+
+    rewrite_signals(raw_copy, swap)
+    expect_failure(raw_copy, tmp_path, "not strictly increasing")
+
+
+def test_wrong_rate(raw_copy, tmp_path):
+    rewrite_signals(raw_copy, lambda f: f.assign(time_s=f["time_s"] / 2))  # really 100 Hz
+    expect_failure(raw_copy, tmp_path, "sampling rate 100.00 Hz does not match the declared 50")
+
+
+def test_gap_in_timestamps(raw_copy, tmp_path):
+    rewrite_signals(raw_copy, lambda f: f.assign(time_s=f["time_s"] + (f.index >= 150) * 1.0))
+    expect_failure(raw_copy, tmp_path, "gap of 1.020 s")
+
+
+def test_other_declared_rate_is_resampled(raw_copy, tmp_path):
+    meta = yaml.safe_load((raw_copy / "dataset.yaml").read_text())
+    meta["rate_hz"] = 100
+    (raw_copy / "dataset.yaml").write_text(yaml.safe_dump(meta))
+    rewrite_signals(raw_copy, lambda f: f.assign(time_s=f["time_s"] / 2))
+    table = ingest(raw_copy, tmp_path / "ok.parquet")
+    assert len(table) == 150 and np.allclose(np.diff(table["time_s"]), 0.02)
+
+
+def test_malformed_metadata(raw_copy, tmp_path):
+    meta = yaml.safe_load((raw_copy / "dataset.yaml").read_text())
+    del meta["rate_hz"]
+    (raw_copy / "dataset.yaml").write_text(yaml.safe_dump(meta))
+    expect_failure(raw_copy, tmp_path, "lacks the key 'rate_hz'", lambda: read_metadata(raw_copy / "dataset.yaml"))
+    (raw_copy / "dataset.yaml").write_text("rate_hz: [unclosed")
+    expect_failure(raw_copy, tmp_path, "cannot read dataset metadata", lambda: read_metadata(raw_copy / "dataset.yaml"))
+
+
+def test_metadata_channel_with_wrong_unit(raw_copy, tmp_path):
+    meta = yaml.safe_load((raw_copy / "dataset.yaml").read_text())
+    meta["channels"][6]["unit"] = "kgf"
+    (raw_copy / "dataset.yaml").write_text(yaml.safe_dump(meta))
+    expect_failure(raw_copy, tmp_path, "'ft_fx' has unit 'kgf'")
+
+
+def test_missing_frame_file(raw_copy, tmp_path):
+    frame = recording(raw_copy) / "frames/0007.png"
+    frame.unlink()
+    assert expect_failure(raw_copy, tmp_path, "does not exist").where == str(frame)
+
+
+def label(root, out):
+    return label_frames(sequence_shard(root, "train", OBJ), read_metadata(root / "dataset.yaml"), OBJ,
+                           {"hsv_lower": [100, 120, 40], "hsv_upper": [130, 255, 255], "min_area_px": 12}, out)
+
+
+def test_unreadable_frame(raw_copy, tmp_path):
+    frame = recording(raw_copy) / "frames/0003.png"
+    frame.write_bytes(b"not a png at all")
+    err = expect_failure(raw_copy, tmp_path, "not a readable image", lambda: label(raw_copy, tmp_path / "out.parquet"))
+    assert err.where == str(frame)
+
+
+def test_frame_without_the_object(raw_copy, tmp_path):
+    frame = recording(raw_copy) / "frames/0005.png"
+    shutil.copy(frame, tmp_path / "keep.png")
+    import cv2
+
+    image = cv2.imread(str(frame))
+    image[:] = (80, 150, 200)  # wood-coloured, no blue blob
+    cv2.imwrite(str(frame), image)
+    err = expect_failure(raw_copy, tmp_path, r"no object found in 1 frame\(s\)", lambda: label(raw_copy, tmp_path / "out.parquet"))
+    assert err.where == str(frame)
+
+
+def test_snapshot_without_the_object(raw_copy, tmp_path):
+    import cv2
+
+    shard = snapshot_shard(raw_copy, "train", OBJ)
+    victim = sorted(shard.glob("*.png"))[0]
+    cv2.imwrite(str(victim), np.full((96, 96, 3), 200, np.uint8))
+    params = {"hsv_lower": [100, 120, 40], "hsv_upper": [130, 255, 255], "min_area_px": 12}
+    expect_failure(raw_copy, tmp_path, "no object found", lambda: label_snapshots(shard, read_metadata(raw_copy / "dataset.yaml"), OBJ, params, tmp_path / "out.parquet"))
+
+
+def test_sequence_shorter_than_a_window(raw_copy, tmp_path):
+    signals = ingest(raw_copy, tmp_path / "signals" / f"{OBJ}.parquet")
+    labels = label(raw_copy, tmp_path / "labels" / f"{OBJ}.parquet")
+    scalers = fit_scalers([tmp_path / "signals" / f"{OBJ}.parquet"], tmp_path / "scalers.json", 0.2, 0.8)
+    out = tmp_path / "windows.npz"
+    with pytest.raises(InputError, match=r"300 steps .* shorter than one window \(400 steps\)") as info:
+        make_windows([tmp_path / "signals" / f"{OBJ}.parquet"], [tmp_path / "labels" / f"{OBJ}.parquet"], scalers, 400, 50, 10, out)
+    assert info.value.where == signals["source"].iloc[0]
+    assert not out.exists()
+    assert len(labels) == 60

@@ -1,0 +1,160 @@
+"""Online recognition: the paper's low-pass filter, the tracker, streaming = batch, bad samples."""
+
+import numpy as np
+import pytest
+import torch
+
+from xmodal.core import targets as tg
+from xmodal.core.channels import CHANNEL_NAMES
+from xmodal.ingest.scaling import normalise
+from xmodal.learn.models.haptic import HapticLSTM
+from xmodal.online.filters import LowPass, ShapeFilter, Tracker
+from xmodal.online.recogniser import Recognizer
+
+META = {"box": {"inner_mm": [87.4, 107.4, 57.4]},
+        "shape_classes": {"prism": 0.2, "cylinder": 0.35, "large_sphere": 0.5, "medium_sphere": 0.65, "small_sphere": 0.8}}
+VALUES = list(META["shape_classes"].values())
+
+
+def test_lowpass_matches_the_papers_equation_by_hand():
+    f = LowPass()
+    outputs = [float(f(np.array([v]))[0]) for v in (10.0, 0.0, 0.0, 20.0)]
+    # t0: past filled with 10 -> 10; t1: .4*0 + .3*10 + .2*10 + .1*10 = 6
+    # t2: .4*0 + .3*6 + .2*10 + .1*10 = 4.8; t3: .4*20 + .3*4.8 + .2*6 + .1*10 = 11.64
+    assert outputs == pytest.approx([10.0, 6.0, 4.8, 11.64])
+
+
+def test_tracker_converges_on_a_constant_and_rejects_an_outlier():
+    tracker = Tracker(VALUES)
+    truth = np.array([12.0, -20.0, np.sin(np.radians(60)), np.cos(np.radians(60)), 0.35])
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        out = tracker.step(truth + rng.normal(0, [8, 8, 0.2, 0.2, 0.05]))
+    assert out["x_mm"] == pytest.approx(12.0, abs=5) and out["y_mm"] == pytest.approx(-20.0, abs=5)  # raw noise: 8 mm
+    assert abs(out["theta_deg"] - 30.0) < 8 and out["shape_class"] == 1 and out["shape_probability"] > 0.9
+    before = (out["x_mm"], out["y_mm"])
+    jump = tracker.step(np.array([80.0, 60.0, -1.0, 0.0, 0.8]))  # one wild output
+    assert not jump["position_accepted"] and not jump["orientation_accepted"]
+    assert np.hypot(jump["x_mm"] - before[0], jump["y_mm"] - before[1]) < 2
+    assert jump["shape_class"] == 1  # a single vote does not flip the sticky shape belief
+    assert jump["x_std_mm"] > 0
+    # a move that persists is a real move: the filter follows it after two rejections
+    for _ in range(3):
+        moved = tracker.step(np.array([-30.0, 40.0, truth[2], truth[3], 0.35]))
+    assert moved["x_mm"] == pytest.approx(-30.0, abs=8) and moved["y_mm"] == pytest.approx(40.0, abs=8)
+
+
+def test_shape_filter_moves_to_a_persistent_new_class():
+    f = ShapeFilter(VALUES)
+    for _ in range(5):
+        f.step(0.2)
+    for _ in range(10):
+        belief = f.step(0.8)
+    assert int(np.argmax(belief)) == 4
+
+
+@pytest.fixture(scope="module")
+def setup():
+    torch.manual_seed(0)
+    model = HapticLSTM().eval()
+    rng = np.random.default_rng(1)
+    raw = rng.normal(0, 1, (420, 30)).cumsum(0) * 0.1
+    scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": float(raw[:, i].min()), "max": float(raw[:, i].max())} for i, c in enumerate(CHANNEL_NAMES)}}
+    model.set_input_scaling(torch.from_numpy(normalise(raw, scalers)).float()[None])
+    return model, scalers, raw
+
+
+def batch_predictions(model, scalers, raw, ends, window):
+    x = torch.from_numpy(np.stack([normalise(raw[e - window + 1 : e + 1], scalers) for e in ends])).float()
+    with torch.no_grad():
+        return tg.from_model(model(x)["prediction"].numpy(), META["box"]["inner_mm"])
+
+
+def test_streaming_equals_batch_over_the_same_windows(setup):
+    model, scalers, raw = setup
+    rec = Recognizer(model, scalers, META, window=250)
+    emitted = {}
+    for k, sample in enumerate(raw):
+        p = rec.push(k / 50, sample)
+        if p is not None:
+            emitted[k] = np.array([p.raw[c] for c in ("x_mm", "y_mm", "sin2t", "cos2t", "shape_label")])
+    assert min(emitted) == 249 and all((k + 1) % 5 == 0 for k in emitted)  # 10 Hz after a full window
+    ends = sorted(emitted)
+    batch = batch_predictions(model, scalers, raw, ends, 250)
+    assert np.allclose(np.stack([emitted[e] for e in ends]), batch, atol=1e-3)
+
+
+def test_bad_samples_are_dropped_and_gaps_restart_the_window(setup):
+    model, scalers, raw = setup
+    rec = Recognizer(model, scalers, META, window=50)
+    out = [rec.push(k / 50, raw[k]) for k in range(60)]
+    assert sum(p is not None for p in out) == 3  # windows ending at samples 49, 54 and 59
+    bad = dict(zip(CHANNEL_NAMES, raw[60]))
+    bad["ft_fz"] = float("nan")
+    assert rec.push(60 / 50, bad) is None
+    missing = dict(zip(CHANNEL_NAMES, raw[60]))
+    del missing["mic_2"]
+    assert rec.push(60 / 50, missing) is None
+    assert rec.push(59 / 50, raw[61]) is None  # time going backwards
+    assert rec.rejected == 3
+    # a 1 s gap: nothing until a full 50-sample window has come in again
+    after = [rec.push(2.5 + k / 50, raw[k]) for k in range(60)]
+    assert all(p is None for p in after[:49]) and after[49] is not None
+
+
+def test_cli_replays_a_recording(tiny_raw, tmp_path):
+    from xmodal.cli import main
+    from xmodal.ingest.scaling import fit_scalers
+    from xmodal.ingest.signals import ingest_shard
+    from xmodal.raw.format import read_metadata, sequence_shard
+
+    shard = sequence_shard(tiny_raw, "train", "prism_wood")
+    ingest_shard(shard, tiny_raw / "dataset.yaml", read_metadata(tiny_raw / "dataset.yaml"), tmp_path / "s.parquet", 50)
+    fit_scalers([tmp_path / "s.parquet"], tmp_path / "scalers.json", 0.2, 0.8)
+    torch.manual_seed(0)
+    model = HapticLSTM()
+    torch.save({"model": model.state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30}, tmp_path / "model.pt")
+    recording = next(shard.iterdir())
+    args = ["online", "--model", str(tmp_path / "model.pt"), "--recording", str(recording), "--metadata", str(tiny_raw / "dataset.yaml"),
+            "--scalers", str(tmp_path / "scalers.json"), "--window", "100", "--out", str(tmp_path / "p.csv")]
+    assert main(args) == 0
+    import pandas as pd
+
+    table = pd.read_csv(tmp_path / "p.csv")
+    assert len(table) == (300 - 100) // 5 + 1
+    assert {"raw_x_mm", "lowpass_x_mm", "tracked_x_mm", "tracked_shape_probability"} <= set(table.columns)
+    # a recording that is not there is a clear error, not a traceback
+    assert main([*args[:4], str(tmp_path / "missing"), *args[5:]]) == 1
+
+
+def test_live_runs_the_twin_in_real_time(tmp_path):
+    import time
+
+    from helpers.workflow import REPO
+    from xmodal.cli import main
+    from xmodal.raw.objects import load_objects  # noqa: F401 (the CLI loads the object set from the config)
+
+    torch.manual_seed(0)
+    torch.save({"model": HapticLSTM().state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30}, tmp_path / "model.pt")
+    scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": -50.0, "max": 900.0} for c in CHANNEL_NAMES}}
+    (tmp_path / "scalers.json").write_text(__import__("json").dumps(scalers))
+    meta = {"format_version": 1, "name": "live", "rate_hz": 50, "frame_rate_hz": 10, "channels": [], "objects": [],
+            "shape_classes": META["shape_classes"], "box": META["box"],
+            "camera": {"width_px": 96, "height_px": 96, "fovy_deg": 30, "height_mm": 250}}
+    import yaml
+
+    from xmodal.core.channels import CHANNELS
+
+    meta["channels"] = CHANNELS
+    (tmp_path / "dataset.yaml").write_text(yaml.safe_dump(meta))
+    start = time.perf_counter()
+    code = main(["online", "--live", "--seconds", "3", "--object", "sphere_small", "--config", str(REPO / "config/config.yaml"),
+                 "--model", str(tmp_path / "model.pt"), "--metadata", str(tmp_path / "dataset.yaml"),
+                 "--scalers", str(tmp_path / "scalers.json"), "--window", "50", "--out", str(tmp_path / "live.csv")])
+    elapsed = time.perf_counter() - start
+    assert code == 0 and elapsed >= 2.9  # paced by the simulated clock, not as fast as possible
+    import pandas as pd
+
+    table = pd.read_csv(tmp_path / "live.csv")
+    assert len(table) == (150 - 50) // 5 + 1
+    assert table["latency_s"].max() < 0.1  # every prediction within the 100 ms budget

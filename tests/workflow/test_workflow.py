@@ -1,0 +1,202 @@
+"""The DAG as a user meets it: lint, dry-run, config validation, and the quick run end to end."""
+
+import json
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from helpers.workflow import copy_workflow, planned_jobs, snakemake, tree_digest
+from xmodal.core.sources import package_sources
+
+DATA_RULES = [
+    "describe_dataset", "simulate_sequences", "simulate_snapshots", "ingest_sequences", "fit_scalers",
+    "label_frames", "label_snapshots", "audit_labels", "make_windows", "build_snapshot_set", "check_informativeness",
+    "check_twin_physics", "train_vision", "transfer_latent", "train_haptic", "summarise_experiment",
+]
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    return copy_workflow(tmp_path_factory.mktemp("wf"))
+
+
+def test_lint_is_clean(workdir):
+    result = snakemake(workdir, "--lint")
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_dry_run_lists_the_whole_data_dag(workdir):
+    result = snakemake(workdir, "-n")
+    assert result.returncode == 0, result.stderr
+    jobs = planned_jobs(result.stdout + result.stderr)
+    assert set(DATA_RULES) <= set(jobs)
+    # paper scale: 9 train + 9 test + 8 untrained sequence shards, 9 + 9 snapshot shards
+    assert jobs["simulate_sequences"] == 26
+    assert jobs["simulate_snapshots"] == 18
+    assert jobs["make_windows"] == 3
+    assert jobs["train_vision"] == 3 and jobs["train_haptic"] == 6  # 3 seeds; head and none
+
+
+@pytest.mark.parametrize(
+    "override, key",
+    [
+        ({"windows": {"length": 250, "stride": 0}}, "stride"),
+        ({"windows": {"length": 5000, "stride": 50}}, "windows.length"),
+        ({"windwos": {"length": 250}}, "windwos"),
+        ({"simulation": {"motion": {"tilt_degs": 30}}}, "tilt_degs"),
+        ({"labelling": {"min_area_px": -3}}, "min_area_px"),
+        ({"data": {"source": "path"}}, "data.path"),
+        ({"data": {"source": "path", "path": "no/such/folder"}}, "no/such/folder"),
+        ({"data": {"source": "ftp"}}, "ftp"),
+        ({"data": {"source": "dvc"}}, "data/raw/twin.dvc is missing"),
+    ],
+)
+def test_invalid_config_fails_before_any_job(workdir, tmp_path, override, key):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(override))
+    result = snakemake(workdir, "-n", "--configfile", str(bad))
+    assert result.returncode != 0
+    assert key in result.stdout + result.stderr
+    assert not (workdir / "data").exists()
+
+
+@pytest.mark.slow
+def test_quick_configuration_end_to_end(quick_run):
+    workdir, result = quick_run
+    assert result.returncode == 0, result.stderr[-4000:]
+    results = workdir / "results/twin-quick"
+    audit = json.loads((results / "label_audit/summary.json").read_text())
+    for kind in ("snapshot", "sequence frame"):
+        assert audit[kind]["position_error_mm_mean"] <= 2.0
+        assert audit[kind]["orientation_error_deg_mean"] <= 3.0
+    check = json.loads((results / "data_checks/informativeness.json").read_text())
+    assert 0.0 <= check["shape_accuracy"] <= 1.0 and check["position_error_mm"] > 0
+    assert (results / "label_audit/label_audit.png").stat().st_size > 10_000
+    windows = np.load(workdir / "data/processed/twin-quick/windows/L100_S50/train.npz")
+    # quick: 4 train objects x 2 sequences x ((300 - 100) / 50 + 1) windows
+    assert windows["X"].shape == (4 * 2 * 5, 100, 30)
+    assert windows["y"].shape == (40, 5)
+    x = windows["X"]
+    assert np.isfinite(x).all() and x.min() >= 0.2 - 1e-6 and x.max() <= 0.8 + 1e-6  # train split fits the scalers
+    snaps = np.load(workdir / "data/processed/twin-quick/snapshots/test.npz")
+    assert snaps["images"].shape == (4 * 2, 96, 96, 3) and snaps["images"].dtype == np.uint8
+    summary = (results / "reproduction/summary.csv").read_text()
+    for model in ("vision (phase 1)", "phase 2: head", "phase 2: none", "phase 2: distill", "phase 2: init_state"):
+        assert model in summary
+    # nothing left to do: the DAG is complete and up to date
+    evaluation = json.loads((results / "reproduction/evaluation/summary.json").read_text())
+    assert {r["model"] for r in evaluation["reproduction"]} == {"vision (phase 1)", "proposed (head)", "baseline (none)"}
+    for name in ("latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained"):
+        assert (results / f"reproduction/figures/{name}.png").stat().st_size > 10_000
+        assert (results / f"reproduction/figures/{name}.svg").exists()
+    ablations = (results / "ablations/ablations.csv").read_text()
+    assert "alpha" in ablations and "window" in ablations
+    paper = (results / "paper/reproduction.md").read_text()
+    assert "23.80" in paper and "Ablation" in paper and "figures/latent_pca.png" in paper
+    import pandas as pd
+
+    repro = pd.read_csv(results / "reproduction/evaluation/reproduction.csv")
+    ours = repro[(repro["model"] == "proposed (head)") & (repro["metric"] == "position_error_mm")]["twin"].iloc[0]
+    assert f"{ours:.2f}" in paper  # the document carries the pipeline's own numbers
+    online = pd.read_csv(results / "reproduction/online/errors.csv")
+    assert set(online["output"]) == {"raw", "lowpass", "tracked"}
+    again = snakemake(workdir, "all", "ablations", "-n", "--configfile", "config/quick.yaml")
+    assert "Nothing to be done" in again.stdout + again.stderr
+
+
+DATA_JOBS = {"simulate_sequences", "simulate_snapshots", "describe_dataset", "ingest_sequences", "label_frames",
+             "label_snapshots", "fit_scalers", "build_snapshot_set"}
+
+
+def planned_after(workdir, tmp_path, override: dict) -> dict[str, int]:
+    extra = tmp_path / "override.yaml"
+    extra.write_text(yaml.safe_dump(override))
+    result = snakemake(workdir, "-n", "--configfile", "config/quick.yaml", str(extra))
+    assert result.returncode == 0, result.stderr
+    return planned_jobs(result.stdout + result.stderr)
+
+
+@pytest.mark.slow
+def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path):
+    workdir = quick_run[0]
+    jobs = planned_after(workdir, tmp_path, {"learning": {"phase1": {"alpha": 0.5}}})
+    # quick ablations (merged over config.yaml): alpha [alpha_0, reproduction], beta [beta_0, reproduction,
+    # beta_1], window [window_short, reproduction]. New phase-1 models: reproduction (shared with
+    # window_short), beta_0, beta_1; alpha_0 sets its own alpha. Transfers: those four experiments.
+    # Phase 2: their transfer strategies (3 + 3 + 1 + 1); baselines (none) do not depend on phase 1.
+    assert jobs["train_vision"] == 3 and jobs["transfer_latent"] == 4
+    assert jobs["train_haptic"] == 8
+    assert not DATA_JOBS & set(jobs) and "make_windows" not in jobs
+
+
+@pytest.mark.slow
+def test_changing_the_window_reruns_windows_and_phase2_only(quick_run, tmp_path):
+    workdir = quick_run[0]
+    jobs = planned_after(workdir, tmp_path, {"windows": {"length": 150, "stride": 50}})
+    # reproduction (4 strategies), alpha_0, beta_0 and beta_1 (head each) use the default window;
+    # window_short keeps its own
+    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 7 and jobs["transfer_latent"] == 4
+    assert "train_vision" not in jobs and not DATA_JOBS & set(jobs)
+
+
+def test_the_twin_never_writes_into_recorded_data(tmp_path):
+    workdir = copy_workflow(tmp_path / "wf")
+    lab = workdir / "data/raw/lab"
+    lab.mkdir(parents=True)
+    (lab / "dataset.yaml").write_text(yaml.safe_dump({"format_version": 1, "name": "lab", "source": "rosbag"}))
+    result = snakemake(workdir, "-n", "--config", "dataset=lab")
+    assert result.returncode != 0 and "holds recorded data" in result.stdout + result.stderr
+    assert sorted(p.name for p in lab.iterdir()) == ["dataset.yaml"]
+
+
+@pytest.mark.slow
+def test_path_source_reads_an_existing_folder_without_the_twin(quick_run, tmp_path):
+    """data.source path: a lab's raw folder goes through the same DAG; nothing simulated, no truth checks."""
+    workdir = quick_run[0]
+    lab = {"dataset": "lab", "data": {"source": "path", "path": str(workdir / "data/raw/twin-quick")}}
+    jobs = planned_after(workdir, tmp_path, lab)
+    assert jobs["ingest_sequences"] == 9 and jobs["train_haptic"] == 4  # quick: 4 train + 4 test + 1 untrained; 4 strategies
+    assert not {"simulate_sequences", "describe_dataset", "audit_labels", "check_twin_physics", "write_paper"} & set(jobs)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("module", ["evaluate/summary.py", "learn/models/haptic.py", "ingest/scaling.py"])
+def test_editing_a_module_reruns_exactly_its_consumers(quick_run, module):
+    """A touched module makes stale exactly the jobs whose script imports it (directly or not)."""
+    workdir = quick_run[0]
+    path = workdir / "src/xmodal" / module
+    consumers = {s.stem for s in (workdir / "workflow/scripts").glob("*.py")
+                 if str(Path("src/xmodal") / module) in package_sources(s, workdir / "src")
+                 or str(workdir / "src/xmodal" / module) in package_sources(s, workdir / "src")}
+    assert consumers
+    source, stat = path.read_bytes(), path.stat()
+    try:  # Snakemake compares checksums, so the edit must change the content
+        path.write_bytes(source + b"\n# an edit\n")
+        result = snakemake(workdir, "all", "ablations", "-n", "--configfile", "config/quick.yaml")
+    finally:
+        path.write_bytes(source)
+        os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert result.returncode == 0, result.stderr
+    jobs = re.findall(r"^rule (\w+):\n(.*?)(?=^\S|\Z)", result.stdout + result.stderr, re.S | re.M)
+    stale = {rule for rule, block in jobs if f"src/xmodal/{module}" in block.split("reason:")[-1].split("\n")[0]}
+    assert stale == consumers
+
+
+@pytest.mark.slow
+def test_corrupt_recording_fails_cleanly_through_the_dag(quick_run):
+    """After the quick run: truncate one raw recording and force ingestion to run again (runs last)."""
+    workdir = quick_run[0]
+    raw = workdir / "data/raw/twin-quick"
+    victim = raw / "sequences/train/prism_wood/train-prism_wood-000/signals.parquet"
+    victim.write_bytes(victim.read_bytes()[:200])
+    before = tree_digest(raw)
+    result = snakemake(workdir, "--cores", "1", "--configfile", "config/quick.yaml", "-R", "ingest_sequences")
+    assert result.returncode != 0
+    log = (workdir / "logs/twin-quick/ingest_sequences/train/prism_wood.log").read_text()
+    assert str(victim.relative_to(workdir)) in log and "Parquet" in log
+    assert not (workdir / "data/interim/twin-quick/signals/train/prism_wood.parquet").exists()
+    assert tree_digest(raw) == before
