@@ -20,10 +20,13 @@ from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.learn.haptic import load_haptic
 from xmodal.learn.models.haptic import HapticLSTM
 from xmodal.online.recogniser import Recognizer
+from xmodal.raw.format import dataset_metadata
+from xmodal.raw.metadata import parse_metadata
 
 REPO = Path(__file__).resolve().parents[1]
-META = {"box": {"inner_mm": [87.4, 107.4, 57.4]},
-        "shape_classes": {"prism": 0.2, "cylinder": 0.35, "large_sphere": 0.5, "medium_sphere": 0.65, "small_sphere": 0.8}}
+SHAPES = {"prism": 0.2, "cylinder": 0.35, "large_sphere": 0.5, "medium_sphere": 0.65, "small_sphere": 0.8}
+CAMERA = {"model": "pinhole", "width_px": 96, "height_px": 96, "fovy_deg": 30.0, "height_mm": 250.0}
+META = parse_metadata(dataset_metadata("benchmark", "simulate", 50, 10, [], SHAPES, [87.4, 107.4, 57.4], CAMERA))
 
 
 def main() -> None:

@@ -45,10 +45,10 @@ def online(args: argparse.Namespace) -> None:
     from xmodal.ingest.signals import read_signals, validate_signals
     from xmodal.learn.haptic import load_haptic
     from xmodal.online.recogniser import Recognizer, replay
-    from xmodal.raw.format import read_metadata
+    from xmodal.raw.metadata import read_metadata
 
     meta = read_metadata(args.metadata)
-    recognizer = Recognizer(load_haptic(args.model), load_scalers(args.scalers), meta, args.window, float(meta["rate_hz"]))
+    recognizer = Recognizer(load_haptic(args.model), load_scalers(args.scalers), meta, args.window, float(meta.rate_hz))
     if args.live:
         rows = live_rows(recognizer, args)
     else:
@@ -56,7 +56,7 @@ def online(args: argparse.Namespace) -> None:
             raise InputError("--recording", "is required unless --live is given")
         signals_path = Path(args.recording) / "signals.parquet"
         signals = read_signals(signals_path)
-        validate_signals(signals_path, signals, float(meta["rate_hz"]))
+        validate_signals(signals_path, signals, float(meta.rate_hz))
         rows = replay(recognizer, signals, realtime=args.realtime)
     table = pd.DataFrame(rows)
     out = Path(args.out)

@@ -8,7 +8,8 @@ import yaml
 
 from xmodal.core.errors import InputError
 from xmodal.learn.experiments import check_experiments
-from xmodal.raw.format import read_metadata, sequence_shard, snapshot_shard
+from xmodal.raw.format import sequence_shard, snapshot_shard
+from xmodal.raw.metadata import read_metadata
 from xmodal.raw.objects import ObjectSet
 
 
@@ -65,7 +66,7 @@ def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list
     meta_path = root / "dataset.yaml"
     if not meta_path.is_file():
         raise InputError(meta_path, "the raw folder has no dataset.yaml (see docs/raw-format.md)")
-    known = {obj["id"] for obj in read_metadata(meta_path)["objects"] or []}
+    known = set(read_metadata(meta_path).object_ids)
     unknown = sorted(set(train_ids + untrained_ids) - known)
     if unknown:
         raise InputError(meta_path, f"does not describe the selected object(s) {unknown}; choose others with data.objects")

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 
+# a caption per figure of the document, in its order
 FIGURE_TEXT = {
     "latent_pca": "PCA of the phase-1 latent, coloured by shape, orientation and position.",
     "training_curves": "Phase-2 test prediction error per epoch, transfer against baseline (mean and band over seeds).",
@@ -19,6 +20,7 @@ FIGURE_TEXT = {
     "online_snapshots": "Tracked predictions drawn on camera frames (colour: shape; direction: orientation; tail: position).",
     "label_audit": "OpenCV labels against simulator truth.",
 }
+LABEL_AUDIT = "label_audit"
 METRIC_NAMES = {"position_error_mm": "position error [mm]", "orientation_error_deg": "orientation error [deg]", "shape_accuracy": "shape accuracy"}
 
 
@@ -53,7 +55,7 @@ def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativene
     out, figs = Path(out_dir), Path(out_dir) / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     for stem in FIGURE_TEXT:
-        src = Path(audit_png) if stem == "label_audit" else Path(figure_dir) / f"{stem}.png"
+        src = Path(audit_png) if stem == LABEL_AUDIT else Path(figure_dir) / f"{stem}.png"
         shutil.copy(src, figs / f"{stem}.png")
     ev = Path(evaluation_dir)
     repro = pd.read_csv(ev / "reproduction.csv")

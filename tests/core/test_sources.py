@@ -19,7 +19,7 @@ def sources(rule: str) -> set[str]:
 def test_a_rule_gets_what_it_imports_and_nothing_more():
     vision = sources("train_vision")
     assert {"learn/vision.py", "learn/models/vision.py", "learn/loop.py", "core/digests.py", "learn/__init__.py"} <= vision
-    assert not {"learn/haptic.py", "learn/models/haptic.py", "sim/twin.py", "raw/objects.py"} & vision
+    assert not {"learn/haptic.py", "learn/models/haptic.py", "sim/twin.py", "importers/csv.py"} & vision
     # phase 2 imports the transfer strategies, which import phase 1's model
     assert {"learn/haptic.py", "learn/transfer.py", "learn/vision.py"} <= sources("train_haptic")
 

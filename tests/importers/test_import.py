@@ -28,7 +28,8 @@ from scipy.spatial.transform import Rotation
 from helpers.workflow import REPO, copy_workflow, snakemake, tree_digest
 from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.core.errors import InputError
-from xmodal.raw.format import read_metadata, sequence_shard, snapshot_shard, write_image
+from xmodal.raw.format import sequence_shard, snapshot_shard, write_image
+from xmodal.raw.metadata import Camera, read_metadata
 from xmodal.raw.objects import ObjectSpec, load_objects
 
 ROS_MAPPING = REPO / "config/import/rosbag-mapping.yaml"
@@ -198,11 +199,11 @@ def run_data_stages(raw: Path, work: Path, train_objects: list[str], test_object
         for oid in objects:
             shard = sequence_shard(raw, split, oid)
             sig, lab = work / f"signals/{split}/{oid}.parquet", work / f"labels/{split}/{oid}.parquet"
-            ingest_shard(shard, meta_path, meta, sig, 50)
+            ingest_shard(shard, meta, sig, 50)
             label_frames(shard, meta, oid, LABELLING, lab)
             paths.setdefault(split, []).append((sig, lab))
     scalers = fit_scalers([s for s, _ in paths["train"]], work / "scalers.json", 0.2, 0.8)
-    windows = {split: make_windows([s for s, _ in pairs], [lab for _, lab in pairs], scalers, WINDOW, STRIDE, meta["frame_rate_hz"],
+    windows = {split: make_windows([s for s, _ in pairs], [lab for _, lab in pairs], scalers, WINDOW, STRIDE, meta.frame_rate_hz,
                                    work / f"windows/{split}.npz") for split, pairs in paths.items()}
     snapshots = {}
     for split, objects in snapshot_splits.items():
@@ -254,9 +255,10 @@ def imported(tmp_path_factory):
 def test_rosbag_import_writes_the_raw_format(imported):
     _, out = imported
     meta = read_metadata(out / "dataset.yaml")
-    assert meta["source"] == "rosbag" and meta["name"] == "lab" and meta["rate_hz"] == 50 and meta["frame_rate_hz"] == 10
-    assert [o["id"] for o in meta["objects"]] == ["prism_wood", "sphere_small", "u_sphere_medium"]
-    assert meta["camera"] == CAMERA and meta["box"] == {"inner_mm": [87.4, 107.4, 57.4]}
+    assert meta.source == "rosbag" and meta.name == "lab" and meta.rate_hz == 50 and meta.frame_rate_hz == 10
+    assert meta.object_ids == ["prism_wood", "sphere_small", "u_sphere_medium"]
+    assert meta.camera == Camera(*(CAMERA[k] for k in ("width_px", "height_px", "fovy_deg", "height_mm")))
+    assert meta.box_inner_mm == (87.4, 107.4, 57.4)
     assert sorted(p.name for p in sequence_shard(out, "train", "prism_wood").iterdir()) == ["train-prism_wood-000", "train-prism_wood-001"]
     assert (sequence_shard(out, "test", "sphere_small") / "test-sphere_small-extra").is_dir()
     assert sorted(p.name for p in snapshot_shard(out, "test", "prism_wood").iterdir()) == ["still_0.png", "still_1.png"]
@@ -283,7 +285,7 @@ def test_imported_bags_run_through_the_data_stages(imported):
     from xmodal.label.labelling import label_frames
 
     shard = sequence_shard(out, "untrained", "u_sphere_medium")
-    ingest_shard(shard, out / "dataset.yaml", meta, work / "u.parquet", 50)
+    ingest_shard(shard, meta, work / "u.parquet", 50)
     assert len(label_frames(shard, meta, "u_sphere_medium", LABELLING, work / "u_labels.parquet")) >= 25
 
 
@@ -325,7 +327,7 @@ def test_csv_import_runs_through_the_data_stages(tmp_path):
     recordings.write_text(yaml.safe_dump({"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": sequences, "snapshots": snapshots}))
     out = tmp_path / "raw"
     assert main(["import-csv", "--mapping", str(CSV_MAPPING), "--recordings", str(recordings), "--out", str(out)]) == 0
-    assert read_metadata(out / "dataset.yaml")["source"] == "csv"
+    assert read_metadata(out / "dataset.yaml").source == "csv"
     rec = sequence_shard(out, "train", "prism_wood") / "train-prism_wood-000"
     signals = pd.read_parquet(rec / "signals.parquet")
     for channel in CHANNEL_NAMES:

@@ -13,7 +13,8 @@ from xmodal.datasets.windows import make_windows
 from xmodal.ingest.scaling import fit_scalers
 from xmodal.ingest.signals import ingest_shard
 from xmodal.label.labelling import label_frames, label_snapshots
-from xmodal.raw.format import read_metadata, sequence_shard, snapshot_shard
+from xmodal.raw.format import sequence_shard, snapshot_shard
+from xmodal.raw.metadata import read_metadata
 
 OBJ = "prism_wood"
 
@@ -24,7 +25,7 @@ def recording(root):
 
 def ingest(root, out):
     meta_path = root / "dataset.yaml"
-    return ingest_shard(sequence_shard(root, "train", OBJ), meta_path, read_metadata(meta_path), out, 50)
+    return ingest_shard(sequence_shard(root, "train", OBJ), read_metadata(meta_path), out, 50)
 
 
 def rewrite_signals(root, change):

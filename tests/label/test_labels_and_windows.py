@@ -12,12 +12,13 @@ from xmodal.core.targets import TARGETS
 from xmodal.datasets.windows import labels_at, make_windows, window_starts
 from xmodal.ingest.scaling import fit_scalers, normalise
 from xmodal.label.audit import angle_error_deg
-from xmodal.label.labelling import Camera, label_image, label_snapshots
-from xmodal.raw.format import read_metadata, snapshot_shard
+from xmodal.label.labelling import label_image, label_snapshots
+from xmodal.raw.format import snapshot_shard
+from xmodal.raw.metadata import Camera, DatasetObject, read_metadata
 
 PARAMS = {"hsv_lower": [100, 120, 40], "hsv_upper": [130, 255, 255], "min_area_px": 12}
 CAMERA = Camera(96, 96, 30.0, 250.0)
-PRISM = {"id": "p", "geometry": "box", "size_mm": [60, 30, 20], "shape_label": 0.2}
+PRISM = DatasetObject("p", "box", (60, 30, 20), 0.2)
 
 
 def test_paper_windowing_gives_16_windows_per_sequence():

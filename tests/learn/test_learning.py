@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from helpers.metadata import small_metadata
 from xmodal.core.errors import InputError
 from xmodal.learn.experiments import check_experiments, resolve
 from xmodal.learn.haptic import build_model, train_haptic
@@ -15,11 +16,7 @@ from xmodal.learn.models.vision import VisionVAE, vae_loss
 from xmodal.learn.transfer import MATCHING_LAYERS, check_strategy
 from xmodal.learn.vision import load_vision, train_vision
 
-META = {
-    "box": {"inner_mm": [87.4, 107.4, 57.4]},
-    "shape_classes": {"prism": 0.2, "cylinder": 0.35, "large_sphere": 0.5, "medium_sphere": 0.65, "small_sphere": 0.8},
-    "objects": [{"id": "a", "geometry": "box"}, {"id": "b", "geometry": "sphere"}],
-}
+META = small_metadata({"a": "box", "b": "sphere"})
 P1 = {"alpha": 0.25, "beta": 0.5, "latent_dim": 15, "epochs": 6, "patience": None, "batch_size": 8, "lr": 1e-3,
       "val_fraction": 0.2, "seed": 0, "threads": 1, "checkpoint_every": 1}
 P2 = {"epochs": 6, "patience": None, "batch_size": 8, "lr": 3e-3, "encoder_hidden": 128, "hidden": 15,

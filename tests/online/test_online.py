@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import torch
 
+from helpers.metadata import small_metadata
 from xmodal.core import targets as tg
 from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.ingest.scaling import normalise
@@ -11,9 +12,8 @@ from xmodal.learn.models.haptic import HapticLSTM
 from xmodal.online.filters import LowPass, ShapeFilter, Tracker
 from xmodal.online.recogniser import Recognizer
 
-META = {"box": {"inner_mm": [87.4, 107.4, 57.4]},
-        "shape_classes": {"prism": 0.2, "cylinder": 0.35, "large_sphere": 0.5, "medium_sphere": 0.65, "small_sphere": 0.8}}
-VALUES = list(META["shape_classes"].values())
+META = small_metadata()
+VALUES = META.shape_values
 
 
 def test_lowpass_matches_the_papers_equation_by_hand():
@@ -67,7 +67,7 @@ def setup():
 def batch_predictions(model, scalers, raw, ends, window):
     x = torch.from_numpy(np.stack([normalise(raw[e - window + 1 : e + 1], scalers) for e in ends])).float()
     with torch.no_grad():
-        return tg.from_model(model(x)["prediction"].numpy(), META["box"]["inner_mm"])
+        return tg.from_model(model(x)["prediction"].numpy(), META.box_inner_mm)
 
 
 def test_streaming_equals_batch_over_the_same_windows(setup):
@@ -106,10 +106,11 @@ def test_cli_replays_a_recording(tiny_raw, tmp_path):
     from xmodal.cli import main
     from xmodal.ingest.scaling import fit_scalers
     from xmodal.ingest.signals import ingest_shard
-    from xmodal.raw.format import read_metadata, sequence_shard
+    from xmodal.raw.format import sequence_shard
+    from xmodal.raw.metadata import read_metadata
 
     shard = sequence_shard(tiny_raw, "train", "prism_wood")
-    ingest_shard(shard, tiny_raw / "dataset.yaml", read_metadata(tiny_raw / "dataset.yaml"), tmp_path / "s.parquet", 50)
+    ingest_shard(shard, read_metadata(tiny_raw / "dataset.yaml"), tmp_path / "s.parquet", 50)
     fit_scalers([tmp_path / "s.parquet"], tmp_path / "scalers.json", 0.2, 0.8)
     torch.manual_seed(0)
     model = HapticLSTM()
@@ -139,7 +140,7 @@ def test_live_runs_the_twin_in_real_time(tmp_path):
     scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": -50.0, "max": 900.0} for c in CHANNEL_NAMES}}
     (tmp_path / "scalers.json").write_text(__import__("json").dumps(scalers))
     meta = {"format_version": 1, "name": "live", "rate_hz": 50, "frame_rate_hz": 10, "channels": [], "objects": [],
-            "shape_classes": META["shape_classes"], "box": META["box"],
+            "shape_classes": META.shape_classes, "box": {"inner_mm": list(META.box_inner_mm)},
             "camera": {"width_px": 96, "height_px": 96, "fovy_deg": 30, "height_mm": 250}}
     import yaml
 

@@ -11,6 +11,7 @@ sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also wit
 from xmodal.config import check_config, check_data_source, selected_objects  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources  # noqa: E402
+from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
 from xmodal.learn.experiments import resolve  # noqa: E402
 from xmodal.raw.objects import parse_objects  # noqa: E402
 
@@ -107,8 +108,7 @@ def phase2_files(w, name):
     return [f"{RESULTS}/{w.experiment}/phase2/{s}/seed{seed}/{name}" for s, seed in experiment_runs(w)]
 
 
-FIGURES = ["latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained"]
-ONLINE_FIGURES = ["tracking_trained", "tracking_untrained", "online_snapshots"]
+FIGURES, ONLINE_FIGURES = list(FIGURES), list(ONLINE_FIGURES)  # xmodal.evaluate.figures
 
 
 ABLATIONS = config["ablations"]

@@ -1,5 +1,5 @@
 from xmodal.core.logs import run_step
-from xmodal.raw.format import read_metadata
+from xmodal.raw.metadata import read_metadata
 from xmodal.sim.diagnostics import sequence_physics
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)

@@ -1,10 +1,11 @@
 from xmodal.core.logs import run_step
 from xmodal.evaluate.evaluation import evaluate_experiment
-from xmodal.raw.format import read_metadata
+from xmodal.evaluate.figures import FIGURES
+from xmodal.raw.metadata import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, p = sm.input, sm.params
 runs = [{"strategy": s, "seed": seed, "predictions": pred, "history": hist}
         for (s, seed), pred, hist in zip(p.runs, i.predictions, i.histories)]
-stems = {name: f"{p.figure_dir}/{name}" for name in ("latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained")}
+stems = {name: f"{p.figure_dir}/{name}" for name in FIGURES}
 run_step(sm.log[0], lambda: evaluate_experiment(i.latents, p.seeds, runs, read_metadata(i.metadata), p.out_dir, stems))

@@ -1,6 +1,6 @@
 from xmodal.core.logs import run_step
 from xmodal.evaluate.online import evaluate_online
-from xmodal.raw.format import read_metadata
+from xmodal.raw.metadata import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, o, p = sm.input, sm.output, sm.params

@@ -1,6 +1,6 @@
 from xmodal.core.logs import run_step
 from xmodal.label.labelling import label_frames
-from xmodal.raw.format import read_metadata
+from xmodal.raw.metadata import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 run_step(sm.log[0], lambda: label_frames(

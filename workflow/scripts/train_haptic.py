@@ -1,6 +1,6 @@
 from xmodal.core.logs import run_step
 from xmodal.learn.haptic import train_haptic
-from xmodal.raw.format import read_metadata
+from xmodal.raw.metadata import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 o, p = sm.output, sm.params

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-# target columns: x_mm, y_mm, sin2t, cos2t, shape_label (see xmodal.datasets.windows.TARGETS)
 LOW, HIGH = 0.2, 0.8
 
 
@@ -61,3 +60,15 @@ def shape_names(shape_classes: dict[str, float]) -> list[str]:
 
 
 TARGETS = ["x_mm", "y_mm", "sin2t", "cos2t", "shape_label"]
+
+
+def target_errors(y_true: np.ndarray, y_pred: np.ndarray, is_sphere: np.ndarray, label_values: list[float]) -> dict:
+    """Per-sample errors in physical units: position (mm), orientation (deg, NaN for spheres), shape class."""
+    true_cls, pred_cls = shape_class(y_true[:, 4], label_values), shape_class(y_pred[:, 4], label_values)
+    return {
+        "position_error_mm": position_error_mm(y_true, y_pred),
+        "orientation_error_deg": orientation_error_deg(y_true, y_pred, is_sphere),
+        "shape_true": true_cls,
+        "shape_pred": pred_cls,
+        "shape_correct": (true_cls == pred_cls).astype(float),
+    }

@@ -11,6 +11,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
+from xmodal.core.plotting import save_figure  # noqa: E402
+
 SETTING = {"alpha": ("phase1", "alpha"), "beta": ("phase1", "beta"), "window": ("windows", "length")}
 METRICS = [("position_error_mm", "position error [mm]"), ("orientation_error_deg", "orientation error [deg]"), ("shape_accuracy", "shape accuracy")]
 
@@ -46,7 +48,5 @@ def collect(overall_paths: list, experiments: list, axes: dict, settings: dict, 
         if axs[-1].get_legend():
             axs[-1].legend(fontsize=6)
         fig.suptitle(f"Ablation over {axis} (test; mean over seeds)", fontsize=8)
-        fig.savefig(plot_dir / f"{axis}.png", dpi=200)
-        fig.savefig(plot_dir / f"{axis}.svg")
-        plt.close(fig)
+        save_figure(fig, plot_dir / axis)
     return table

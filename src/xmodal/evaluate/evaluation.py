@@ -12,6 +12,7 @@ from scipy import stats
 
 from xmodal.core import targets as tg
 from xmodal.evaluate import figures
+from xmodal.raw.metadata import DatasetMetadata
 
 METRICS = {"position_error_mm": "mean", "orientation_error_deg": "mean", "shape_correct": "mean"}
 # the paper's offline test results (Saito et al., Results section)
@@ -24,20 +25,11 @@ VISION = "vision (phase 1)"
 MODEL_NAMES = {"head": "proposed (head)", "none": "baseline (none)", "distill": "distill", "init_state": "init_state (oracle)"}
 
 
-def _errors(y_true: np.ndarray, y_pred: np.ndarray, objects: np.ndarray, meta: dict) -> pd.DataFrame:
-    geometry = {o["id"]: o["geometry"] for o in meta["objects"]}
-    values = list(meta["shape_classes"].values())
-    sphere = np.array([geometry[o] == "sphere" for o in objects])
-    true_cls, pred_cls = tg.shape_class(y_true[:, 4], values), tg.shape_class(y_pred[:, 4], values)
-    return pd.DataFrame({
-        "object": objects,
-        "position_error_mm": tg.position_error_mm(y_true, y_pred),
-        "orientation_error_deg": tg.orientation_error_deg(y_true, y_pred, sphere),
-        "shape_true": true_cls, "shape_pred": pred_cls, "shape_correct": (true_cls == pred_cls).astype(float),
-    })
+def _errors(y_true: np.ndarray, y_pred: np.ndarray, objects: np.ndarray, meta: DatasetMetadata) -> pd.DataFrame:
+    return pd.DataFrame({"object": objects, **tg.target_errors(y_true, y_pred, meta.is_sphere(objects), meta.shape_values)})
 
 
-def vision_errors(latent_paths: list, seeds: list, meta: dict) -> pd.DataFrame:
+def vision_errors(latent_paths: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
     parts = []
     for path, seed in zip(latent_paths, seeds):
         data = np.load(path)
@@ -49,16 +41,15 @@ def vision_errors(latent_paths: list, seeds: list, meta: dict) -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True)
 
 
-def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: dict) -> pd.DataFrame:
+def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
     """Per window, and per sequence (its last window: one answer per recording, as the paper counts)."""
-    cols = ["x_mm", "y_mm", "sin2t", "cos2t", "shape_label"]
     parts = []
     for path, strategy, seed in zip(prediction_paths, strategies, seeds):
         pred = pd.read_parquet(path)
         pred = pred[pred["split"] != "train"]
         last = pred["end_step"] == pred.groupby(["split", "object", "recording"])["end_step"].transform("max")
         for unit, rows in (("window", pred), ("sequence", pred[last])):
-            part = _errors(rows[[f"true_{c}" for c in cols]].to_numpy(), rows[[f"pred_{c}" for c in cols]].to_numpy(),
+            part = _errors(rows[[f"true_{c}" for c in tg.TARGETS]].to_numpy(), rows[[f"pred_{c}" for c in tg.TARGETS]].to_numpy(),
                            rows["object"].to_numpy(), meta)
             part.insert(0, "seed", seed)
             part.insert(0, "model", MODEL_NAMES[strategy])
@@ -159,15 +150,15 @@ def evaluate(vision_errors_df: pd.DataFrame, haptic_errors_df: pd.DataFrame, out
     return summary
 
 
-def evaluate_experiment(vision_latents: list, vision_seeds: list, runs: list[dict], meta: dict, out_dir, figure_stems: dict) -> dict:
+def evaluate_experiment(vision_latents: list, vision_seeds: list, runs: list[dict], meta: DatasetMetadata, out_dir, figure_stems: dict) -> dict:
     """runs: [{strategy, seed, predictions, history}]. Writes tables to out_dir and the figures."""
-    shape_names = tg.shape_names(meta["shape_classes"])
+    shape_names = meta.shape_names
     vis = vision_errors(vision_latents, vision_seeds, meta)
     hap = haptic_errors([r["predictions"] for r in runs], [r["strategy"] for r in runs], [r["seed"] for r in runs], meta)
     summary = evaluate(vis, hap, out_dir)
     errors = pd.concat([vis, hap], ignore_index=True)
     order = [VISION] + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
-    figures.latent_pca(vision_latents[0], meta["shape_classes"], figure_stems["latent_pca"])
+    figures.latent_pca(vision_latents[0], meta.shape_classes, figure_stems["latent_pca"])
     histories: dict[str, list] = {}
     for r in runs:
         histories.setdefault(MODEL_NAMES[r["strategy"]], []).append(r["history"])

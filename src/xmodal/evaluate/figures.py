@@ -16,15 +16,13 @@ from sklearn.decomposition import PCA  # noqa: E402
 from sklearn.metrics import confusion_matrix  # noqa: E402
 
 from xmodal.core import targets as tg  # noqa: E402
+from xmodal.core.plotting import save_figure  # noqa: E402
 
 sns.set_theme(style="whitegrid", context="paper", font_scale=0.9)
+# the experiment figures (evaluate_experiment) and the online ones (evaluate_online), by file stem
+FIGURES = ("latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained")
+ONLINE_FIGURES = ("tracking_trained", "tracking_untrained", "online_snapshots")
 PAIRS = [(0, 1), (2, 3), (0, 5), (3, 4)]  # PC1-PC2, PC3-PC4, PC1-PC6, PC4-PC5 (the paper discusses these)
-
-
-def save(fig, stem: Path | str) -> None:
-    fig.savefig(f"{stem}.png", dpi=200)
-    fig.savefig(f"{stem}.svg")
-    plt.close(fig)
 
 
 def latent_pca(latent_npz: Path | str, shape_classes: dict[str, float], stem) -> None:
@@ -59,7 +57,7 @@ def latent_pca(latent_npz: Path | str, shape_classes: dict[str, float], stem) ->
             ax.set_ylabel(f"PC{j + 1}")
             ax.tick_params(labelsize=6)
     fig.suptitle("Phase-1 latent (15-unit sigmoid layer), PCA over all snapshots; grey: spheres (no orientation)", fontsize=8)
-    save(fig, stem)
+    save_figure(fig, stem)
 
 
 def training_curves(histories: dict[str, list[Path]], stem) -> None:
@@ -75,7 +73,7 @@ def training_curves(histories: dict[str, list[Path]], stem) -> None:
     ax.set_ylabel("test prediction error")
     ax.set_title("targets scaled to [0.2, 0.8]; band: seed min-max", fontsize=7)
     ax.legend(fontsize=7)
-    save(fig, stem)
+    save_figure(fig, stem)
 
 
 def error_boxplots(errors: pd.DataFrame, order: list[str], stem) -> None:
@@ -90,7 +88,7 @@ def error_boxplots(errors: pd.DataFrame, order: list[str], stem) -> None:
         ax.set_ylabel(label)
         ax.tick_params(axis="x", labelrotation=20, labelsize=7)
     fig.suptitle("Test errors, all seeds (x: mean; spheres excluded from orientation)", fontsize=8)
-    save(fig, stem)
+    save_figure(fig, stem)
 
 
 def confusion_tables(errors: pd.DataFrame, order: list[str], shape_names: list[str], stem) -> dict[str, np.ndarray]:
@@ -109,7 +107,7 @@ def confusion_tables(errors: pd.DataFrame, order: list[str], shape_names: list[s
         ax.set_xlabel("predicted")
         ax.set_ylabel("true")
         ax.tick_params(labelsize=6)
-    save(fig, stem)
+    save_figure(fig, stem)
     return tables
 
 
@@ -129,7 +127,7 @@ def untrained_results(errors: pd.DataFrame, order: list[str], stem) -> None:
         axes[1].get_legend().remove()
         axes[0].legend(fontsize=6)
     fig.suptitle("Untrained objects (last window of each sequence, all seeds)", fontsize=8)
-    save(fig, stem)
+    save_figure(fig, stem)
 
 
 def confusion(errors: pd.DataFrame, n_classes: int) -> np.ndarray:

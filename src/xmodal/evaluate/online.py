@@ -13,20 +13,21 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from xmodal.core import targets as tg  # noqa: E402
+from xmodal.core.plotting import save_figure  # noqa: E402
 from xmodal.core.targets import TARGETS  # noqa: E402
 from xmodal.datasets.windows import labels_at  # noqa: E402
 from xmodal.ingest.signals import recordings_in  # noqa: E402
 from xmodal.online.recogniser import Recognizer, replay  # noqa: E402
 from xmodal.raw.format import read_image  # noqa: E402
+from xmodal.raw.metadata import DatasetMetadata  # noqa: E402
 
 OUTPUTS = ("raw", "lowpass", "tracked")
 SHAPE_COLOURS = ["tab:red", "tab:orange", "tab:green", "tab:blue", "tab:purple"]
 
 
-def track_recordings(make_recognizer, shards: list, label_paths: list, meta: dict) -> pd.DataFrame:
+def track_recordings(make_recognizer, shards: list, label_paths: list, meta: DatasetMetadata) -> pd.DataFrame:
     """Replay every recording of the shards; join each 10 Hz prediction with the label at its time."""
-    geometry = {o["id"]: o["geometry"] for o in meta["objects"]}
-    period = 1.0 / meta["frame_rate_hz"]
+    period = 1.0 / meta.frame_rate_hz
     parts = []
     for shard, label_path in zip(shards, label_paths):
         shard = Path(shard)
@@ -38,7 +39,7 @@ def track_recordings(make_recognizer, shards: list, label_paths: list, meta: dic
             for i, col in enumerate(TARGETS):
                 table[f"true_{col}"] = truth[:, i]
             table["recording"], table["object"], table["split"] = rec.name, shard.name, shard.parent.name
-            table["sphere"] = geometry[shard.name] == "sphere"
+            table["sphere"] = meta.object(shard.name, shard).is_sphere
             parts.append(table)
     return pd.concat(parts, ignore_index=True)
 
@@ -47,12 +48,11 @@ def errors(tracks: pd.DataFrame, label_values: list) -> pd.DataFrame:
     true = tracks[[f"true_{c}" for c in TARGETS]].to_numpy()
     rows = []
     for out in OUTPUTS:
-        pred = tracks[[f"{out}_{c}" for c in ("x_mm", "y_mm", "sin2t", "cos2t", "shape_label")]].to_numpy()
+        pred = tracks[[f"{out}_{c}" for c in TARGETS]].to_numpy()
+        errs = tg.target_errors(true, pred, tracks["sphere"].to_numpy(), label_values)
         rows.append(pd.DataFrame({
             "split": tracks["split"], "object": tracks["object"], "output": out,
-            "position_error_mm": tg.position_error_mm(true, pred),
-            "orientation_error_deg": tg.orientation_error_deg(true, pred, tracks["sphere"].to_numpy()),
-            "shape_correct": (tg.shape_class(true[:, 4], label_values) == tg.shape_class(pred[:, 4], label_values)).astype(float),
+            **{k: errs[k] for k in ("position_error_mm", "orientation_error_deg", "shape_correct")},
         }))
     return pd.concat(rows, ignore_index=True)
 
@@ -97,24 +97,12 @@ def tracking_figure(tracks: pd.DataFrame, recordings: list[str], steps: int, ste
     axes[0, 1].legend(fontsize=6, loc="upper right")
     axes[0, 0].legend(fontsize=5, ncol=2, loc="upper right")
     fig.suptitle(f"Online recognition over {steps} predictions ({steps / 10:.0f} s at 10 Hz): truth, raw, low-pass, tracked", fontsize=8)
-    fig.savefig(f"{stem}.png", dpi=170)
-    fig.savefig(f"{stem}.svg")
-    plt.close(fig)
+    save_figure(fig, stem, dpi=170)
 
 
-def to_pixels(xy_mm: np.ndarray, meta: dict, plane_mm: float) -> np.ndarray:
-    """Box-frame (x, y) on the plane z = plane_mm to image (column, row), the labeller's pinhole model."""
-    cam = meta["camera"]
-    focal = (cam["height_px"] / 2) / np.tan(np.radians(cam["fovy_deg"]) / 2)
-    depth = cam["height_mm"] - plane_mm
-    u = xy_mm[..., 0] / depth * focal + (cam["width_px"] - 1) / 2
-    v = -xy_mm[..., 1] / depth * focal + (cam["height_px"] - 1) / 2
-    return np.stack([u, v], axis=-1)
-
-
-def snapshot_figure(tracks: pd.DataFrame, sequences_root, recordings: list[str], meta: dict, stem) -> None:
+def snapshot_figure(tracks: pd.DataFrame, sequences_root, recordings: list[str], meta: DatasetMetadata, stem) -> None:
     """Camera frames with an arrow per prediction: colour = shape, direction = orientation, start = position."""
-    names = tg.shape_names(meta["shape_classes"])
+    names = meta.shape_names
     fig, axes = plt.subplots(1, len(recordings), figsize=(2.0 * len(recordings), 2.4), constrained_layout=True, squeeze=False)
     for ax, name in zip(axes[0], recordings):
         rec = tracks[tracks["recording"] == name]
@@ -122,7 +110,7 @@ def snapshot_figure(tracks: pd.DataFrame, sequences_root, recordings: list[str],
         frames = pd.read_csv(Path(sequences_root) / p["split"] / p["object"] / name / "frames.csv")
         k = int(np.argmin(np.abs(frames["time_s"].to_numpy() - p["time_s"])))
         ax.imshow(read_image(Path(sequences_root) / p["split"] / p["object"] / name / frames["file"].iloc[k]))
-        start = to_pixels(np.array([p["tracked_x_mm"], p["tracked_y_mm"]]), meta, 0.0)
+        start = meta.camera.to_pixels(np.array([p["tracked_x_mm"], p["tracked_y_mm"]]), 0.0)
         theta = np.radians(p["tracked_theta_deg"])
         length = 14.0
         ax.annotate("", xy=(start[0] + length * np.cos(theta), start[1] - length * np.sin(theta)), xytext=tuple(start),
@@ -130,20 +118,18 @@ def snapshot_figure(tracks: pd.DataFrame, sequences_root, recordings: list[str],
         ax.set_title(f"{p['object']}\npred: {names[int(p['tracked_shape_class'])]}", fontsize=6)
         ax.axis("off")
     fig.suptitle("Tracked predictions: arrow colour = shape,\ndirection = orientation, tail = position", fontsize=6)
-    fig.savefig(f"{stem}.png", dpi=200)
-    fig.savefig(f"{stem}.svg")
-    plt.close(fig)
+    save_figure(fig, stem)
 
 
-def evaluate_online(model_path, scalers_path, meta: dict, window: int, shards: list, label_paths: list, sequences_root,
+def evaluate_online(model_path, scalers_path, meta: DatasetMetadata, window: int, shards: list, label_paths: list, sequences_root,
                     tracks_out, table_csv, table_md, trained_stem, untrained_stem, snapshot_stem, steps: int = 150) -> pd.DataFrame:
     from xmodal.ingest.scaling import load_scalers
     from xmodal.learn.haptic import load_haptic
 
     model, scalers = load_haptic(model_path), load_scalers(scalers_path)
-    tracks = track_recordings(lambda: Recognizer(model, scalers, meta, window, float(meta["rate_hz"])), shards, label_paths, meta)
+    tracks = track_recordings(lambda: Recognizer(model, scalers, meta, window, float(meta.rate_hz)), shards, label_paths, meta)
     tracks.to_parquet(tracks_out, index=False)
-    table = error_table(errors(tracks, sorted(meta["shape_classes"].values())))
+    table = error_table(errors(tracks, meta.label_values))
     table.to_csv(table_csv, index=False)
     Path(table_md).write_text(table.to_markdown(index=False, floatfmt=".3f") + "\n")
     trained = tracks[tracks["split"] == "test"]

@@ -15,12 +15,12 @@ from xmodal.raw.format import (
     atomic_directory,
     dataset_metadata,
     read_image,
-    read_metadata,
     sequence_shard,
     snapshot_shard,
     write_image,
     write_metadata,
 )
+from xmodal.raw.metadata import read_metadata
 
 log = logging.getLogger("xmodal.importers")
 

@@ -12,21 +12,23 @@ import pyarrow.parquet as pq
 
 from xmodal.core.channels import CHANNEL_NAMES, CHANNELS, TIME_COLUMN
 from xmodal.core.errors import InputError
+from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.ingest.signals")
 RATE_TOLERANCE = 0.05  # measured rate may differ from the declared one by 5 %
 MAX_GAP_PERIODS = 3  # a pause longer than 3 sample periods is a gap, not jitter
 
 
-def check_channels(meta_path: Path | str, meta: dict) -> None:
+def check_channels(meta: DatasetMetadata) -> None:
     """The metadata must declare exactly the 30 channels, with their units."""
-    declared = {c["name"]: c for c in meta["channels"]}
+    meta_path = meta.path
+    declared = {c.name: c for c in meta.channels}
     for expected in CHANNELS:
         got = declared.get(expected["name"])
         if got is None:
             raise InputError(meta_path, f"channel '{expected['name']}' is missing from the metadata")
-        if got["unit"] != expected["unit"]:
-            raise InputError(meta_path, f"channel '{expected['name']}' has unit {got['unit']!r}, expected {expected['unit']!r}")
+        if got.unit != expected["unit"]:
+            raise InputError(meta_path, f"channel '{expected['name']}' has unit {got.unit!r}, expected {expected['unit']!r}")
     extra = sorted(set(declared) - set(CHANNEL_NAMES))
     if extra:
         raise InputError(meta_path, f"unknown channels {extra}")
@@ -105,20 +107,20 @@ def recordings_in(shard: Path | str) -> list[Path]:
     return recs
 
 
-def ingest_shard(shard: Path | str, meta_path: Path | str, meta: dict, out_path: Path | str, rate_hz: float) -> pd.DataFrame:
+def ingest_shard(shard: Path | str, meta: DatasetMetadata, out_path: Path | str, rate_hz: float) -> pd.DataFrame:
     """Validate every recording of a shard and write them, resampled, as one long Parquet table.
 
     Whether a recording holds at least one window is checked where windows are cut: the window
     length is an experiment parameter, and changing it must not re-run ingestion.
     """
-    check_channels(meta_path, meta)
+    check_channels(meta)
     parts = []
     for rec in recordings_in(shard):
         signals_path = rec / "signals.parquet"
         if not signals_path.is_file():
             raise InputError(signals_path, "signals file is missing")
         frame = read_signals(signals_path)
-        validate_signals(signals_path, frame, float(meta["rate_hz"]))
+        validate_signals(signals_path, frame, float(meta.rate_hz))
         out = resample(frame, rate_hz)
         validate_frames_index(rec)
         out.insert(0, "step", np.arange(len(out)))

@@ -14,6 +14,7 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 from xmodal.core.errors import InputError  # noqa: E402
+from xmodal.core.plotting import save_figure  # noqa: E402
 
 
 def angle_error_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -80,7 +81,7 @@ def overall(errors: pd.DataFrame) -> dict:
     return out
 
 
-def plot(errors: pd.DataFrame, png: Path | str, svg: Path | str) -> None:
+def plot(errors: pd.DataFrame, stem: Path | str) -> None:
     sns.set_theme(style="whitegrid", context="paper")
     fig, axes = plt.subplots(1, 2, figsize=(7.2, 3.4), sharey=True, constrained_layout=True)
     order = sorted(errors["object"].unique())
@@ -91,12 +92,10 @@ def plot(errors: pd.DataFrame, png: Path | str, svg: Path | str) -> None:
     axes[1].get_legend().remove()
     axes[0].legend(title="", fontsize=7, loc="lower right")
     fig.suptitle("OpenCV labels against simulator truth (spheres have no orientation)", fontsize=9)
-    fig.savefig(png, dpi=200)
-    fig.savefig(svg)
-    plt.close(fig)
+    save_figure(fig, stem)
 
 
-def audit(seq_labels: list, seq_shards: list, snap_labels: list, snap_shards: list, table_csv, table_md, summary_json, png, svg) -> dict:
+def audit(seq_labels: list, seq_shards: list, snap_labels: list, snap_shards: list, table_csv, table_md, summary_json, figure_stem) -> dict:
     parts = [frame_errors(l, s) for l, s in zip(seq_labels, seq_shards)]
     parts += [snapshot_errors(l, s) for l, s in zip(snap_labels, snap_shards)]
     errors = pd.concat(parts, ignore_index=True)
@@ -105,5 +104,5 @@ def audit(seq_labels: list, seq_shards: list, snap_labels: list, snap_shards: li
     Path(table_md).write_text(table.to_markdown(index=False, floatfmt=".2f") + "\n")
     summary = overall(errors)
     Path(summary_json).write_text(json.dumps(summary, indent=2))
-    plot(errors, png, svg)
+    plot(errors, figure_stem)
     return summary

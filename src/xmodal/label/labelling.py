@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -13,36 +12,10 @@ import pandas as pd
 from xmodal.core.errors import InputError
 from xmodal.ingest.signals import recordings_in, validate_frames_index
 from xmodal.raw.format import read_image
+from xmodal.raw.metadata import Camera, DatasetMetadata, DatasetObject
 
 log = logging.getLogger("xmodal.label.labelling")
 LABEL_COLUMNS = ["x_mm", "y_mm", "theta_deg", "sin2t", "cos2t", "shape_label"]
-
-
-@dataclass(frozen=True)
-class Camera:
-    """Pinhole camera above the inner floor centre, looking down; columns +x, rows -y."""
-
-    width_px: int
-    height_px: int
-    fovy_deg: float
-    height_mm: float
-
-    @classmethod
-    def from_metadata(cls, meta: dict) -> Camera:
-        cam = meta["camera"]
-        return cls(cam["width_px"], cam["height_px"], cam["fovy_deg"], cam["height_mm"])
-
-    @property
-    def focal_px(self) -> float:
-        return (self.height_px / 2) / np.tan(np.radians(self.fovy_deg) / 2)
-
-    def to_box(self, uv: np.ndarray, plane_mm: float) -> np.ndarray:
-        """Back-project pixel coordinates (n, 2) (column, row; pixel centres at integers) onto z=plane."""
-        uv = np.atleast_2d(uv).astype(float)
-        depth = self.height_mm - plane_mm
-        x = (uv[:, 0] - (self.width_px - 1) / 2) / self.focal_px * depth
-        y = -(uv[:, 1] - (self.height_px - 1) / 2) / self.focal_px * depth
-        return np.stack([x, y], axis=1)
 
 
 def object_mask(rgb: np.ndarray, lower, upper) -> np.ndarray:
@@ -50,7 +23,7 @@ def object_mask(rgb: np.ndarray, lower, upper) -> np.ndarray:
     return cv2.inRange(hsv, np.array(lower, np.uint8), np.array(upper, np.uint8))
 
 
-def label_image(rgb: np.ndarray, obj: dict, camera: Camera, params: dict) -> dict | None:
+def label_image(rgb: np.ndarray, obj: DatasetObject, camera: Camera, params: dict) -> dict | None:
     """Label one frame; None when no blob of at least min_area_px is found.
 
     The blob centroid is back-projected onto the plane through the object's centre (half its
@@ -68,10 +41,10 @@ def label_image(rgb: np.ndarray, obj: dict, camera: Camera, params: dict) -> dic
     filled = np.zeros_like(mask)
     cv2.drawContours(filled, [blob], -1, 255, thickness=cv2.FILLED)
     m = cv2.moments(filled & mask, binaryImage=True)
-    plane = object_height_mm(obj) / 2
+    plane = obj.height_mm / 2
     centre = camera.to_box(np.array([m["m10"] / m["m00"], m["m01"] / m["m00"]]), plane)[0]
-    label = {"x_mm": centre[0], "y_mm": centre[1], "area_px": float(m["m00"]), "shape_label": float(obj["shape_label"])}
-    if obj["geometry"] == "sphere":
+    label = {"x_mm": centre[0], "y_mm": centre[1], "area_px": float(m["m00"]), "shape_label": float(obj.shape_label)}
+    if obj.is_sphere:
         return {**label, "theta_deg": np.nan, "sin2t": 0.0, "cos2t": 0.0}
     outline = camera.to_box(blob[:, 0, :], plane).astype(np.float32)
     (_, _), (w, h), angle = cv2.minAreaRect(outline)
@@ -79,23 +52,7 @@ def label_image(rgb: np.ndarray, obj: dict, camera: Camera, params: dict) -> dic
     return {**label, "theta_deg": theta, "sin2t": np.sin(np.radians(2 * theta)), "cos2t": np.cos(np.radians(2 * theta))}
 
 
-def object_height_mm(obj: dict) -> float:
-    size = obj["size_mm"]
-    return size[2] if obj["geometry"] == "box" else size[-1]
-
-
-def objects_by_id(meta: dict) -> dict:
-    return {o["id"]: o for o in meta["objects"]}
-
-
-def object_meta(meta: dict, object_id: str, where) -> dict:
-    obj = objects_by_id(meta).get(object_id)
-    if obj is None:
-        raise InputError(where, f"object {object_id!r} is not listed in the dataset metadata")
-    return obj
-
-
-def _label_files(files: list[Path], obj: dict, camera: Camera, params: dict) -> tuple[list[dict], list[Path]]:
+def _label_files(files: list[Path], obj: DatasetObject, camera: Camera, params: dict) -> tuple[list[dict], list[Path]]:
     rows, missing = [], []
     for path in files:
         label = label_image(read_image(path), obj, camera, params)
@@ -113,10 +70,10 @@ def _fail_on_missing(missing: list[Path]) -> None:
         raise InputError(missing[0], f"no object found in {len(missing)} frame(s): {shown}{more}")
 
 
-def label_frames(shard: Path | str, meta: dict, object_id: str, params: dict, out_path: Path | str) -> pd.DataFrame:
+def label_frames(shard: Path | str, meta: DatasetMetadata, object_id: str, params: dict, out_path: Path | str) -> pd.DataFrame:
     """Label every camera frame of every recording in a sequence shard."""
-    obj = object_meta(meta, object_id, shard)
-    camera = Camera.from_metadata(meta)
+    obj = meta.object(object_id, shard)
+    camera = meta.camera
     tables, all_missing = [], []
     for rec in recordings_in(shard):
         validate_frames_index(rec)
@@ -137,14 +94,14 @@ def label_frames(shard: Path | str, meta: dict, object_id: str, params: dict, ou
     return out
 
 
-def label_snapshots(shard: Path | str, meta: dict, object_id: str, params: dict, out_path: Path | str) -> pd.DataFrame:
+def label_snapshots(shard: Path | str, meta: DatasetMetadata, object_id: str, params: dict, out_path: Path | str) -> pd.DataFrame:
     """Label every snapshot image of a shard."""
     shard = Path(shard)
-    obj = object_meta(meta, object_id, shard)
+    obj = meta.object(object_id, shard)
     files = sorted(shard.glob("*.png"))
     if not files:
         raise InputError(shard, "no snapshot images in this folder")
-    rows, missing = _label_files(files, obj, Camera.from_metadata(meta), params)
+    rows, missing = _label_files(files, obj, meta.camera, params)
     _fail_on_missing(missing)
     out = pd.DataFrame(rows)
     out.insert(0, "file", [f.name for f in files])

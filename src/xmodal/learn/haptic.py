@@ -16,6 +16,7 @@ from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.learn.models.haptic import HapticLSTM, prediction_error
 from xmodal.learn.transfer import MATCHING_LAYERS, check_strategy
+from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.phase2")
 
@@ -50,14 +51,12 @@ def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | N
     return model
 
 
-def train_haptic(windows: dict, transfer_path, strategy: str, meta: dict, params: dict, out: dict, stop_after: int | None = None) -> dict:
+def train_haptic(windows: dict, transfer_path, strategy: str, meta: DatasetMetadata, params: dict, out: dict, stop_after: int | None = None) -> dict:
     """windows: {'train', 'test', optional 'untrained'} npz paths. params: epochs, patience, batch_size, lr,
     encoder_hidden, hidden, val_sequences_per_object, distill_weight, seed, threads."""
     check_strategy(strategy)
     device = configure_torch(params["seed"], params["threads"])
-    inner = meta["box"]["inner_mm"]
-    shape_values = list(meta["shape_classes"].values())
-    objects = {o["id"]: o for o in meta["objects"]}
+    inner = meta.box_inner_mm
     transfer = torch.load(transfer_path, weights_only=False) if transfer_path else None
     sets = {split: np.load(path) for split, path in windows.items()}
     train = sets["train"]
@@ -109,7 +108,7 @@ def train_haptic(windows: dict, transfer_path, strategy: str, meta: dict, params
     with torch.no_grad():
         for split, data in sets.items():
             pred = tg.from_model(run(split)["prediction"].cpu().numpy(), inner)
-            metrics[split] = recognition_metrics(data["y"], pred, data["object"], objects, shape_values)
+            metrics[split] = recognition_metrics(data["y"], pred, data["object"], meta)
             tables.append(pd.DataFrame({
                 "split": split, "recording": data["recording"], "object": data["object"], "end_step": data["end_step"],
                 **{f"true_{c}": data["y"][:, i] for i, c in enumerate(data["targets"])},

@@ -1,22 +1,21 @@
-"""Recognition metrics in physical units, shared by phase 1, phase 2 and evaluation."""
+"""Recognition metrics of a model on one split, in physical units (phase 1 and phase 2)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from xmodal.core import targets as tg
+from xmodal.raw.metadata import DatasetMetadata
 
 
-def recognition_metrics(y_true: np.ndarray, y_pred: np.ndarray, objects: np.ndarray, meta_objects: dict, shape_values: list) -> dict:
-    """Position (mm), orientation (deg, spheres excluded) and shape accuracy, in physical units."""
-    sphere = np.array([meta_objects[o]["geometry"] == "sphere" for o in objects])
-    pos = tg.position_error_mm(y_true, y_pred)
-    ori = tg.orientation_error_deg(y_true, y_pred, sphere)
-    correct = tg.shape_class(y_true[:, 4], shape_values) == tg.shape_class(y_pred[:, 4], shape_values)
+def recognition_metrics(y_true: np.ndarray, y_pred: np.ndarray, objects: np.ndarray, meta: DatasetMetadata) -> dict:
+    """Mean position error (mm), orientation error (deg, spheres excluded) and shape accuracy."""
+    sphere = meta.is_sphere(objects)
+    errors = tg.target_errors(y_true, y_pred, sphere, meta.shape_values)
     return {
         "n": int(len(y_true)),
-        "position_error_mm": float(pos.mean()),
-        "orientation_error_deg": float(np.nanmean(ori)) if (~sphere).any() else float("nan"),
-        "shape_accuracy": float(correct.mean()),
-        "shape_correct": int(correct.sum()),
+        "position_error_mm": float(errors["position_error_mm"].mean()),
+        "orientation_error_deg": float(np.nanmean(errors["orientation_error_deg"])) if (~sphere).any() else float("nan"),
+        "shape_accuracy": float(errors["shape_correct"].mean()),
+        "shape_correct": int(errors["shape_correct"].sum()),
     }

@@ -14,6 +14,7 @@ from xmodal.core import targets as tg
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.learn.models.vision import VisionVAE, vae_loss
+from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.phase1")
 
@@ -34,12 +35,10 @@ def held_out(objects: np.ndarray, fraction: float, seed: int) -> np.ndarray:
     return mask
 
 
-def train_vision(train_npz, test_npz, meta: dict, params: dict, out: dict, stop_after: int | None = None) -> dict:
+def train_vision(train_npz, test_npz, meta: DatasetMetadata, params: dict, out: dict, stop_after: int | None = None) -> dict:
     """params: alpha, beta, latent_dim, epochs, patience, batch_size, lr, val_fraction, seed, threads."""
     device = configure_torch(params["seed"], params["threads"])
-    inner = meta["box"]["inner_mm"]
-    shape_values = list(meta["shape_classes"].values())
-    objects = {o["id"]: o for o in meta["objects"]}
+    inner = meta.box_inner_mm
     train, test = np.load(train_npz), np.load(test_npz)
     val_mask = held_out(train["object"], params["val_fraction"], params["seed"])
     fit_idx, val_idx = np.flatnonzero(~val_mask), np.flatnonzero(val_mask)
@@ -75,7 +74,7 @@ def train_vision(train_npz, test_npz, meta: dict, params: dict, out: dict, stop_
         train_feat = model(x_all, sample=False)["features"].cpu().numpy()
     pred = tg.from_model(test_out["prediction"].cpu().numpy(), inner)
     metrics = {"best_epoch": state.best_epoch, "epochs_run": state.epoch, "resumed_at": state.resumed_at,
-               "test": recognition_metrics(test["y"], pred, test["object"], objects, shape_values)}
+               "test": recognition_metrics(test["y"], pred, test["object"], meta)}
     torch.save({"model": model.state_dict(), "params": params, "image_size": int(train["images"].shape[1])}, out["model"])
     pd.DataFrame(state.history).to_csv(out["history"], index=False)
     Path(out["metrics"]).write_text(json.dumps(metrics, indent=2))

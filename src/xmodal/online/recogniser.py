@@ -23,9 +23,9 @@ import numpy as np
 from xmodal.core import targets as tg
 from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.ingest.scaling import normalise
+from xmodal.ingest.signals import MAX_GAP_PERIODS
 from xmodal.online.filters import LowPass, Tracker
-
-MAX_GAP_PERIODS = 3
+from xmodal.raw.metadata import DatasetMetadata
 
 
 def _sigmoid(x):
@@ -49,7 +49,7 @@ class Recognizer:
     """Feed 50 Hz samples with `push`; every `rate_hz / output_hz` samples, once a full window has
     arrived, it returns a Prediction (raw, low-pass and tracked outputs), otherwise None."""
 
-    def __init__(self, model, scalers: dict, meta: dict, window: int, rate_hz: float = 50.0, output_hz: float = 10.0):
+    def __init__(self, model, scalers: dict, meta: DatasetMetadata, window: int, rate_hz: float = 50.0, output_hz: float = 10.0):
         state = {k: v.detach().cpu().double().numpy() for k, v in model.state_dict().items()}
         self.mean, self.std = state["input_mean"], state["input_std"]
         self.w1, self.b1 = state["encoder.0.weight"], state["encoder.0.bias"]
@@ -57,8 +57,8 @@ class Recognizer:
         self.w_ih, self.w_hh, self.bias = state["w_ih"], state["w_hh"], state["bias"]
         self.w_head, self.b_head = state["head.weight"], state["head.bias"]
         self.hidden = self.w_hh.shape[1]
-        self.scalers, self.inner = scalers, meta["box"]["inner_mm"]
-        self.label_values = sorted(meta["shape_classes"].values())
+        self.scalers, self.inner = scalers, meta.box_inner_mm
+        self.label_values = meta.label_values
         self.window, self.rate_hz = window, rate_hz
         self.every = round(rate_hz / output_hz)
         self.slots = -(-window // self.every)

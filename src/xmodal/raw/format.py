@@ -27,7 +27,6 @@ from xmodal.core.errors import InputError
 
 FORMAT_VERSION = 1
 SPLITS = ("train", "test", "untrained")
-METADATA_KEYS = ("format_version", "name", "rate_hz", "frame_rate_hz", "channels", "objects", "shape_classes", "camera", "box")
 
 
 def sequence_shard(root: Path | str, split: str, object_id: str) -> Path:
@@ -108,32 +107,3 @@ def dataset_metadata(name: str, source: str, rate_hz: float, frame_rate_hz: floa
 def write_metadata(path: Path | str, metadata: dict) -> None:
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     Path(path).write_text(yaml.safe_dump(metadata, sort_keys=False))
-
-
-def read_metadata(path: Path | str) -> dict:
-    """Parse and check dataset.yaml; malformed metadata is an InputError naming the key."""
-    path = Path(path)
-    try:
-        meta = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise InputError(path, f"cannot read dataset metadata ({err})") from err
-    if not isinstance(meta, dict):
-        raise InputError(path, "dataset metadata must be a mapping")
-    for key in METADATA_KEYS:
-        if key not in meta:
-            raise InputError(path, f"metadata lacks the key '{key}'")
-    if meta["format_version"] != FORMAT_VERSION:
-        raise InputError(path, f"format_version {meta['format_version']!r} is not {FORMAT_VERSION}")
-    for key in ("rate_hz", "frame_rate_hz"):
-        if not isinstance(meta[key], (int, float)) or meta[key] <= 0:
-            raise InputError(path, f"'{key}' must be a positive number, got {meta[key]!r}")
-    for key, fields in (("camera", ("width_px", "height_px", "fovy_deg", "height_mm")), ("box", ("inner_mm",))):
-        if not isinstance(meta[key], dict) or any(f not in meta[key] for f in fields):
-            raise InputError(path, f"'{key}' needs {list(fields)}")
-    for i, obj in enumerate(meta["objects"] or []):
-        if not isinstance(obj, dict) or not {"id", "geometry", "size_mm", "shape_label"} <= set(obj):
-            raise InputError(path, f"objects[{i}] needs id, geometry, size_mm and shape_label")
-    for i, ch in enumerate(meta["channels"]):
-        if not isinstance(ch, dict) or not {"name", "unit", "group"} <= set(ch):
-            raise InputError(path, f"channels[{i}] needs name, unit and group")
-    return meta

@@ -12,6 +12,11 @@ from xmodal.core.errors import InputError
 GEOMETRY_SIZES = {"box": 3, "cylinder": 2, "sphere": 1}
 
 
+def resting_height_mm(geometry: str, size_mm) -> float:
+    """Height of an object resting on the floor (prism flat, cylinder on its side)."""
+    return size_mm[2] if geometry == "box" else size_mm[-1]
+
+
 @dataclass(frozen=True)
 class ObjectSpec:
     id: str
@@ -30,7 +35,7 @@ class ObjectSpec:
     @property
     def height_mm(self) -> float:
         """Height of the object resting on the floor (prism flat, cylinder on its side)."""
-        return self.size_mm[2] if self.geometry == "box" else self.size_mm[-1]
+        return resting_height_mm(self.geometry, self.size_mm)
 
     @property
     def footprint_radius_mm(self) -> float:

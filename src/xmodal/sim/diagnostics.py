@@ -9,15 +9,16 @@ import numpy as np
 import pandas as pd
 
 from xmodal.ingest.signals import recordings_in
+from xmodal.raw.metadata import DatasetMetadata, DatasetObject
 
 TOUCH_MM = 1.0  # closer than this to a wall counts as touching it
 DEBOUNCE_STEPS = 5  # contact onsets chatter when round objects roll: merge onsets closer than 0.1 s
 
 
-def wall_gap_mm(truth: pd.DataFrame, obj: dict, inner_mm: list[float]) -> np.ndarray:
+def wall_gap_mm(truth: pd.DataFrame, obj: DatasetObject, inner_mm: tuple[float, ...]) -> np.ndarray:
     """Distance (n,) from the object's footprint to the nearest wall; negative means penetration."""
-    size = obj["size_mm"]
-    if obj["geometry"] == "sphere":
+    size = obj.size_mm
+    if obj.is_sphere:
         ext_x = ext_y = np.full(len(truth), size[0] / 2)
     else:
         theta = np.radians(truth["theta_deg"].to_numpy())
@@ -36,17 +37,16 @@ def wall_hits(gap: np.ndarray) -> int:
     return int(1 + np.sum(np.diff(onsets) > DEBOUNCE_STEPS))
 
 
-def sequence_physics(shards: list, meta: dict, out_csv: Path | str, out_json: Path | str) -> dict:
-    objects = {o["id"]: o for o in meta["objects"]}
+def sequence_physics(shards: list, meta: DatasetMetadata, out_csv: Path | str, out_json: Path | str) -> dict:
     rows = []
     for shard in shards:
         shard = Path(shard)
-        obj = objects[shard.name]
+        obj = meta.object(shard.name, shard)
         for rec in recordings_in(shard):
             truth = pd.read_parquet(rec / "truth.parquet")
-            gap = wall_gap_mm(truth, obj, meta["box"]["inner_mm"])
+            gap = wall_gap_mm(truth, obj, meta.box_inner_mm)
             rows.append({
-                "split": shard.parent.name, "object": obj["id"], "recording": rec.name,
+                "split": shard.parent.name, "object": obj.id, "recording": rec.name,
                 "wall_hits": wall_hits(gap),
                 "max_penetration_mm": float(max(0.0, -gap.min())),
                 "travel_mm": float(np.hypot(np.diff(truth["x_mm"]), np.diff(truth["y_mm"])).sum()),

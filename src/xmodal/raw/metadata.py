@@ -1,0 +1,176 @@
+"""The dataset metadata (dataset.yaml) as one typed object, read and checked once per job.
+
+Every stage takes a `DatasetMetadata` instead of picking the YAML mapping apart again: the rates,
+the channels, the box, the camera with both directions (pixels <-> box), the objects with lookups
+by id, and the shape classes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from xmodal.core.errors import InputError
+from xmodal.core.targets import shape_names
+from xmodal.raw.format import FORMAT_VERSION
+from xmodal.raw.objects import resting_height_mm
+
+METADATA_KEYS = ("format_version", "name", "rate_hz", "frame_rate_hz", "channels", "objects", "shape_classes", "camera", "box")
+CAMERA_FIELDS = ("width_px", "height_px", "fovy_deg", "height_mm")
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Pinhole camera above the inner floor centre, looking down; image columns +x, image rows -y."""
+
+    width_px: int
+    height_px: int
+    fovy_deg: float
+    height_mm: float
+
+    @property
+    def focal_px(self) -> float:
+        return (self.height_px / 2) / np.tan(np.radians(self.fovy_deg) / 2)
+
+    def to_box(self, uv: np.ndarray, plane_mm: float) -> np.ndarray:
+        """Back-project pixel coordinates (n, 2) (column, row; pixel centres at integers) onto z=plane."""
+        uv = np.atleast_2d(uv).astype(float)
+        depth = self.height_mm - plane_mm
+        x = (uv[:, 0] - (self.width_px - 1) / 2) / self.focal_px * depth
+        y = -(uv[:, 1] - (self.height_px - 1) / 2) / self.focal_px * depth
+        return np.stack([x, y], axis=1)
+
+    def to_pixels(self, xy_mm: np.ndarray, plane_mm: float) -> np.ndarray:
+        """Box-frame (..., 2) points on the plane z = plane_mm to image (column, row)."""
+        depth = self.height_mm - plane_mm
+        u = xy_mm[..., 0] / depth * self.focal_px + (self.width_px - 1) / 2
+        v = -xy_mm[..., 1] / depth * self.focal_px + (self.height_px - 1) / 2
+        return np.stack([u, v], axis=-1)
+
+
+@dataclass(frozen=True)
+class Channel:
+    name: str
+    unit: str
+    group: str
+
+
+@dataclass(frozen=True)
+class DatasetObject:
+    """What a dataset records of each object: enough to label its frames and score predictions."""
+
+    id: str
+    geometry: str
+    size_mm: tuple[float, ...]
+    shape_label: float
+
+    @property
+    def is_sphere(self) -> bool:
+        return self.geometry == "sphere"
+
+    @property
+    def height_mm(self) -> float:
+        return resting_height_mm(self.geometry, self.size_mm)
+
+
+@dataclass(frozen=True)
+class DatasetMetadata:
+    path: Path
+    name: str
+    source: str | None
+    rate_hz: float
+    frame_rate_hz: float
+    channels: tuple[Channel, ...]
+    objects: tuple[DatasetObject, ...]
+    shape_classes: dict[str, float]
+    camera: Camera
+    box_inner_mm: tuple[float, float, float]
+
+    @property
+    def channel_names(self) -> list[str]:
+        return [c.name for c in self.channels]
+
+    @property
+    def object_ids(self) -> list[str]:
+        return [o.id for o in self.objects]
+
+    def object(self, object_id: str, where: Path | str | None = None) -> DatasetObject:
+        """The object with this id; an InputError naming `where` (or dataset.yaml) when it is not listed."""
+        for obj in self.objects:
+            if obj.id == object_id:
+                return obj
+        raise InputError(where or self.path, f"object {object_id!r} is not listed in the dataset metadata")
+
+    def is_sphere(self, object_ids) -> np.ndarray:
+        """Per id: True for spheres, which have no orientation."""
+        spheres = {o.id: o.is_sphere for o in self.objects}
+        return np.array([spheres[str(i)] for i in object_ids], dtype=bool)
+
+    @property
+    def shape_values(self) -> list[float]:
+        """Shape label values in the order dataset.yaml lists the classes."""
+        return list(self.shape_classes.values())
+
+    @property
+    def label_values(self) -> list[float]:
+        return sorted(self.shape_classes.values())
+
+    @property
+    def shape_names(self) -> list[str]:
+        return shape_names(self.shape_classes)
+
+
+def _check(path: Path, meta: object) -> dict:
+    if not isinstance(meta, dict):
+        raise InputError(path, "dataset metadata must be a mapping")
+    for key in METADATA_KEYS:
+        if key not in meta:
+            raise InputError(path, f"metadata lacks the key '{key}'")
+    if meta["format_version"] != FORMAT_VERSION:
+        raise InputError(path, f"format_version {meta['format_version']!r} is not {FORMAT_VERSION}")
+    for key in ("rate_hz", "frame_rate_hz"):
+        if not isinstance(meta[key], (int, float)) or meta[key] <= 0:
+            raise InputError(path, f"'{key}' must be a positive number, got {meta[key]!r}")
+    for key, fields in (("camera", CAMERA_FIELDS), ("box", ("inner_mm",))):
+        if not isinstance(meta[key], dict) or any(f not in meta[key] for f in fields):
+            raise InputError(path, f"'{key}' needs {list(fields)}")
+    for i, obj in enumerate(meta["objects"] or []):
+        if not isinstance(obj, dict) or not {"id", "geometry", "size_mm", "shape_label"} <= set(obj):
+            raise InputError(path, f"objects[{i}] needs id, geometry, size_mm and shape_label")
+    for i, ch in enumerate(meta["channels"]):
+        if not isinstance(ch, dict) or not {"name", "unit", "group"} <= set(ch):
+            raise InputError(path, f"channels[{i}] needs name, unit and group")
+    return meta
+
+
+def read_metadata(path: Path | str) -> DatasetMetadata:
+    """Parse and check dataset.yaml; malformed metadata is an InputError naming the key."""
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise InputError(path, f"cannot read dataset metadata ({err})") from err
+    return parse_metadata(raw, path)
+
+
+def parse_metadata(raw: object, path: Path | str = "dataset.yaml") -> DatasetMetadata:
+    """The typed metadata of an already parsed dataset.yaml mapping (errors name `path`)."""
+    path = Path(path)
+    meta = _check(path, raw)
+    cam = meta["camera"]
+    return DatasetMetadata(
+        path=path,
+        name=meta["name"],
+        source=meta.get("source"),
+        rate_hz=meta["rate_hz"],
+        frame_rate_hz=meta["frame_rate_hz"],
+        channels=tuple(Channel(c["name"], c["unit"], c["group"]) for c in meta["channels"]),
+        objects=tuple(DatasetObject(str(o["id"]), o["geometry"], tuple(o["size_mm"]), o["shape_label"])
+                      for o in meta["objects"] or []),
+        shape_classes=dict(meta["shape_classes"]),
+        camera=Camera(*(cam[f] for f in CAMERA_FIELDS)),
+        box_inner_mm=tuple(meta["box"]["inner_mm"]),
+    )
