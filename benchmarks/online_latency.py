@@ -33,16 +33,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--model", help="phase-2 model.pt (default: an untrained model of the same size)")
     parser.add_argument("--samples", type=int, default=20_000)
-    parser.add_argument("--window", type=int, default=250)
+    parser.add_argument("--window", type=int, default=250, help="window of the untrained model (a model file brings its own)")
     parser.add_argument("--out", default=str(REPO / "benchmarks/results/online_latency.json"))
     args = parser.parse_args()
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     torch.set_num_threads(1)
-    model = load_haptic(args.model) if args.model else HapticLSTM().eval()
+    if args.model:
+        model, info = load_haptic(args.model)
+        window = info.window_length
+    else:
+        model, window = HapticLSTM().eval(), args.window
     rng = np.random.default_rng(0)
     stream = rng.normal(0, 1, (args.samples, len(CHANNEL_NAMES))).cumsum(0) * 0.05
     scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": float(stream[:, i].min()), "max": float(stream[:, i].max())} for i, c in enumerate(CHANNEL_NAMES)}}
-    rec = Recognizer(model, scalers, META, args.window)
+    rec = Recognizer(model, scalers, META, window)
     emitting, quiet = [], []
     for k, sample in enumerate(stream):
         start = time.perf_counter()
@@ -50,7 +54,7 @@ def main() -> None:
         elapsed = (time.perf_counter() - start) * 1e3
         (emitting if out is not None else quiet).append(elapsed)
     summary = {
-        "benchmark": "online_latency", "cores": 1, "window": args.window, "model": args.model or "untrained",
+        "benchmark": "online_latency", "cores": 1, "window": window, "model": args.model or "untrained",
         "predictions": len(emitting),
         "prediction_ms_p50": float(np.percentile(emitting, 50)), "prediction_ms_p99": float(np.percentile(emitting, 99)),
         "sample_ms_p50": float(np.percentile(quiet, 50)), "sample_ms_p99": float(np.percentile(quiet, 99)),

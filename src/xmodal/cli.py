@@ -41,14 +41,12 @@ def live_rows(recognizer, args: argparse.Namespace) -> list[dict]:
 
 
 def online(args: argparse.Namespace) -> None:
-    from xmodal.ingest.scaling import load_scalers
     from xmodal.ingest.signals import read_signals, validate_signals
-    from xmodal.learn.haptic import load_haptic
     from xmodal.online.recogniser import Recognizer, replay
     from xmodal.raw.metadata import read_metadata
 
     meta = read_metadata(args.metadata)
-    recognizer = Recognizer(load_haptic(args.model), load_scalers(args.scalers), meta, args.window, float(meta.rate_hz))
+    recognizer = Recognizer.from_files(args.model, args.scalers, meta)  # the model's own window; refuses other inputs
     if args.live:
         rows = live_rows(recognizer, args)
     else:
@@ -88,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="xmodal", description="xmodal command line")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("online", help="replay a recording through a trained model at 10 Hz")
-    p.add_argument("--model", required=True, help="phase-2 model.pt")
+    p.add_argument("--model", required=True, help="phase-2 model.pt (it records its window, channels and scalers)")
     p.add_argument("--recording", help="a recording folder in the raw format (replay)")
     p.add_argument("--live", action="store_true", help="run the twin in real time instead of replaying a recording")
     p.add_argument("--object", default="cylinder_wood", help="--live: object id in the box")
@@ -97,7 +95,6 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--config", default="config/config.yaml", help="--live: config with the simulation settings")
     p.add_argument("--metadata", required=True, help="the dataset's dataset.yaml")
     p.add_argument("--scalers", required=True, help="scalers.json of the training split")
-    p.add_argument("--window", type=int, default=250, help="window length the model was trained on (steps)")
     p.add_argument("--realtime", action="store_true", help="replay at the recording's own rate instead of as fast as possible")
     p.add_argument("--out", required=True, help="predictions, .csv or .parquet")
     p.set_defaults(run=online)

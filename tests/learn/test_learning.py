@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from helpers.metadata import small_metadata
+from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.core.errors import InputError
 from xmodal.learn.experiments import check_experiments, resolve
 from xmodal.learn.haptic import build_model, train_haptic
@@ -45,7 +46,8 @@ def tiny(tmp_path_factory):
         x = rng.uniform(0.2, 0.8, (n, 20, 30)).astype(np.float32)
         x[:, :, 0] += np.where(objects == "a", -0.1, 0.1)[:, None]
         np.savez(root / f"win_{split}.npz", X=x, y=y, object=objects, recording=recordings, end_step=np.arange(n) + 19,
-                 targets=np.array(["x_mm", "y_mm", "sin2t", "cos2t", "shape_label"]))
+                 targets=np.array(["x_mm", "y_mm", "sin2t", "cos2t", "shape_label"]), channels=np.array(CHANNEL_NAMES))
+    (root / "scalers.json").write_text(json.dumps({"low": 0.2, "high": 0.8, "channels": {c: {"min": 0, "max": 1} for c in CHANNEL_NAMES}}))
     return root
 
 
@@ -75,7 +77,12 @@ def fake_transfer(tiny, tmp_path):
 
 def phase2(tiny, out_dir, strategy="none", transfer=None, **over):
     windows = {s: str(tiny / f"win_{s}.npz") for s in ("train", "test")}
-    return train_haptic(windows, transfer, strategy, META, {**P2, **over}, outputs(out_dir, P2_OUT))
+    return train_haptic(windows, transfer, strategy, META, {**P2, **over}, outputs(out_dir, P2_OUT), **described(tiny))
+
+
+def described(tiny) -> dict:
+    """What a phase-2 model file records beside its weights: the window and the scalers."""
+    return {"window": {"length": 20, "stride": 1}, "scalers": tiny / "scalers.json"}
 
 
 def test_vision_vae_shapes_and_loss():
@@ -164,8 +171,8 @@ def test_resume_after_a_kill_gives_the_same_result(tiny, tmp_path):
     out = outputs(tmp_path / "killed", P2_OUT)
     windows = {s: str(tiny / f"win_{s}.npz") for s in ("train", "test")}
     with pytest.raises(Interrupted):
-        train_haptic(windows, None, "none", META, P2, out, stop_after=3)
-    resumed = train_haptic(windows, None, "none", META, P2, out)
+        train_haptic(windows, None, "none", META, P2, out, stop_after=3, **described(tiny))
+    resumed = train_haptic(windows, None, "none", META, P2, out, **described(tiny))
     assert resumed.pop("resumed_at") == 3 and reference.pop("resumed_at") is None
     assert resumed == reference
     assert not (tmp_path / "killed/checkpoint").exists()  # a finished job leaves no checkpoint behind

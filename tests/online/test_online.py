@@ -7,10 +7,20 @@ import torch
 from helpers.metadata import small_metadata
 from xmodal.core import targets as tg
 from xmodal.core.channels import CHANNEL_NAMES
+from xmodal.core.targets import TARGETS
 from xmodal.ingest.scaling import normalise
+from xmodal.learn.model_file import HapticModelInfo, save_haptic
 from xmodal.learn.models.haptic import HapticLSTM
 from xmodal.online.filters import LowPass, ShapeFilter, Tracker
 from xmodal.online.recogniser import Recognizer
+from xmodal.raw.metadata import read_metadata
+
+
+def save_model(path, meta, window: dict, scalers_path) -> None:
+    """An untrained phase-2 model file that records what it needs, like one train_haptic writes."""
+    torch.manual_seed(0)
+    info = HapticModelInfo.describe("none", window, meta, CHANNEL_NAMES, TARGETS, scalers_path)
+    save_haptic(path, HapticLSTM().state_dict(), {"encoder_hidden": 128, "hidden": 15}, 30, info)
 
 META = small_metadata()
 VALUES = META.shape_values
@@ -112,12 +122,11 @@ def test_cli_replays_a_recording(tiny_raw, tmp_path):
     shard = sequence_shard(tiny_raw, "train", "prism_wood")
     ingest_shard(shard, read_metadata(tiny_raw / "dataset.yaml"), tmp_path / "s.parquet", 50)
     fit_scalers([tmp_path / "s.parquet"], tmp_path / "scalers.json", 0.2, 0.8)
-    torch.manual_seed(0)
-    model = HapticLSTM()
-    torch.save({"model": model.state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30}, tmp_path / "model.pt")
+    meta = read_metadata(tiny_raw / "dataset.yaml")
+    save_model(tmp_path / "model.pt", meta, {"length": 100, "stride": 50}, tmp_path / "scalers.json")
     recording = next(shard.iterdir())
     args = ["online", "--model", str(tmp_path / "model.pt"), "--recording", str(recording), "--metadata", str(tiny_raw / "dataset.yaml"),
-            "--scalers", str(tmp_path / "scalers.json"), "--window", "100", "--out", str(tmp_path / "p.csv")]
+            "--scalers", str(tmp_path / "scalers.json"), "--out", str(tmp_path / "p.csv")]
     assert main(args) == 0
     import pandas as pd
 
@@ -135,8 +144,6 @@ def test_live_runs_the_twin_in_real_time(tmp_path):
     from xmodal.cli import main
     from xmodal.raw.objects import load_objects  # noqa: F401 (the CLI loads the object set from the config)
 
-    torch.manual_seed(0)
-    torch.save({"model": HapticLSTM().state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30}, tmp_path / "model.pt")
     scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": -50.0, "max": 900.0} for c in CHANNEL_NAMES}}
     (tmp_path / "scalers.json").write_text(__import__("json").dumps(scalers))
     meta = {"format_version": 1, "name": "live", "rate_hz": 50, "frame_rate_hz": 10, "channels": [], "objects": [],
@@ -148,10 +155,11 @@ def test_live_runs_the_twin_in_real_time(tmp_path):
 
     meta["channels"] = CHANNELS
     (tmp_path / "dataset.yaml").write_text(yaml.safe_dump(meta))
+    save_model(tmp_path / "model.pt", read_metadata(tmp_path / "dataset.yaml"), {"length": 50, "stride": 5}, tmp_path / "scalers.json")
     start = time.perf_counter()
     code = main(["online", "--live", "--seconds", "3", "--object", "sphere_small", "--config", str(REPO / "config/config.yaml"),
                  "--model", str(tmp_path / "model.pt"), "--metadata", str(tmp_path / "dataset.yaml"),
-                 "--scalers", str(tmp_path / "scalers.json"), "--window", "50", "--out", str(tmp_path / "live.csv")])
+                 "--scalers", str(tmp_path / "scalers.json"), "--out", str(tmp_path / "live.csv")])
     elapsed = time.perf_counter() - start
     assert code == 0 and elapsed >= 2.9  # paced by the simulated clock, not as fast as possible
     import pandas as pd
@@ -159,3 +167,41 @@ def test_live_runs_the_twin_in_real_time(tmp_path):
     table = pd.read_csv(tmp_path / "live.csv")
     assert len(table) == (150 - 50) // 5 + 1
     assert table["latency_s"].max() < 0.1  # every prediction within the 100 ms budget
+
+
+def test_online_refuses_inputs_the_model_was_not_trained_for(tiny_raw, tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from xmodal.cli import main
+    from xmodal.ingest.scaling import fit_scalers
+    from xmodal.ingest.signals import ingest_shard
+    from xmodal.raw.format import sequence_shard
+
+    shard = sequence_shard(tiny_raw, "train", "prism_wood")
+    meta = read_metadata(tiny_raw / "dataset.yaml")
+    ingest_shard(shard, meta, tmp_path / "s.parquet", 50)
+    fit_scalers([tmp_path / "s.parquet"], tmp_path / "scalers.json", 0.2, 0.8)
+    save_model(tmp_path / "model.pt", meta, {"length": 100, "stride": 50}, tmp_path / "scalers.json")
+
+    def online(model="model.pt", scalers="scalers.json", metadata=tiny_raw / "dataset.yaml") -> str:
+        args = ["online", "--model", str(tmp_path / model), "--recording", str(next(shard.iterdir())), "--metadata", str(metadata),
+                "--scalers", str(tmp_path / scalers), "--out", str(tmp_path / "p.csv")]
+        assert main(args) == 1
+        return capsys.readouterr().err
+
+    other = json.loads((tmp_path / "scalers.json").read_text())
+    other["channels"]["ft_fx"]["max"] += 1.0
+    (tmp_path / "other.json").write_text(json.dumps(other))
+    assert "not the ones the model was trained with" in online(scalers="other.json")
+    fast = yaml.safe_load((tiny_raw / "dataset.yaml").read_text())
+    fast["rate_hz"] = 100
+    (tmp_path / "fast.yaml").write_text(yaml.safe_dump(fast))
+    assert "the dataset is at 100 Hz, the model was trained at 50.0 Hz" in online(metadata=tmp_path / "fast.yaml")
+    torch.save({"model": HapticLSTM().state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30},
+               tmp_path / "old.pt")
+    assert "does not record its window" in online(model="old.pt")
+    (tmp_path / "garbage.pt").write_bytes(b"not a model")
+    assert "is not a phase-2 model file" in online(model="garbage.pt")
+    assert not (tmp_path / "p.csv").exists()

@@ -51,6 +51,7 @@ WINDOWS = f"L{config['windows']['length']}_S{config['windows']['stride']}"
 ENV = "../../envs/xmodal.yaml"
 EXPERIMENTS = {name: resolve(config, name) for name in config["experiments"]}
 PHASE1 = {exp["phase1_key"]: exp["phase1"] for exp in EXPERIMENTS.values()}
+WINDOW_SETTINGS = {exp["windows_key"]: exp["windows"] for exp in EXPERIMENTS.values()}  # L<length>_S<stride> -> both
 
 
 

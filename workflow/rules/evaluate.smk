@@ -58,7 +58,6 @@ rule evaluate_online:
         snapshots=report(f"{RESULTS}/{{experiment}}/figures/online_snapshots.png", caption="../report/online_snapshots.rst",
                          category="{experiment}", subcategory="Online recognition"),
     params:
-        window=lambda w: EXPERIMENTS[w.experiment]["windows"]["length"],
         sequences=lambda w, input: str(Path(input.shards[0]).parents[1]),
         stems=lambda w, output: {k: str(Path(output[k]).with_suffix("")) for k in ("trained", "untrained", "snapshots")},
     log:

@@ -34,12 +34,12 @@ rule transfer_latent:
         model=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/model.pt",
         windows=lambda w: expand(f"{PROCESSED}/windows/{w.windows}/{{split}}.npz", split=SEQUENCE_SPLITS),
         shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
+        metadata=f"{RAW}/dataset.yaml",
     output:
         f"{RESULTS}/transfer/{{phase1}}/{{windows}}/seed{{seed}}/transfer.pt",
     params:
         splits=SEQUENCE_SPLITS,
-        window_length=lambda w: int(w.windows.split("_")[0][1:]),
-        rate_hz=SIM["rate_hz"],
+        window_length=lambda w: WINDOW_SETTINGS[w.windows]["length"],
         sequences=lambda w, input: str(Path(input.shards[0]).parents[1]),
     log:
         f"{LOGS}/transfer_latent/{{phase1}}/{{windows}}/seed{{seed}}.log",
@@ -57,6 +57,7 @@ rule train_haptic:
         windows=lambda w: expand(f"{PROCESSED}/windows/{EXPERIMENTS[w.experiment]['windows_key']}/{{split}}.npz", split=SEQUENCE_SPLITS),
         transfer=transfer_input,
         metadata=f"{RAW}/dataset.yaml",
+        scalers=f"{PROCESSED}/scalers.json",
     output:
         model=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/model.pt",
         history=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/history.csv",
@@ -65,6 +66,7 @@ rule train_haptic:
     params:
         settings=lambda w: {**EXPERIMENTS[w.experiment]["phase2"], "seed": int(w.seed), "threads": config["learning"]["threads"]},
         splits=SEQUENCE_SPLITS,
+        window=lambda w: EXPERIMENTS[w.experiment]["windows"],
         checkpoint=lambda w: f"{RESULTS}/{w.experiment}/phase2/{w.strategy}/seed{w.seed}/resume.pt",
     log:
         f"{LOGS}/train_haptic/{{experiment}}/{{strategy}}/seed{{seed}}.log",

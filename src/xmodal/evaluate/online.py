@@ -17,7 +17,7 @@ from xmodal.core.plotting import save_figure  # noqa: E402
 from xmodal.core.targets import TARGETS  # noqa: E402
 from xmodal.datasets.windows import labels_at  # noqa: E402
 from xmodal.ingest.signals import recordings_in  # noqa: E402
-from xmodal.online.recogniser import Recognizer, replay  # noqa: E402
+from xmodal.online.recogniser import Recognizer, checked_model, replay  # noqa: E402
 from xmodal.raw.format import read_image  # noqa: E402
 from xmodal.raw.metadata import DatasetMetadata  # noqa: E402
 
@@ -121,13 +121,11 @@ def snapshot_figure(tracks: pd.DataFrame, sequences_root, recordings: list[str],
     save_figure(fig, stem)
 
 
-def evaluate_online(model_path, scalers_path, meta: DatasetMetadata, window: int, shards: list, label_paths: list, sequences_root,
+def evaluate_online(model_path, scalers_path, meta: DatasetMetadata, shards: list, label_paths: list, sequences_root,
                     tracks_out, table_csv, table_md, trained_stem, untrained_stem, snapshot_stem, steps: int = 150) -> pd.DataFrame:
-    from xmodal.ingest.scaling import load_scalers
-    from xmodal.learn.haptic import load_haptic
-
-    model, scalers = load_haptic(model_path), load_scalers(scalers_path)
-    tracks = track_recordings(lambda: Recognizer(model, scalers, meta, window, float(meta.rate_hz)), shards, label_paths, meta)
+    model, scalers, info = checked_model(model_path, scalers_path, meta)
+    recogniser = lambda: Recognizer(model, scalers, meta, info.window_length, float(meta.rate_hz))  # noqa: E731
+    tracks = track_recordings(recogniser, shards, label_paths, meta)
     tracks.to_parquet(tracks_out, index=False)
     table = error_table(errors(tracks, meta.label_values))
     table.to_csv(table_csv, index=False)

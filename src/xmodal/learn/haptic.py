@@ -14,6 +14,7 @@ from xmodal.core import targets as tg
 from xmodal.core.errors import InputError
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
+from xmodal.learn.model_file import HapticModelInfo, read_haptic, save_haptic
 from xmodal.learn.models.haptic import HapticLSTM, prediction_error
 from xmodal.learn.transfer import MATCHING_LAYERS, check_strategy
 from xmodal.raw.metadata import DatasetMetadata
@@ -51,9 +52,11 @@ def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | N
     return model
 
 
-def train_haptic(windows: dict, transfer_path, strategy: str, meta: DatasetMetadata, params: dict, out: dict, stop_after: int | None = None) -> dict:
+def train_haptic(windows: dict, transfer_path, strategy: str, meta: DatasetMetadata, params: dict, out: dict, *,
+                 window: dict, scalers: Path | str, stop_after: int | None = None) -> dict:
     """windows: {'train', 'test', optional 'untrained'} npz paths. params: epochs, patience, batch_size, lr,
-    encoder_hidden, hidden, val_sequences_per_object, distill_weight, seed, threads."""
+    encoder_hidden, hidden, val_sequences_per_object, distill_weight, seed, threads. window (length, stride)
+    and the scalers file the windows were cut with are recorded in the model file (learn.model_file)."""
     check_strategy(strategy)
     device = configure_torch(params["seed"], params["threads"])
     inner = meta.box_inner_mm
@@ -114,7 +117,8 @@ def train_haptic(windows: dict, transfer_path, strategy: str, meta: DatasetMetad
                 **{f"true_{c}": data["y"][:, i] for i, c in enumerate(data["targets"])},
                 **{f"pred_{c}": pred[:, i] for i, c in enumerate(data["targets"])},
             }))
-    torch.save({"model": model.state_dict(), "params": params, "strategy": strategy, "n_channels": int(train["X"].shape[2])}, out["model"])
+    info = HapticModelInfo.describe(strategy, window, meta, train["channels"], train["targets"], scalers)
+    save_haptic(out["model"], model.state_dict(), params, int(train["X"].shape[2]), info)
     pd.DataFrame(state.history).to_csv(out["history"], index=False)
     pd.concat(tables, ignore_index=True).to_parquet(out["predictions"], index=False)
     Path(out["metrics"]).write_text(json.dumps(metrics, indent=2))
@@ -122,10 +126,10 @@ def train_haptic(windows: dict, transfer_path, strategy: str, meta: DatasetMetad
     return metrics
 
 
-def load_haptic(path):
-    """A trained phase-2 model from its model.pt."""
-    saved = torch.load(path, weights_only=False)
+def load_haptic(path) -> tuple[HapticLSTM, HapticModelInfo]:
+    """A trained phase-2 model from its model.pt, with what it needs to be used."""
+    saved = read_haptic(path)
     params = saved["params"]
     model = HapticLSTM(saved["n_channels"], params["encoder_hidden"], params["hidden"])
     model.load_state_dict(saved["model"])
-    return model.eval()
+    return model.eval(), saved["info"]

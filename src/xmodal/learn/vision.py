@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import torch
 
+from xmodal import __version__
 from xmodal.core import targets as tg
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
@@ -75,7 +76,11 @@ def train_vision(train_npz, test_npz, meta: DatasetMetadata, params: dict, out: 
     pred = tg.from_model(test_out["prediction"].cpu().numpy(), inner)
     metrics = {"best_epoch": state.best_epoch, "epochs_run": state.epoch, "resumed_at": state.resumed_at,
                "test": recognition_metrics(test["y"], pred, test["object"], meta)}
-    torch.save({"model": model.state_dict(), "params": params, "image_size": int(train["images"].shape[1])}, out["model"])
+    # what using the model needs: image size, latent size, and the target layout its head predicts
+    info = {"image_size": int(train["images"].shape[1]), "latent_dim": int(params["latent_dim"]),
+            "targets": [str(t) for t in train["targets"]] if "targets" in train else list(tg.TARGETS),
+            "shape_classes": dict(meta.shape_classes), "box_inner_mm": list(meta.box_inner_mm), "xmodal_version": __version__}
+    torch.save({"model": model.state_dict(), "params": params, "image_size": info["image_size"], "info": info}, out["model"])
     pd.DataFrame(state.history).to_csv(out["history"], index=False)
     Path(out["metrics"]).write_text(json.dumps(metrics, indent=2))
     np.savez_compressed(out["latents"], train_features=train_feat, train_y=train["y"], train_object=train["object"],
@@ -86,7 +91,7 @@ def train_vision(train_npz, test_npz, meta: DatasetMetadata, params: dict, out: 
 
 
 def load_vision(path) -> VisionVAE:
-    saved = torch.load(path, weights_only=False)
+    saved = torch.load(path, map_location="cpu", weights_only=True)  # tensors and plain values: nothing runs
     model = VisionVAE(image_size=saved["image_size"], latent_dim=saved["params"]["latent_dim"])
     model.load_state_dict(saved["model"])
     return model.eval()

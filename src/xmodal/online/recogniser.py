@@ -22,8 +22,10 @@ import numpy as np
 
 from xmodal.core import targets as tg
 from xmodal.core.channels import CHANNEL_NAMES
-from xmodal.ingest.scaling import normalise
+from xmodal.ingest.scaling import load_scalers, normalise
 from xmodal.ingest.signals import MAX_GAP_PERIODS
+from xmodal.learn.haptic import load_haptic
+from xmodal.learn.model_file import HapticModelInfo
 from xmodal.online.filters import LowPass, Tracker
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -43,6 +45,14 @@ class Prediction:
 def _as_dict(y: np.ndarray, label_values) -> dict:
     return {"x_mm": y[0], "y_mm": y[1], "sin2t": y[2], "cos2t": y[3], "theta_deg": float(tg.theta_deg(y[2], y[3])),
             "shape_label": y[4], "shape_class": int(tg.shape_class([y[4]], label_values)[0])}
+
+
+def checked_model(model_path, scalers_path, meta: DatasetMetadata) -> tuple[object, dict, HapticModelInfo]:
+    """The phase-2 model, the scalers and the model's description, once the model accepts the dataset and scalers."""
+    model, info = load_haptic(model_path)
+    scalers = load_scalers(scalers_path)
+    info.check_inputs(meta, scalers, scalers_path, model_path)
+    return model, scalers, info
 
 
 class Recognizer:
@@ -66,6 +76,12 @@ class Recognizer:
         self.rejected = 0
         self.last_time: float | None = None
         self._restart()
+
+    @classmethod
+    def from_files(cls, model_path, scalers_path, meta: DatasetMetadata) -> Recognizer:
+        """A recogniser for the model's own window, after checking the dataset and scalers fit the model."""
+        model, scalers, info = checked_model(model_path, scalers_path, meta)
+        return cls(model, scalers, meta, info.window_length, float(meta.rate_hz))
 
     def _restart(self):
         self.count = 0  # samples accepted since the last (re)start

@@ -1,0 +1,93 @@
+"""What a saved phase-2 model needs in order to be used, stored in its model.pt and checked on load.
+
+A model travels between machines and labs (DVC remotes), away from the config that trained it. So
+its file records the window it reads, the channels in their order, the target layout, the rate,
+the box and shape classes its outputs are scaled to, a digest of the scalers its inputs were
+normalised with, the transfer strategy and the package version. `check_inputs` compares that with
+the dataset and scalers a user hands it and names every difference.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import torch
+
+from xmodal import __version__
+from xmodal.core.digests import file_digest
+from xmodal.core.errors import InputError
+from xmodal.raw.metadata import DatasetMetadata
+
+
+@dataclass(frozen=True)
+class HapticModelInfo:
+    strategy: str
+    window_length: int
+    window_stride: int
+    rate_hz: float
+    channels: tuple[str, ...]
+    targets: tuple[str, ...]
+    shape_classes: dict[str, float]
+    box_inner_mm: tuple[float, ...]
+    scalers_digest: str
+    xmodal_version: str
+
+    @classmethod
+    def describe(cls, strategy: str, window: dict, meta: DatasetMetadata, channels, targets, scalers_path) -> HapticModelInfo:
+        return cls(strategy, int(window["length"]), int(window["stride"]), float(meta.rate_hz), tuple(map(str, channels)),
+                   tuple(map(str, targets)), dict(meta.shape_classes), tuple(meta.box_inner_mm),
+                   file_digest([scalers_path]), __version__)
+
+    def to_dict(self) -> dict:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, raw: dict, where: Path | str) -> HapticModelInfo:
+        try:
+            return cls(**{**raw, **{k: tuple(raw[k]) for k in ("channels", "targets", "box_inner_mm")}})
+        except (TypeError, KeyError) as err:
+            raise InputError(where, f"the model's description is incomplete ({err})") from err
+
+    def check_inputs(self, meta: DatasetMetadata, scalers: dict, scalers_path: Path | str, where: Path | str) -> None:
+        """Refuse a dataset or scalers other than the model was trained for, naming every difference."""
+        problems = []
+        if list(self.channels) != meta.channel_names:
+            missing = [c for c in self.channels if c not in meta.channel_names]
+            problems.append(f"the dataset's channels differ from the model's {len(self.channels)}"
+                            + (f" (missing {missing})" if missing else " (order or extra channels)"))
+        if float(meta.rate_hz) != self.rate_hz:
+            problems.append(f"the dataset is at {meta.rate_hz} Hz, the model was trained at {self.rate_hz} Hz")
+        if dict(meta.shape_classes) != self.shape_classes:
+            problems.append(f"shape classes {meta.shape_classes} differ from the model's {self.shape_classes}")
+        if tuple(meta.box_inner_mm) != self.box_inner_mm:
+            problems.append(f"box inner size {list(meta.box_inner_mm)} mm differs from the model's {list(self.box_inner_mm)} mm")
+        if sorted(scalers.get("channels", {})) != sorted(self.channels):
+            problems.append(f"the scalers {scalers_path} cover other channels than the model reads")
+        elif file_digest([scalers_path]) != self.scalers_digest:
+            problems.append(f"the scalers {scalers_path} are not the ones the model was trained with "
+                            f"(digest {file_digest([scalers_path])}, model expects {self.scalers_digest})")
+        if problems:
+            raise InputError(where, "does not fit these inputs: " + "; ".join(problems))
+
+
+def save_haptic(path: Path | str, state: dict, params: dict, n_channels: int, info: HapticModelInfo) -> None:
+    torch.save({"model": state, "params": params, "strategy": info.strategy, "n_channels": n_channels,
+                "info": info.to_dict()}, path)
+
+
+def read_haptic(path: Path | str) -> dict:
+    """The saved payload of a phase-2 model.pt (tensors and plain values only: nothing is executed)."""
+    path = Path(path)
+    try:
+        saved = torch.load(path, map_location="cpu", weights_only=True)
+    except FileNotFoundError as err:
+        raise InputError(path, "model file is missing") from err
+    except Exception as err:  # a truncated zip, a pickle with code in it, any other file
+        raise InputError(path, f"is not a phase-2 model file ({type(err).__name__}: {str(err)[:200]})") from err
+    if not isinstance(saved, dict) or not {"model", "params", "n_channels"} <= set(saved):
+        raise InputError(path, "is not a phase-2 model file (no model, params and n_channels)")
+    if "info" not in saved:
+        raise InputError(path, "does not record its window, channels and scalers (an older xmodal wrote it): train it again")
+    saved["info"] = HapticModelInfo.from_dict(saved["info"], path)
+    return saved
