@@ -30,6 +30,7 @@ test-cluster: install
 lint: install
 	$(BIN)/snakemake --lint
 	$(BIN)/ruff check .
+	$(BIN)/ruff format --check src tests benchmarks workflow/scripts
 	$(BIN)/lint-imports
 
 dry-run: install

@@ -70,9 +70,17 @@ def s3_round_trip(dataset: Path, scratch: Path) -> dict:
     server.start()
     try:
         endpoint = f"http://127.0.0.1:{port}"
-        boto3.client("s3", endpoint_url=endpoint, aws_access_key_id="bench", aws_secret_access_key="bench",
-                     region_name="us-east-1").create_bucket(Bucket="bench")
-        remote = [["remote", "add", "-d", "s3", "s3://bench/store"], ["remote", "modify", "s3", "endpointurl", endpoint]]
+        boto3.client(
+            "s3",
+            endpoint_url=endpoint,
+            aws_access_key_id="bench",
+            aws_secret_access_key="bench",
+            region_name="us-east-1",
+        ).create_bucket(Bucket="bench")
+        remote = [
+            ["remote", "add", "-d", "s3", "s3://bench/store"],
+            ["remote", "modify", "s3", "endpointurl", endpoint],
+        ]
         return round_trip(dataset, scratch, remote, S3_ENV)
     finally:
         server.stop()
@@ -85,10 +93,16 @@ def main() -> None:
     args = parser.parse_args()
     dataset = Path(args.dataset)
     files = [p for p in dataset.rglob("*") if p.is_file()]
-    result = {"dataset": str(dataset), "files": len(files), "megabytes": round(sum(p.stat().st_size for p in files) / 1e6, 1)}
+    result = {
+        "dataset": str(dataset),
+        "files": len(files),
+        "megabytes": round(sum(p.stat().st_size for p in files) / 1e6, 1),
+    }
     with tempfile.TemporaryDirectory() as scratch:
         (Path(scratch) / "local").mkdir()
-        result["local_folder"] = round_trip(dataset, Path(scratch) / "local", [["remote", "add", "-d", "store", f"{scratch}/remote"]], {})
+        result["local_folder"] = round_trip(
+            dataset, Path(scratch) / "local", [["remote", "add", "-d", "store", f"{scratch}/remote"]], {}
+        )
         (Path(scratch) / "s3").mkdir()
         result["s3_moto_loopback"] = s3_round_trip(dataset, Path(scratch) / "s3")
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -33,7 +33,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--model", help="phase-2 model.pt (default: an untrained model of the same size)")
     parser.add_argument("--samples", type=int, default=20_000)
-    parser.add_argument("--window", type=int, default=250, help="window of the untrained model (a model file brings its own)")
+    parser.add_argument(
+        "--window", type=int, default=250, help="window of the untrained model (a model file brings its own)"
+    )
     parser.add_argument("--out", default=str(REPO / "benchmarks/results/online_latency.json"))
     args = parser.parse_args()
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
@@ -45,7 +47,13 @@ def main() -> None:
         model, window = HapticLSTM().eval(), args.window
     rng = np.random.default_rng(0)
     stream = rng.normal(0, 1, (args.samples, len(CHANNEL_NAMES))).cumsum(0) * 0.05
-    scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": float(stream[:, i].min()), "max": float(stream[:, i].max())} for i, c in enumerate(CHANNEL_NAMES)}}
+    scalers = {
+        "low": 0.2,
+        "high": 0.8,
+        "channels": {
+            c: {"min": float(stream[:, i].min()), "max": float(stream[:, i].max())} for i, c in enumerate(CHANNEL_NAMES)
+        },
+    }
     rec = Recognizer(model, scalers, META, window)
     emitting, quiet = [], []
     for k, sample in enumerate(stream):
@@ -54,11 +62,17 @@ def main() -> None:
         elapsed = (time.perf_counter() - start) * 1e3
         (emitting if out is not None else quiet).append(elapsed)
     summary = {
-        "benchmark": "online_latency", "cores": 1, "window": window, "model": args.model or "untrained",
+        "benchmark": "online_latency",
+        "cores": 1,
+        "window": window,
+        "model": args.model or "untrained",
         "predictions": len(emitting),
-        "prediction_ms_p50": float(np.percentile(emitting, 50)), "prediction_ms_p99": float(np.percentile(emitting, 99)),
-        "sample_ms_p50": float(np.percentile(quiet, 50)), "sample_ms_p99": float(np.percentile(quiet, 99)),
-        "goal_p99_ms": 2.0, "budget_ms": 100.0,
+        "prediction_ms_p50": float(np.percentile(emitting, 50)),
+        "prediction_ms_p99": float(np.percentile(emitting, 99)),
+        "sample_ms_p50": float(np.percentile(quiet, 50)),
+        "sample_ms_p99": float(np.percentile(quiet, 99)),
+        "goal_p99_ms": 2.0,
+        "budget_ms": 100.0,
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(summary, indent=2))

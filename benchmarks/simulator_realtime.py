@@ -63,7 +63,11 @@ def main() -> None:
         twin.record_sequence(generator(0, "warm-up"), 50)
         results[oid] = measure(twin, args.steps, args.repeats)
         twin.close()
-        print(f"{oid:18s} physics {results[oid]['physics_rtf']:6.1f}x  with frames {results[oid]['with_frames_rtf']:6.1f}x", flush=True)
+        print(
+            f"{oid:18s} physics {results[oid]['physics_rtf']:6.1f}x "
+            f" with frames {results[oid]['with_frames_rtf']:6.1f}x",
+            flush=True,
+        )
     summary = {
         "benchmark": "simulator_realtime",
         "cores": 1,

@@ -60,7 +60,6 @@ def raw_copy(tiny_raw, tmp_path) -> Path:
     return dest
 
 
-
 @pytest.fixture(scope="session")
 def quick_run(tmp_path_factory):
     """A private copy of the workflow after the quick configuration ran through every rule."""

@@ -77,8 +77,14 @@ def import_logs(args: argparse.Namespace) -> None:
 def add_import_parser(sub, name: str, logs: str) -> None:
     p = sub.add_parser(name, help=f"convert {logs} into the raw format (docs/import.md)")
     p.add_argument("--mapping", required=True, help="mapping YAML: rates, camera, box and what feeds each channel")
-    p.add_argument("--recordings", required=True, help=f"recordings YAML: dataset name, objects file, the {logs} per split and object")
-    p.add_argument("--out", required=True, help="the raw dataset folder to write, e.g. data/raw/<dataset> (replaced as a whole)")
+    p.add_argument(
+        "--recordings",
+        required=True,
+        help=f"recordings YAML: dataset name, objects file, the {logs} per split and object",
+    )
+    p.add_argument(
+        "--out", required=True, help="the raw dataset folder to write, e.g. data/raw/<dataset> (replaced as a whole)"
+    )
     p.set_defaults(run=import_logs)
 
 
@@ -95,7 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--config", default="config/config.yaml", help="--live: config with the simulation settings")
     p.add_argument("--metadata", required=True, help="the dataset's dataset.yaml")
     p.add_argument("--scalers", required=True, help="scalers.json of the training split")
-    p.add_argument("--realtime", action="store_true", help="replay at the recording's own rate instead of as fast as possible")
+    p.add_argument(
+        "--realtime", action="store_true", help="replay at the recording's own rate instead of as fast as possible"
+    )
     p.add_argument("--out", required=True, help="predictions, .csv or .parquet")
     p.set_defaults(run=online)
     add_import_parser(sub, "import-rosbag", "ROS 1 / ROS 2 bags")

@@ -16,7 +16,10 @@ from xmodal.raw.objects import ObjectSet
 def check_config(config: dict, objects: ObjectSet) -> None:
     sim, win = config["simulation"], config["windows"]
     if win["length"] > sim["sequence_steps"]:
-        raise InputError("config: windows.length", f"{win['length']} steps is longer than simulation.sequence_steps ({sim['sequence_steps']})")
+        raise InputError(
+            "config: windows.length",
+            f"{win['length']} steps is longer than simulation.sequence_steps ({sim['sequence_steps']})",
+        )
     substeps = 1.0 / (sim["rate_hz"] * sim["physics_timestep_s"])
     if abs(substeps - round(substeps)) > 1e-6:
         raise InputError("config: simulation.physics_timestep_s", f"must divide the sensor period 1/{sim['rate_hz']} s")
@@ -69,7 +72,9 @@ def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list
     known = set(read_metadata(meta_path).object_ids)
     unknown = sorted(set(train_ids + untrained_ids) - known)
     if unknown:
-        raise InputError(meta_path, f"does not describe the selected object(s) {unknown}; choose others with data.objects")
+        raise InputError(
+            meta_path, f"does not describe the selected object(s) {unknown}; choose others with data.objects"
+        )
     has_untrained = (root / "sequences" / "untrained").is_dir()
     shards = [sequence_shard(root, s, o) for s in ("train", "test") for o in train_ids]
     shards += [snapshot_shard(root, s, o) for s in ("train", "test") for o in train_ids]
@@ -92,7 +97,10 @@ def check_data_source(source: str, raw: Path | str, train_ids: list[str], untrai
     if source == "simulate" and recorded_source(raw / "dataset.yaml") not in (None, "simulate"):
         raise InputError(raw, f"holds recorded data, not the twin's: read it with data.source path and data.path {raw}")
     if source == "dvc" and not raw.with_name(raw.name + ".dvc").is_file():
-        raise InputError("config: data.source", f"dvc pulls {raw}.dvc, but {raw}.dvc is missing: it comes from `snakemake publish` (docs/sharing.md)")
+        raise InputError(
+            "config: data.source",
+            f"dvc pulls {raw}.dvc, but {raw}.dvc is missing: it comes from `snakemake publish` (docs/sharing.md)",
+        )
     return untrained_ids
 
 

@@ -17,11 +17,17 @@ FIGURE_TEXT = {
     "untrained": "Untrained objects: position error and shape accuracy per object.",
     "tracking_trained": "Online recognition at 10 Hz of a trained object: truth, raw, low-pass, tracked.",
     "tracking_untrained": "Online recognition of each untrained object.",
-    "online_snapshots": "Tracked predictions drawn on camera frames (colour: shape; direction: orientation; tail: position).",
+    "online_snapshots": (
+        "Tracked predictions drawn on camera frames (colour: shape; direction: orientation; tail: position)."
+    ),
     "label_audit": "OpenCV labels against simulator truth.",
 }
 LABEL_AUDIT = "label_audit"
-METRIC_NAMES = {"position_error_mm": "position error [mm]", "orientation_error_deg": "orientation error [deg]", "shape_accuracy": "shape accuracy"}
+METRIC_NAMES = {
+    "position_error_mm": "position error [mm]",
+    "orientation_error_deg": "orientation error [deg]",
+    "shape_accuracy": "shape accuracy",
+}
 
 
 def _fmt(value, metric: str) -> str:
@@ -31,16 +37,26 @@ def _fmt(value, metric: str) -> str:
 
 
 def reproduction_markdown(repro: pd.DataFrame) -> str:
-    rows = ["| model | metric | paper | twin (mean over seeds) | 95 % CI | seeds × n |", "| --- | --- | --- | --- | --- | --- |"]
+    rows = [
+        "| model | metric | paper | twin (mean over seeds) | 95 % CI | seeds × n |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for r in repro.itertuples():
-        ci = f"{_fmt(r.twin_ci_low, r.metric)} – {_fmt(r.twin_ci_high, r.metric)}" if not pd.isna(r.twin_ci_low) else "–"
-        rows.append(f"| {r.model} | {METRIC_NAMES[r.metric]} | {_fmt(r.paper, r.metric)} | {_fmt(r.twin, r.metric)} | {ci} | {r.seeds} × {r.n_per_seed} |")
+        ci = (
+            f"{_fmt(r.twin_ci_low, r.metric)} – {_fmt(r.twin_ci_high, r.metric)}" if not pd.isna(r.twin_ci_low) else "–"
+        )
+        rows.append(
+            f"| {r.model} | {METRIC_NAMES[r.metric]} | {_fmt(r.paper, r.metric)} "
+            f"| {_fmt(r.twin, r.metric)} | {ci} | {r.seeds} × {r.n_per_seed} |"
+        )
     return "\n".join(rows) + "\n"
 
 
 def difference_markdown(diff: pd.DataFrame) -> str:
-    rows = ["| split | unit | position [mm] (95 % CI) | orientation [deg] (95 % CI) | shape accuracy (95 % CI) | seeds |",
-            "| --- | --- | --- | --- | --- | --- |"]
+    rows = [
+        "| split | unit | position [mm] (95 % CI) | orientation [deg] (95 % CI) | shape accuracy (95 % CI) | seeds |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for r in diff.itertuples():
         cells = []
         for m in METRIC_NAMES:
@@ -50,8 +66,20 @@ def difference_markdown(diff: pd.DataFrame) -> str:
     return "\n".join(rows) + "\n"
 
 
-def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativeness_json, physics_json, methods_md,
-                online_md, ablations_md, out_dir, command: str, settings: dict) -> None:
+def write_paper(
+    evaluation_dir,
+    figure_dir,
+    audit_png,
+    audit_json,
+    informativeness_json,
+    physics_json,
+    methods_md,
+    online_md,
+    ablations_md,
+    out_dir,
+    command: str,
+    settings: dict,
+) -> None:
     out, figs = Path(out_dir), Path(out_dir) / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     for stem in FIGURE_TEXT:
@@ -77,7 +105,8 @@ def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativene
         "",
         "## Results beside the paper's",
         "",
-        f"Test set: {n_images} snapshots for the vision module; {n_sequences} test sequences for phase 2, one answer per "
+        f"Test set: {n_images} snapshots for the vision module; "
+        f"{n_sequences} test sequences for phase 2, one answer per "
         f"sequence (its last window). Mean over {len(settings['seeds'])} seeds, with a 95 % t-interval across seeds "
         "(accuracy intervals clipped to [0, 1]).",
         "",
@@ -91,8 +120,13 @@ def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativene
     ]
     for stem, caption in FIGURE_TEXT.items():
         text += [f"![{caption}](figures/{stem}.png)", "", f"*{caption}*", ""]
-    untrained_table = (untrained[["model", "position_error_mm", "orientation_error_deg", "shape_accuracy", "seeds", "n_per_seed"]]
-                       .to_markdown(index=False, floatfmt=".3f") if not untrained.empty else "No untrained objects in this configuration.")
+    untrained_table = (
+        untrained[
+            ["model", "position_error_mm", "orientation_error_deg", "shape_accuracy", "seeds", "n_per_seed"]
+        ].to_markdown(index=False, floatfmt=".3f")
+        if not untrained.empty
+        else "No untrained objects in this configuration."
+    )
     text += [
         "## Untrained objects",
         "",
@@ -105,28 +139,34 @@ def write_paper(evaluation_dir, figure_dir, audit_png, audit_json, informativene
         Path(online_md).read_text(),
         "## Data checks",
         "",
-        f"- Label audit: sequence frames {frames['position_error_mm_mean']:.2f} mm / {frames['orientation_error_deg_mean']:.2f}° "
+        f"- Label audit: sequence frames {frames['position_error_mm_mean']:.2f} "
+        f"mm / {frames['orientation_error_deg_mean']:.2f}° "
         f"mean error (n = {frames['n']}); snapshots {snaps['position_error_mm_mean']:.2f} mm / "
         f"{snaps['orientation_error_deg_mean']:.2f}° (n = {snaps['n']}).",
         f"- Learnability (ExtraTrees on window summary features): shape {100 * learn['shape_accuracy']:.1f} % "
         f"(chance {100 * learn['shape_accuracy_chance']:.0f} %), position {learn['position_error_mm']:.1f} mm "
         f"(mean guess {learn['position_error_mm_mean_guess']:.1f} mm).",
-        f"- Twin physics: {physics['sequences']} sequences, {physics['wall_hits_min']}–{physics['wall_hits_max']} wall hits per "
-        f"sequence (median {physics['wall_hits_median']:.0f}), deepest penetration {physics['max_penetration_mm']:.2f} mm.",
+        f"- Twin physics: {physics['sequences']} sequences, "
+        f"{physics['wall_hits_min']}–{physics['wall_hits_max']} wall hits per "
+        f"sequence (median {physics['wall_hits_median']:.0f}), "
+        f"deepest penetration {physics['max_penetration_mm']:.2f} mm.",
         "",
         "## Ablations",
         "",
-        Path(ablations_md).read_text() if ablations_md else "Not included: run `snakemake --cores 2 ablations` and set "
-        "`include_ablations_in_paper: true`.",
+        Path(ablations_md).read_text()
+        if ablations_md
+        else "Not included: run `snakemake --cores 2 ablations` and set `include_ablations_in_paper: true`.",
         "",
         "## What differs from the paper, and why",
         "",
-        "- Data: a MuJoCo twin of the set-up (docs/twin.md), not the Nextage robot; the twin's grasp never slips and its "
-        "microphones are force-derived.",
+        "- Data: a MuJoCo twin of the set-up (docs/twin.md), not the Nextage robot; "
+        "the twin's grasp never slips and its microphones are force-derived.",
         f"- Epochs: at most {p1['epochs']} (phase 1) and {p2['epochs']} (phase 2), with early stopping after "
-        f"{p1['patience']} / {p2['patience']} epochs without improvement on held-out training data, instead of the paper's "
+        f"{p1['patience']} / {p2['patience']} epochs without improvement "
+        "on held-out training data, instead of the paper's "
         "5000 / 20000 (config/paper-budget.yaml restores them): a budget for 2 CPU cores.",
-        "- Phase 2 standardises its inputs inside the model (methods.md); the stored windows keep the paper's [0.2, 0.8] scaling.",
+        "- Phase 2 standardises its inputs inside the model (methods.md); "
+        "the stored windows keep the paper's [0.2, 0.8] scaling.",
         "- Orientation labels on the twin cluster near 0° and 90°: objects that lie against a wall align with it.",
         "",
     ]

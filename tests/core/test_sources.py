@@ -13,12 +13,21 @@ SCRIPTS = sorted((REPO / "workflow/scripts").glob("*.py"))
 
 
 def sources(rule: str) -> set[str]:
-    return {Path(p).relative_to("src/xmodal").as_posix() for p in package_sources(REPO / f"workflow/scripts/{rule}.py", "src")}
+    return {
+        Path(p).relative_to("src/xmodal").as_posix()
+        for p in package_sources(REPO / f"workflow/scripts/{rule}.py", "src")
+    }
 
 
 def test_a_rule_gets_what_it_imports_and_nothing_more():
     vision = sources("train_vision")
-    assert {"learn/vision.py", "learn/models/vision.py", "learn/loop.py", "core/digests.py", "learn/__init__.py"} <= vision
+    assert {
+        "learn/vision.py",
+        "learn/models/vision.py",
+        "learn/loop.py",
+        "core/digests.py",
+        "learn/__init__.py",
+    } <= vision
     assert not {"learn/haptic.py", "learn/models/haptic.py", "sim/twin.py", "importers/csv.py"} & vision
     # phase 2 imports the transfer strategies, which import phase 1's model
     assert {"learn/haptic.py", "learn/transfer.py", "learn/vision.py"} <= sources("train_haptic")
@@ -27,7 +36,9 @@ def test_a_rule_gets_what_it_imports_and_nothing_more():
 def test_templates_beside_a_module_are_code_inputs():
     sim = sources("simulate_sequences")
     assert "sim/scene.py" in sim
-    data_files = [p.name for p in (REPO / "src/xmodal/sim").iterdir() if p.suffix not in (".py", ".pyc") and p.is_file()]
+    data_files = [
+        p.name for p in (REPO / "src/xmodal/sim").iterdir() if p.suffix not in (".py", ".pyc") and p.is_file()
+    ]
     assert {f"sim/{name}" for name in data_files} <= sim
 
 

@@ -41,7 +41,18 @@ def test_position_error_is_euclidean_in_mm():
 
 
 def test_shape_thresholds_lie_halfway_between_labels():
-    assert list(tg.shape_class([0.2, 0.27, 0.28, 0.42, 0.43, 0.6, 0.7, 0.73, 0.9, -1.0], VALUES)) == [0, 0, 1, 1, 2, 3, 3, 4, 4, 0]
+    assert list(tg.shape_class([0.2, 0.27, 0.28, 0.42, 0.43, 0.6, 0.7, 0.73, 0.9, -1.0], VALUES)) == [
+        0,
+        0,
+        1,
+        1,
+        2,
+        3,
+        3,
+        4,
+        4,
+        0,
+    ]
     assert tg.shape_class([0.274999], VALUES)[0] == 0 and tg.shape_class([0.275001], VALUES)[0] == 1
 
 
@@ -61,11 +72,18 @@ def test_confidence_interval_across_seeds():
 
 
 def test_paired_difference_matches_seeds():
-    seeds = pd.DataFrame({
-        "model": ["proposed (head)"] * 3 + ["baseline (none)"] * 3, "split": "test", "unit": "sequence",
-        "seed": [0, 1, 2] * 2, "n": 10,
-        "position_error_mm": [10, 12, 14, 11, 14, 17], "orientation_error_deg": [5, 5, 5, 6, 6, 6], "shape_accuracy": [0.5] * 6,
-    })
+    seeds = pd.DataFrame(
+        {
+            "model": ["proposed (head)"] * 3 + ["baseline (none)"] * 3,
+            "split": "test",
+            "unit": "sequence",
+            "seed": [0, 1, 2] * 2,
+            "n": 10,
+            "position_error_mm": [10, 12, 14, 11, 14, 17],
+            "orientation_error_deg": [5, 5, 5, 6, 6, 6],
+            "shape_accuracy": [0.5] * 6,
+        }
+    )
     diff = paired_difference(seeds, "proposed (head)", "baseline (none)", ["split", "unit"]).iloc[0]
     assert diff["position_error_mm"] == pytest.approx(-2.0)
     assert diff["orientation_error_deg"] == pytest.approx(-1.0) and diff["shape_accuracy"] == 0.0

@@ -121,8 +121,8 @@ StateSaveLocation={r}/state
 SlurmdSpoolDir={r}/spool/slurmd-%n
 SlurmctldPidFile={r}/run/slurmctld.pid
 SlurmdPidFile={r}/run/slurmd-%n.pid
-SlurmctldLogFile={self.logs['slurmctld']}
-SlurmdLogFile={self.logs['slurmd']}
+SlurmctldLogFile={self.logs["slurmctld"]}
+SlurmdLogFile={self.logs["slurmd"]}
 SlurmctldDebug=info
 MailProg=/bin/true
 SlurmdDebug=info
@@ -201,26 +201,49 @@ PartitionName={self.partition} Nodes={self.host} Default=YES MaxTime=INFINITE St
         ensure_installed()
         self.write_config()
         m = self.root / "munge"
-        self._spawn("munged", [
-            "munged", "--foreground", "--force", f"--socket={self.munge_socket}", f"--key-file={m / 'munge.key'}",
-            f"--pid-file={m / 'munged.pid'}", f"--seed-file={m / 'lib' / 'munged.seed'}", f"--log-file={self.logs['munged']}",
-        ])
+        self._spawn(
+            "munged",
+            [
+                "munged",
+                "--foreground",
+                "--force",
+                f"--socket={self.munge_socket}",
+                f"--key-file={m / 'munge.key'}",
+                f"--pid-file={m / 'munged.pid'}",
+                f"--seed-file={m / 'lib' / 'munged.seed'}",
+                f"--log-file={self.logs['munged']}",
+            ],
+        )
         self._wait("the munge socket", self.munge_socket.exists, timeout, ["munged"])
         self._spawn("slurmctld", ["slurmctld", "-D", "-c", "-i", "-f", str(self.conf)])
-        self._wait("slurmctld to answer", lambda: self._run("scontrol", "ping").stdout.count("UP") > 0,
-                   timeout, ["munged", "slurmctld"])
+        self._wait(
+            "slurmctld to answer",
+            lambda: self._run("scontrol", "ping").stdout.count("UP") > 0,
+            timeout,
+            ["munged", "slurmctld"],
+        )
         self._spawn("slurmd", ["slurmd", "-D", "-f", str(self.conf), "-N", self.host])
-        self._wait("the node to become idle", lambda: self.node_state().startswith("idle"),
-                   timeout, ["munged", "slurmctld", "slurmd"])
+        self._wait(
+            "the node to become idle",
+            lambda: self.node_state().startswith("idle"),
+            timeout,
+            ["munged", "slurmctld", "slurmd"],
+        )
         return self
 
     def smoke(self, timeout: float = 60) -> None:
         """One srun through the whole chain (ctld, slurmd, slurmstepd): proves jobs can run."""
-        out = subprocess.run(["srun", "-N1", "-n1", "-t", "1", "-p", self.partition, "echo", "slurm-ok"],
-                             capture_output=True, text=True, env={**os.environ, **self.env()}, timeout=timeout)
+        out = subprocess.run(
+            ["srun", "-N1", "-n1", "-t", "1", "-p", self.partition, "echo", "slurm-ok"],
+            capture_output=True,
+            text=True,
+            env={**os.environ, **self.env()},
+            timeout=timeout,
+        )
         if out.returncode != 0 or "slurm-ok" not in out.stdout:
-            raise CannotStart(f"a one-line srun failed ({out.returncode}): {out.stderr.strip()}\n"
-                              f"--- slurmd:\n{self._tail('slurmd')}")
+            raise CannotStart(
+                f"a one-line srun failed ({out.returncode}): {out.stderr.strip()}\n--- slurmd:\n{self._tail('slurmd')}"
+            )
 
     def stop(self) -> None:
         """SIGTERM each daemon this object started (by its pid), then SIGKILL what is left."""

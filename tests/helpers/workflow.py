@@ -28,9 +28,7 @@ def copy_workflow(dest: Path) -> Path:
 
 def snakemake(workdir: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
-    return subprocess.run(
-        [SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, timeout=timeout, env=env
-    )
+    return subprocess.run([SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, timeout=timeout, env=env)
 
 
 def planned_jobs(output: str) -> dict[str, int]:
@@ -41,6 +39,7 @@ def planned_jobs(output: str) -> dict[str, int]:
         return {}
     rows = [line.split() for line in table.group(1).splitlines()[2:]]
     return {r[0]: int(r[1]) for r in rows if len(r) == 2 and r[0] != "total"}
+
 
 def tree_digest(root: Path) -> str:
     digest = hashlib.sha256()

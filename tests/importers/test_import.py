@@ -43,8 +43,13 @@ T0_NS = 1_700_000_000 * 10**9  # an epoch-like clock, as real bags have
 LATENCY_NS = 3_000_000  # receive time = header stamp + 3 ms
 SECONDS = 3.0
 # topic: (rate Hz, first sample s); the signals overlap from 0.1 s (tactile starts last)
-TIMING = {"/ft_sensor/wrench": (100, 0.0), "/ee_pose": (60, 0.05), "/tactile/forces": (40, 0.1), "/mic/rms": (50, 0.02),
-          "/camera/top/image_raw": (20, 0.0)}
+TIMING = {
+    "/ft_sensor/wrench": (100, 0.0),
+    "/ee_pose": (60, 0.05),
+    "/tactile/forces": (40, 0.1),
+    "/mic/rms": (50, 0.02),
+    "/camera/top/image_raw": (20, 0.0),
+}
 SPAN_START = 0.1
 ANGLES = {"ee_yaw": (10.0, 5.0), "ee_pitch": (-5.0, 3.0), "ee_roll": (170.0, 10.0)}  # roll crosses 180 deg at t = 1 s
 WOOD, BLUE = (199, 158, 112), (26, 56, 217)  # the twin's box floor and object colours (sim/scene.py)
@@ -111,14 +116,18 @@ class Messages:
     def wrench(self, stamp_ns: int, t: float):
         v = self.types["geometry_msgs/msg/Vector3"]
         f = [float(expected(c, t)) for c in ("ft_fx", "ft_fy", "ft_fz", "ft_tx", "ft_ty", "ft_tz")]
-        wrench = self.types["geometry_msgs/msg/Wrench"](force=v(x=f[0], y=f[1], z=f[2]), torque=v(x=f[3], y=f[4], z=f[5]))
+        wrench = self.types["geometry_msgs/msg/Wrench"](
+            force=v(x=f[0], y=f[1], z=f[2]), torque=v(x=f[3], y=f[4], z=f[5])
+        )
         return self.types["geometry_msgs/msg/WrenchStamped"](header=self.header(stamp_ns), wrench=wrench)
 
     def pose(self, stamp_ns: int, t: float):
         x, y, z = (float(expected(c, t)) / 1000 for c in ("ee_x", "ee_y", "ee_z"))  # metres in the bag
         q = Rotation.from_euler("ZYX", [float(expected(c, t)) for c in ANGLES], degrees=True).as_quat()
-        pose = self.types["geometry_msgs/msg/Pose"](position=self.types["geometry_msgs/msg/Point"](x=x, y=y, z=z),
-                                                    orientation=self.types["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3]))
+        pose = self.types["geometry_msgs/msg/Pose"](
+            position=self.types["geometry_msgs/msg/Point"](x=x, y=y, z=z),
+            orientation=self.types["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3]),
+        )
         return self.types["geometry_msgs/msg/PoseStamped"](header=self.header(stamp_ns), pose=pose)
 
     def array(self, values: list[float]):
@@ -127,23 +136,41 @@ class Messages:
 
     def image(self, stamp_ns: int, rgb: np.ndarray, encoding: str = "rgb8"):
         h, w, _ = rgb.shape
-        return self.types["sensor_msgs/msg/Image"](header=self.header(stamp_ns), height=h, width=w, encoding=encoding,
-                                                   is_bigendian=0, step=w * 3, data=rgb.reshape(-1).copy())
+        return self.types["sensor_msgs/msg/Image"](
+            header=self.header(stamp_ns),
+            height=h,
+            width=w,
+            encoding=encoding,
+            is_bigendian=0,
+            step=w * 3,
+            data=rgb.reshape(-1).copy(),
+        )
 
     def recording(self, obj: ObjectSpec, seconds: float = SECONDS, variant: int = 0) -> dict:
         """topic -> (message type, [(receive ns, message)]): what the example mapping expects."""
         tactile = [c for c in CHANNEL_NAMES if c.startswith("tactile")]
         out = {}
-        stamped = {"/ft_sensor/wrench": ("geometry_msgs/msg/WrenchStamped", self.wrench),
-                   "/ee_pose": ("geometry_msgs/msg/PoseStamped", self.pose)}
+        stamped = {
+            "/ft_sensor/wrench": ("geometry_msgs/msg/WrenchStamped", self.wrench),
+            "/ee_pose": ("geometry_msgs/msg/PoseStamped", self.pose),
+        }
         for topic, (msgtype, make) in stamped.items():
             out[topic] = (msgtype, [(ns(t) + LATENCY_NS, make(ns(t), t)) for t in sample_times(topic, seconds)])
-        for topic, channels in (("/tactile/forces", tactile), ("/mic/rms", ["mic_1", "mic_2"])):  # no header: receive time
-            out[topic] = ("std_msgs/msg/Float32MultiArray",
-                          [(ns(t), self.array([float(expected(c, t)) for c in channels])) for t in sample_times(topic, seconds)])
-        out["/camera/top/image_raw"] = ("sensor_msgs/msg/Image", [
-            (ns(t) + LATENCY_NS, self.image(ns(t), top_view(obj, *object_pose(t, variant))))
-            for t in sample_times("/camera/top/image_raw", seconds)])
+        for topic, channels in (
+            ("/tactile/forces", tactile),
+            ("/mic/rms", ["mic_1", "mic_2"]),
+        ):  # no header: receive time
+            out[topic] = (
+                "std_msgs/msg/Float32MultiArray",
+                [(ns(t), self.array([float(expected(c, t)) for c in channels])) for t in sample_times(topic, seconds)],
+            )
+        out["/camera/top/image_raw"] = (
+            "sensor_msgs/msg/Image",
+            [
+                (ns(t) + LATENCY_NS, self.image(ns(t), top_view(obj, *object_pose(t, variant))))
+                for t in sample_times("/camera/top/image_raw", seconds)
+            ],
+        )
         return out
 
 
@@ -184,7 +211,9 @@ def write_example_inputs(root: Path | str, seconds: float = SECONDS, stills: int
     return root / "recordings.yaml"
 
 
-def run_data_stages(raw: Path, work: Path, train_objects: list[str], test_objects: list[str], snapshot_splits: dict) -> dict:
+def run_data_stages(
+    raw: Path, work: Path, train_objects: list[str], test_objects: list[str], snapshot_splits: dict
+) -> dict:
     """What the workflow does after the raw data exists (workflow/scripts/*.py), on one dataset."""
     from xmodal.datasets.snapshots import build_snapshot_set
     from xmodal.datasets.windows import make_windows
@@ -203,8 +232,18 @@ def run_data_stages(raw: Path, work: Path, train_objects: list[str], test_object
             label_frames(shard, meta, oid, LABELLING, lab)
             paths.setdefault(split, []).append((sig, lab))
     scalers = fit_scalers([s for s, _ in paths["train"]], work / "scalers.json", 0.2, 0.8)
-    windows = {split: make_windows([s for s, _ in pairs], [lab for _, lab in pairs], scalers, WINDOW, STRIDE, meta.frame_rate_hz,
-                                   work / f"windows/{split}.npz") for split, pairs in paths.items()}
+    windows = {
+        split: make_windows(
+            [s for s, _ in pairs],
+            [lab for _, lab in pairs],
+            scalers,
+            WINDOW,
+            STRIDE,
+            meta.frame_rate_hz,
+            work / f"windows/{split}.npz",
+        )
+        for split, pairs in paths.items()
+    }
     snapshots = {}
     for split, objects in snapshot_splits.items():
         shards = [snapshot_shard(raw, split, oid) for oid in objects]
@@ -247,7 +286,9 @@ def imported(tmp_path_factory):
     recordings = write_example_inputs(root / "lab")
     before = tree_digest(root / "lab")
     out = root / "raw" / "lab"
-    assert main(["import-rosbag", "--mapping", str(ROS_MAPPING), "--recordings", str(recordings), "--out", str(out)]) == 0
+    assert (
+        main(["import-rosbag", "--mapping", str(ROS_MAPPING), "--recordings", str(recordings), "--out", str(out)]) == 0
+    )
     assert tree_digest(root / "lab") == before  # inputs untouched
     return root, out
 
@@ -259,7 +300,10 @@ def test_rosbag_import_writes_the_raw_format(imported):
     assert meta.object_ids == ["prism_wood", "sphere_small", "u_sphere_medium"]
     assert meta.camera == Camera(*(CAMERA[k] for k in ("width_px", "height_px", "fovy_deg", "height_mm")))
     assert meta.box_inner_mm == (87.4, 107.4, 57.4)
-    assert sorted(p.name for p in sequence_shard(out, "train", "prism_wood").iterdir()) == ["train-prism_wood-000", "train-prism_wood-001"]
+    assert sorted(p.name for p in sequence_shard(out, "train", "prism_wood").iterdir()) == [
+        "train-prism_wood-000",
+        "train-prism_wood-001",
+    ]
     assert (sequence_shard(out, "test", "sphere_small") / "test-sphere_small-extra").is_dir()
     assert sorted(p.name for p in snapshot_shard(out, "test", "prism_wood").iterdir()) == ["still_0.png", "still_1.png"]
     check_recording(sequence_shard(out, "train", "prism_wood") / "train-prism_wood-001", 1, "prism_wood")  # ROS 1
@@ -308,7 +352,9 @@ def write_csv_recording(path: Path, obj: ObjectSpec, variant: int, seconds: floa
     ft = np.arange(0.0, seconds + 1e-9, 1 / 30)  # a 30 Hz camera, thinned to about 10 Hz
     for k, s in enumerate(ft):
         write_image(frames / f"img_{k:03d}.png", top_view(obj, *object_pose(s, variant)))
-    pd.DataFrame({"file": [f"img_{k:03d}.png" for k in range(len(ft))], "t": 1.7e9 + ft}).to_csv(frames / "frames.csv", index=False)
+    pd.DataFrame({"file": [f"img_{k:03d}.png" for k in range(len(ft))], "t": 1.7e9 + ft}).to_csv(
+        frames / "frames.csv", index=False
+    )
 
 
 def test_csv_import_runs_through_the_data_stages(tmp_path):
@@ -322,9 +368,16 @@ def test_csv_import_runs_through_the_data_stages(tmp_path):
         write_csv_recording(logs / f"{oid}.csv", objects.get(oid), k)
         write_stills(logs / "stills" / oid, objects.get(oid), 2)
         sequences.append({"split": "train", "object": oid, "path": f"logs/{oid}.csv"})
-    snapshots = [{"split": "train", "object": oid, "images": f"logs/stills/{oid}/*.png"} for oid in ["prism_wood", "sphere_small"]]
+    snapshots = [
+        {"split": "train", "object": oid, "images": f"logs/stills/{oid}/*.png"}
+        for oid in ["prism_wood", "sphere_small"]
+    ]
     recordings = tmp_path / "recordings.yaml"
-    recordings.write_text(yaml.safe_dump({"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": sequences, "snapshots": snapshots}))
+    recordings.write_text(
+        yaml.safe_dump(
+            {"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": sequences, "snapshots": snapshots}
+        )
+    )
     out = tmp_path / "raw"
     assert main(["import-csv", "--mapping", str(CSV_MAPPING), "--recordings", str(recordings), "--out", str(out)]) == 0
     assert read_metadata(out / "dataset.yaml").source == "csv"
@@ -364,21 +417,33 @@ BAD_BAGS = {  # case -> (how to spoil the recording, words the error must contai
     "wrong_type": (wrong_type, ["'/ft_sensor/wrench'", "PoseStamped", "expects geometry_msgs/msg/WrenchStamped"]),
     "empty_topic": (lambda topics, ros1: topics["/mic/rms"][1].clear(), ["'/mic/rms'", "no messages"]),
     "empty_bag": (lambda topics, ros1: [items.clear() for _, items in topics.values()], ["no messages"]),
-    "out_of_order": (lambda topics, ros1: swap_stamps(topics, "/ft_sensor/wrench", 10), ["'/ft_sensor/wrench'", "out of order"]),
+    "out_of_order": (
+        lambda topics, ros1: swap_stamps(topics, "/ft_sensor/wrench", 10),
+        ["'/ft_sensor/wrench'", "out of order"],
+    ),
     "bad_encoding": (bad_encoding, ["'/camera/top/image_raw'", "16UC1"]),
-    "camera_stops_early": (lambda topics, ros1: drop_second_half(topics["/camera/top/image_raw"][1]),
-                           ["'/camera/top/image_raw'", "the camera stops"]),
+    "camera_stops_early": (
+        lambda topics, ros1: drop_second_half(topics["/camera/top/image_raw"][1]),
+        ["'/camera/top/image_raw'", "the camera stops"],
+    ),
 }
 
 
 def drop_second_half(items: list) -> None:
-    del items[len(items) // 2:]
+    del items[len(items) // 2 :]
 
 
 def one_recording(tmp_path: Path, bag: Path) -> Path:
     recordings = tmp_path / "recordings.yaml"
-    recordings.write_text(yaml.safe_dump({"name": "bad", "objects_file": str(OBJECTS_FILE),
-                                          "sequences": [{"split": "train", "object": "prism_wood", "path": bag.name}]}))
+    recordings.write_text(
+        yaml.safe_dump(
+            {
+                "name": "bad",
+                "objects_file": str(OBJECTS_FILE),
+                "sequences": [{"split": "train", "object": "prism_wood", "path": bag.name}],
+            }
+        )
+    )
     return recordings
 
 
@@ -437,12 +502,16 @@ def edited_mapping(tmp_path: Path, edit) -> Path:
     return path
 
 
-@pytest.mark.parametrize("edit, words", [
-    (lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].pop("ft_tz"), ["'ft_tz'", "not fed"]),
-    (lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].update(mic_2="wrench.force.x"), ["'mic_2'", "fed twice"]),
-    (lambda m: m["topics"]["/ee_pose"].update(feilds={}), ["feilds", "unknown key"]),
-    (lambda m: m.update(image={"topic": "/cam", "type": "sensor_msgs/msg/PointCloud2"}), ["image.type"]),
-], ids=["missing_channel", "duplicate_channel", "unknown_key", "image_type"])
+@pytest.mark.parametrize(
+    "edit, words",
+    [
+        (lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].pop("ft_tz"), ["'ft_tz'", "not fed"]),
+        (lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].update(mic_2="wrench.force.x"), ["'mic_2'", "fed twice"]),
+        (lambda m: m["topics"]["/ee_pose"].update(feilds={}), ["feilds", "unknown key"]),
+        (lambda m: m.update(image={"topic": "/cam", "type": "sensor_msgs/msg/PointCloud2"}), ["image.type"]),
+    ],
+    ids=["missing_channel", "duplicate_channel", "unknown_key", "image_type"],
+)
 def test_bad_mappings_name_the_file_and_channel(tmp_path, edit, words):
     from xmodal.importers.rosbag import load_rosbag_mapping
 
@@ -482,9 +551,24 @@ def test_cli_reports_a_bad_bag_and_exits_1(tmp_path):
     topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0)
     topics.pop("/tactile/forces")
     bag = write_bag(tmp_path / "rec", topics, ros1=False)
-    result = subprocess.run([sys.executable, "-m", "xmodal.cli", "import-rosbag", "--mapping", str(ROS_MAPPING),
-                             "--recordings", str(one_recording(tmp_path, bag)), "--out", str(tmp_path / "raw")],
-                            check=False, capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "xmodal.cli",
+            "import-rosbag",
+            "--mapping",
+            str(ROS_MAPPING),
+            "--recordings",
+            str(one_recording(tmp_path, bag)),
+            "--out",
+            str(tmp_path / "raw"),
+        ],
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 1
     assert "xmodal: bad input:" in result.stderr and "'/tactile/forces'" in result.stderr and str(bag) in result.stderr
     assert "Traceback" not in result.stderr and not (tmp_path / "raw").exists()
@@ -496,17 +580,29 @@ def test_the_whole_dag_runs_on_imported_bags(imported, tmp_path):
     _, out = imported
     workdir = copy_workflow(tmp_path / "wf")
     lab = tmp_path / "lab.yaml"
-    lab.write_text(yaml.safe_dump({
-        "dataset": "lab",
-        "data": {"source": "path", "path": str(out), "objects": ["prism_wood", "sphere_small", "u_sphere_medium"]},
-        "learning": {"strategies": ["head", "none"]},  # transfer and baseline; the other strategies add nothing here
-    }))
+    lab.write_text(
+        yaml.safe_dump(
+            {
+                "dataset": "lab",
+                "data": {
+                    "source": "path",
+                    "path": str(out),
+                    "objects": ["prism_wood", "sphere_small", "u_sphere_medium"],
+                },
+                "learning": {
+                    "strategies": ["head", "none"]
+                },  # transfer and baseline; the other strategies add nothing here
+            }
+        )
+    )
     before = tree_digest(out)
     result = snakemake(workdir, "--cores", "2", "all", "--configfile", "config/quick.yaml", str(lab))
     assert result.returncode == 0, result.stderr[-4000:]
     assert tree_digest(out) == before  # the user's folder is only read
     results = workdir / "results/lab/reproduction"
-    assert (results / "evaluation/summary.json").is_file() and (results / "figures/latent_pca.png").stat().st_size > 10_000
+    assert (results / "evaluation/summary.json").is_file() and (
+        results / "figures/latent_pca.png"
+    ).stat().st_size > 10_000
     online = pd.read_csv(results / "online/errors.csv")
     assert set(online["output"]) == {"raw", "lowpass", "tracked"}
     assert not (workdir / "data/raw").exists() and not (workdir / "results/lab/label_audit").exists()
@@ -516,7 +612,9 @@ def test_angles_agree_across_recordings_that_start_either_side_of_180():
     from xmodal.importers.mapping import quaternion_to_ypr
 
     def quats(rolls):
-        return Rotation.from_euler("ZYX", np.column_stack([np.zeros_like(rolls), np.zeros_like(rolls), rolls]), degrees=True).as_quat()
+        return Rotation.from_euler(
+            "ZYX", np.column_stack([np.zeros_like(rolls), np.zeros_like(rolls), rolls]), degrees=True
+        ).as_quat()
 
     up, down = np.linspace(178.0, 186.0, 20), np.linspace(183.0, 175.0, 20)
     for rolls in (up, down):

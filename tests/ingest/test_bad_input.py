@@ -124,8 +124,13 @@ def test_missing_frame_file(raw_copy, tmp_path):
 
 
 def label(root, out):
-    return label_frames(sequence_shard(root, "train", OBJ), read_metadata(root / "dataset.yaml"), OBJ,
-                           {"hsv_lower": [100, 120, 40], "hsv_upper": [130, 255, 255], "min_area_px": 12}, out)
+    return label_frames(
+        sequence_shard(root, "train", OBJ),
+        read_metadata(root / "dataset.yaml"),
+        OBJ,
+        {"hsv_lower": [100, 120, 40], "hsv_upper": [130, 255, 255], "min_area_px": 12},
+        out,
+    )
 
 
 def test_unreadable_frame(raw_copy, tmp_path):
@@ -143,7 +148,9 @@ def test_frame_without_the_object(raw_copy, tmp_path):
     image = cv2.imread(str(frame))
     image[:] = (80, 150, 200)  # wood-coloured, no blue blob
     cv2.imwrite(str(frame), image)
-    err = expect_failure(raw_copy, tmp_path, r"no object found in 1 frame\(s\)", lambda: label(raw_copy, tmp_path / "out.parquet"))
+    err = expect_failure(
+        raw_copy, tmp_path, r"no object found in 1 frame\(s\)", lambda: label(raw_copy, tmp_path / "out.parquet")
+    )
     assert err.where == str(frame)
 
 
@@ -154,7 +161,12 @@ def test_snapshot_without_the_object(raw_copy, tmp_path):
     victim = sorted(shard.glob("*.png"))[0]
     cv2.imwrite(str(victim), np.full((96, 96, 3), 200, np.uint8))
     params = {"hsv_lower": [100, 120, 40], "hsv_upper": [130, 255, 255], "min_area_px": 12}
-    expect_failure(raw_copy, tmp_path, "no object found", lambda: label_snapshots(shard, read_metadata(raw_copy / "dataset.yaml"), OBJ, params, tmp_path / "out.parquet"))
+    expect_failure(
+        raw_copy,
+        tmp_path,
+        "no object found",
+        lambda: label_snapshots(shard, read_metadata(raw_copy / "dataset.yaml"), OBJ, params, tmp_path / "out.parquet"),
+    )
 
 
 def test_sequence_shorter_than_a_window(raw_copy, tmp_path):
@@ -163,7 +175,15 @@ def test_sequence_shorter_than_a_window(raw_copy, tmp_path):
     scalers = fit_scalers([tmp_path / "signals" / f"{OBJ}.parquet"], tmp_path / "scalers.json", 0.2, 0.8)
     out = tmp_path / "windows.npz"
     with pytest.raises(InputError, match=r"300 steps .* shorter than one window \(400 steps\)") as info:
-        make_windows([tmp_path / "signals" / f"{OBJ}.parquet"], [tmp_path / "labels" / f"{OBJ}.parquet"], scalers, 400, 50, 10, out)
+        make_windows(
+            [tmp_path / "signals" / f"{OBJ}.parquet"],
+            [tmp_path / "labels" / f"{OBJ}.parquet"],
+            scalers,
+            400,
+            50,
+            10,
+            out,
+        )
     assert info.value.where == signals["source"].iloc[0]
     assert not out.exists()
     assert len(labels) == 60

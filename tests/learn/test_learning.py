@@ -18,16 +18,45 @@ from xmodal.learn.transfer import MATCHING_LAYERS, check_strategy
 from xmodal.learn.vision import load_vision, train_vision
 
 META = small_metadata({"a": "box", "b": "sphere"})
-P1 = {"alpha": 0.25, "beta": 0.5, "latent_dim": 15, "epochs": 6, "patience": None, "batch_size": 8, "lr": 1e-3,
-      "val_fraction": 0.2, "seed": 0, "threads": 1, "checkpoint_every": 1}
-P2 = {"epochs": 6, "patience": None, "batch_size": 8, "lr": 3e-3, "encoder_hidden": 128, "hidden": 15,
-      "val_sequences_per_object": 1, "distill_weight": 1.0, "seed": 0, "threads": 1}
+P1 = {
+    "alpha": 0.25,
+    "beta": 0.5,
+    "latent_dim": 15,
+    "epochs": 6,
+    "patience": None,
+    "batch_size": 8,
+    "lr": 1e-3,
+    "val_fraction": 0.2,
+    "seed": 0,
+    "threads": 1,
+    "checkpoint_every": 1,
+}
+P2 = {
+    "epochs": 6,
+    "patience": None,
+    "batch_size": 8,
+    "lr": 3e-3,
+    "encoder_hidden": 128,
+    "hidden": 15,
+    "val_sequences_per_object": 1,
+    "distill_weight": 1.0,
+    "seed": 0,
+    "threads": 1,
+}
 
 
 def targets(rng, n, objects):
     theta = rng.uniform(0, np.pi, n)
-    y = np.stack([rng.uniform(-30, 30, n), rng.uniform(-40, 40, n), np.sin(2 * theta), np.cos(2 * theta),
-                  np.where(objects == "a", 0.2, 0.8)], axis=1)
+    y = np.stack(
+        [
+            rng.uniform(-30, 30, n),
+            rng.uniform(-40, 40, n),
+            np.sin(2 * theta),
+            np.cos(2 * theta),
+            np.where(objects == "a", 0.2, 0.8),
+        ],
+        axis=1,
+    )
     y[objects == "b", 2:4] = 0
     return y.astype(np.float32)
 
@@ -45,9 +74,19 @@ def tiny(tmp_path_factory):
         recordings = np.array([f"{o}-{i // 2 % 3}" for i, o in enumerate(objects)])
         x = rng.uniform(0.2, 0.8, (n, 20, 30)).astype(np.float32)
         x[:, :, 0] += np.where(objects == "a", -0.1, 0.1)[:, None]
-        np.savez(root / f"win_{split}.npz", X=x, y=y, object=objects, recording=recordings, end_step=np.arange(n) + 19,
-                 targets=np.array(["x_mm", "y_mm", "sin2t", "cos2t", "shape_label"]), channels=np.array(CHANNEL_NAMES))
-    (root / "scalers.json").write_text(json.dumps({"low": 0.2, "high": 0.8, "channels": {c: {"min": 0, "max": 1} for c in CHANNEL_NAMES}}))
+        np.savez(
+            root / f"win_{split}.npz",
+            X=x,
+            y=y,
+            object=objects,
+            recording=recordings,
+            end_step=np.arange(n) + 19,
+            targets=np.array(["x_mm", "y_mm", "sin2t", "cos2t", "shape_label"]),
+            channels=np.array(CHANNEL_NAMES),
+        )
+    (root / "scalers.json").write_text(
+        json.dumps({"low": 0.2, "high": 0.8, "channels": {c: {"min": 0, "max": 1} for c in CHANNEL_NAMES}})
+    )
     return root
 
 
@@ -97,8 +136,12 @@ def test_vision_vae_shapes_and_loss():
 
 def test_fast_recurrence_matches_autograd_and_the_plain_loop():
     torch.manual_seed(0)
-    args = (torch.randn(6, 3, 8, dtype=torch.double, requires_grad=True), torch.randn(8, 2, dtype=torch.double, requires_grad=True),
-            torch.rand(3, 2, dtype=torch.double, requires_grad=True), torch.zeros(3, 2, dtype=torch.double, requires_grad=True))
+    args = (
+        torch.randn(6, 3, 8, dtype=torch.double, requires_grad=True),
+        torch.randn(8, 2, dtype=torch.double, requires_grad=True),
+        torch.rand(3, 2, dtype=torch.double, requires_grad=True),
+        torch.zeros(3, 2, dtype=torch.double, requires_grad=True),
+    )
     assert torch.autograd.gradcheck(SigmoidLSTMRecurrence.apply, args)
     model = HapticLSTM().double()
     x = torch.rand(4, 12, 30, dtype=torch.double)
@@ -106,10 +149,18 @@ def test_fast_recurrence_matches_autograd_and_the_plain_loop():
     assert torch.allclose(fast, plain)
 
 
-@pytest.mark.parametrize("model, run", [
-    (VisionVAE(image_size=32), lambda m: vae_loss(m(torch.rand(4, 3, 32, 32)), torch.rand(4, 3, 32, 32), torch.rand(4, 5), 0.25, 0.5)["loss"]),
-    (HapticLSTM(), lambda m: m(torch.rand(4, 10, 30))["prediction"].sum()),
-])
+@pytest.mark.parametrize(
+    "model, run",
+    [
+        (
+            VisionVAE(image_size=32),
+            lambda m: vae_loss(m(torch.rand(4, 3, 32, 32)), torch.rand(4, 3, 32, 32), torch.rand(4, 5), 0.25, 0.5)[
+                "loss"
+            ],
+        ),
+        (HapticLSTM(), lambda m: m(torch.rand(4, 10, 30))["prediction"].sum()),
+    ],
+)
 def test_gradients_reach_every_trainable_layer(model, run):
     run(model).backward()
     for name, param in model.named_parameters():

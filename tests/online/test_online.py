@@ -22,6 +22,7 @@ def save_model(path, meta, window: dict, scalers_path) -> None:
     info = HapticModelInfo.describe("none", window, meta, CHANNEL_NAMES, TARGETS, scalers_path)
     save_haptic(path, HapticLSTM().state_dict(), {"encoder_hidden": 128, "hidden": 15}, 30, info)
 
+
 META = small_metadata()
 VALUES = META.shape_values
 
@@ -69,7 +70,13 @@ def setup():
     model = HapticLSTM().eval()
     rng = np.random.default_rng(1)
     raw = rng.normal(0, 1, (420, 30)).cumsum(0) * 0.1
-    scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": float(raw[:, i].min()), "max": float(raw[:, i].max())} for i, c in enumerate(CHANNEL_NAMES)}}
+    scalers = {
+        "low": 0.2,
+        "high": 0.8,
+        "channels": {
+            c: {"min": float(raw[:, i].min()), "max": float(raw[:, i].max())} for i, c in enumerate(CHANNEL_NAMES)
+        },
+    }
     model.set_input_scaling(torch.from_numpy(normalise(raw, scalers)).float()[None])
     return model, scalers, raw
 
@@ -125,8 +132,19 @@ def test_cli_replays_a_recording(tiny_raw, tmp_path):
     meta = read_metadata(tiny_raw / "dataset.yaml")
     save_model(tmp_path / "model.pt", meta, {"length": 100, "stride": 50}, tmp_path / "scalers.json")
     recording = next(shard.iterdir())
-    args = ["online", "--model", str(tmp_path / "model.pt"), "--recording", str(recording), "--metadata", str(tiny_raw / "dataset.yaml"),
-            "--scalers", str(tmp_path / "scalers.json"), "--out", str(tmp_path / "p.csv")]
+    args = [
+        "online",
+        "--model",
+        str(tmp_path / "model.pt"),
+        "--recording",
+        str(recording),
+        "--metadata",
+        str(tiny_raw / "dataset.yaml"),
+        "--scalers",
+        str(tmp_path / "scalers.json"),
+        "--out",
+        str(tmp_path / "p.csv"),
+    ]
     assert main(args) == 0
     import pandas as pd
 
@@ -146,20 +164,50 @@ def test_live_runs_the_twin_in_real_time(tmp_path):
 
     scalers = {"low": 0.2, "high": 0.8, "channels": {c: {"min": -50.0, "max": 900.0} for c in CHANNEL_NAMES}}
     (tmp_path / "scalers.json").write_text(__import__("json").dumps(scalers))
-    meta = {"format_version": 1, "name": "live", "rate_hz": 50, "frame_rate_hz": 10, "channels": [], "objects": [],
-            "shape_classes": META.shape_classes, "box": {"inner_mm": list(META.box_inner_mm)},
-            "camera": {"width_px": 96, "height_px": 96, "fovy_deg": 30, "height_mm": 250}}
+    meta = {
+        "format_version": 1,
+        "name": "live",
+        "rate_hz": 50,
+        "frame_rate_hz": 10,
+        "channels": [],
+        "objects": [],
+        "shape_classes": META.shape_classes,
+        "box": {"inner_mm": list(META.box_inner_mm)},
+        "camera": {"width_px": 96, "height_px": 96, "fovy_deg": 30, "height_mm": 250},
+    }
     import yaml
 
     from xmodal.core.channels import CHANNELS
 
     meta["channels"] = CHANNELS
     (tmp_path / "dataset.yaml").write_text(yaml.safe_dump(meta))
-    save_model(tmp_path / "model.pt", read_metadata(tmp_path / "dataset.yaml"), {"length": 50, "stride": 5}, tmp_path / "scalers.json")
+    save_model(
+        tmp_path / "model.pt",
+        read_metadata(tmp_path / "dataset.yaml"),
+        {"length": 50, "stride": 5},
+        tmp_path / "scalers.json",
+    )
     start = time.perf_counter()
-    code = main(["online", "--live", "--seconds", "3", "--object", "sphere_small", "--config", str(REPO / "config/config.yaml"),
-                 "--model", str(tmp_path / "model.pt"), "--metadata", str(tmp_path / "dataset.yaml"),
-                 "--scalers", str(tmp_path / "scalers.json"), "--out", str(tmp_path / "live.csv")])
+    code = main(
+        [
+            "online",
+            "--live",
+            "--seconds",
+            "3",
+            "--object",
+            "sphere_small",
+            "--config",
+            str(REPO / "config/config.yaml"),
+            "--model",
+            str(tmp_path / "model.pt"),
+            "--metadata",
+            str(tmp_path / "dataset.yaml"),
+            "--scalers",
+            str(tmp_path / "scalers.json"),
+            "--out",
+            str(tmp_path / "live.csv"),
+        ]
+    )
     elapsed = time.perf_counter() - start
     assert code == 0 and elapsed >= 2.9  # paced by the simulated clock, not as fast as possible
     import pandas as pd
@@ -186,8 +234,19 @@ def test_online_refuses_inputs_the_model_was_not_trained_for(tiny_raw, tmp_path,
     save_model(tmp_path / "model.pt", meta, {"length": 100, "stride": 50}, tmp_path / "scalers.json")
 
     def online(model="model.pt", scalers="scalers.json", metadata=tiny_raw / "dataset.yaml") -> str:
-        args = ["online", "--model", str(tmp_path / model), "--recording", str(next(shard.iterdir())), "--metadata", str(metadata),
-                "--scalers", str(tmp_path / scalers), "--out", str(tmp_path / "p.csv")]
+        args = [
+            "online",
+            "--model",
+            str(tmp_path / model),
+            "--recording",
+            str(next(shard.iterdir())),
+            "--metadata",
+            str(metadata),
+            "--scalers",
+            str(tmp_path / scalers),
+            "--out",
+            str(tmp_path / "p.csv"),
+        ]
         assert main(args) == 1
         return capsys.readouterr().err
 
@@ -199,8 +258,10 @@ def test_online_refuses_inputs_the_model_was_not_trained_for(tiny_raw, tmp_path,
     fast["rate_hz"] = 100
     (tmp_path / "fast.yaml").write_text(yaml.safe_dump(fast))
     assert "the dataset is at 100 Hz, the model was trained at 50.0 Hz" in online(metadata=tmp_path / "fast.yaml")
-    torch.save({"model": HapticLSTM().state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30},
-               tmp_path / "old.pt")
+    torch.save(
+        {"model": HapticLSTM().state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30},
+        tmp_path / "old.pt",
+    )
     assert "does not record its window" in online(model="old.pt")
     (tmp_path / "garbage.pt").write_bytes(b"not a model")
     assert "is not a phase-2 model file" in online(model="garbage.pt")

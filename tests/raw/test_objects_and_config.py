@@ -18,7 +18,10 @@ def test_object_set_has_paper_classes(objects):
 
 
 def test_bad_object_entry_names_it():
-    raw = {"shape_classes": {"prism": 0.2}, "objects": [{"id": "a", "shape": "cube", "geometry": "box", "size_mm": [1, 1, 1], "mass_g": 1}]}
+    raw = {
+        "shape_classes": {"prism": 0.2},
+        "objects": [{"id": "a", "shape": "cube", "geometry": "box", "size_mm": [1, 1, 1], "mass_g": 1}],
+    }
     with pytest.raises(InputError, match=r"objects\[0\].*cube"):
         parse_objects(raw, "objects.yaml")
 

@@ -16,9 +16,20 @@ from helpers.workflow import REPO, planned_jobs, snakemake, tree_digest
 
 DVC = [sys.executable, "-m", "dvc"]
 GIT = ["git", "-c", "user.name=xmodal-test", "-c", "user.email=test@xmodal.invalid", "-c", "init.defaultBranch=main"]
-RECOMPUTE = {"describe_dataset", "simulate_sequences", "simulate_snapshots", "ingest_sequences", "fit_scalers",
-             "label_frames", "label_snapshots", "make_windows", "build_snapshot_set", "train_vision",
-             "transfer_latent", "train_haptic"}
+RECOMPUTE = {
+    "describe_dataset",
+    "simulate_sequences",
+    "simulate_snapshots",
+    "ingest_sequences",
+    "fit_scalers",
+    "label_frames",
+    "label_snapshots",
+    "make_windows",
+    "build_snapshot_set",
+    "train_vision",
+    "transfer_latent",
+    "train_haptic",
+}
 
 
 def run(cmd: list[str], cwd: Path, env: dict | None = None) -> str:
@@ -59,11 +70,19 @@ def s3_remote():
     endpoint = f"http://127.0.0.1:{port}"
     env = {"AWS_ACCESS_KEY_ID": "testing", "AWS_SECRET_ACCESS_KEY": "testing", "AWS_DEFAULT_REGION": "us-east-1"}
     try:
-        boto3.client("s3", endpoint_url=endpoint, **{
-            "aws_access_key_id": "testing", "aws_secret_access_key": "testing", "region_name": "us-east-1",
-        }).create_bucket(Bucket="xmodal-test")
-        commands = [["remote", "add", "-d", "store", "s3://xmodal-test/dvcstore"],
-                    ["remote", "modify", "store", "endpointurl", endpoint]]
+        boto3.client(
+            "s3",
+            endpoint_url=endpoint,
+            **{
+                "aws_access_key_id": "testing",
+                "aws_secret_access_key": "testing",
+                "region_name": "us-east-1",
+            },
+        ).create_bucket(Bucket="xmodal-test")
+        commands = [
+            ["remote", "add", "-d", "store", "s3://xmodal-test/dvcstore"],
+            ["remote", "modify", "store", "endpointurl", endpoint],
+        ]
         yield commands, env
     finally:
         server.stop()

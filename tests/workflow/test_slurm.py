@@ -67,8 +67,18 @@ def test_profile_resources_are_complete():
     assert prof["executor"] == "slurm"
     assert isinstance(prof["jobs"], int) and prof["jobs"] >= 44  # the 44 simulation shards at once
     assert {"mem_mb", "runtime"} <= set(prof["default-resources"])
-    heavy = {"simulate_sequences", "simulate_snapshots", "ingest_sequences", "label_frames", "make_windows",
-             "train_vision", "transfer_latent", "train_haptic", "evaluate_experiment", "evaluate_online"}
+    heavy = {
+        "simulate_sequences",
+        "simulate_snapshots",
+        "ingest_sequences",
+        "label_frames",
+        "make_windows",
+        "train_vision",
+        "transfer_latent",
+        "train_haptic",
+        "evaluate_experiment",
+        "evaluate_online",
+    }
     assert heavy <= set(prof["set-resources"])
     for rule, res in prof["set-resources"].items():
         assert {"mem_mb", "runtime"} <= set(res), rule
@@ -123,6 +133,7 @@ def test_dry_run_plans_default_dag_with_profile_resources(tmp_path, monkeypatch)
 # ---------------------------------------------------------------------------------------------------
 # The quick configuration through a real single-node cluster.
 
+
 def comparable(root: Path) -> dict[str, str]:
     """sha256 of every file under data/ and results/twin-quick/, except what records wall time: the
     benchmark TSVs, the `seconds` column of training histories, and SVG figures (matplotlib writes the
@@ -137,7 +148,7 @@ def comparable(root: Path) -> dict[str, str]:
             if path.name == "history.csv":
                 rows = list(csv.reader(io.StringIO(data.decode())))
                 drop = rows[0].index("seconds")
-                data = "\n".join(",".join(r[:drop] + r[drop + 1:]) for r in rows).encode()
+                data = "\n".join(",".join(r[:drop] + r[drop + 1 :]) for r in rows).encode()
             out[rel] = hashlib.sha256(data).hexdigest()
     return out
 
@@ -148,14 +159,16 @@ def write_test_profile(workdir: Path, logdir: Path) -> Path:
     prof = profile()
     for res in prof["set-resources"].values():
         res.pop("gpu", None)
-    prof.update({
-        "retries": 0,
-        "latency-wait": 10,
-        "slurm-status-command": "squeue",
-        "slurm-init-seconds-before-status-checks": 2,
-        "slurm-keep-successful-logs": True,
-        "slurm-logdir": str(logdir),
-    })
+    prof.update(
+        {
+            "retries": 0,
+            "latency-wait": 10,
+            "slurm-status-command": "squeue",
+            "slurm-init-seconds-before-status-checks": 2,
+            "slurm-keep-successful-logs": True,
+            "slurm-logdir": str(logdir),
+        }
+    )
     folder = workdir / "profiles" / "slurm-test"
     folder.mkdir(parents=True)
     (folder / "config.yaml").write_text(yaml.safe_dump(prof, sort_keys=False))
@@ -186,8 +199,16 @@ def test_quick_config_through_slurm_matches_local(quick_run, tmp_path, monkeypat
         slurm_dir = copy_workflow(tmp_path / "slurm")
         write_test_profile(slurm_dir, tmp_path / "slurm-logs")
         start = time.monotonic()
-        run = snakemake(slurm_dir, "--profile", "profiles/slurm-test", "all", "ablations",
-                        "--configfile", "config/quick.yaml", timeout=3600)
+        run = snakemake(
+            slurm_dir,
+            "--profile",
+            "profiles/slurm-test",
+            "all",
+            "ablations",
+            "--configfile",
+            "config/quick.yaml",
+            timeout=3600,
+        )
         seconds = time.monotonic() - start
         log = run.stdout + run.stderr
         assert run.returncode == 0, log[-6000:]
@@ -206,6 +227,10 @@ def test_quick_config_through_slurm_matches_local(quick_run, tmp_path, monkeypat
     assert len(expected) > 500 and any(k.endswith("model.pt") for k in expected)
     assert sorted(got) == sorted(expected)
     differ = sorted(k for k in expected if expected[k] != got[k])
-    assert not differ, f"{len(differ)} of {len(expected)} files differ between the SLURM and the local run: {differ[:20]}"
-    print(f"quick configuration through SLURM: {seconds:.0f} s, {len(submitted)} sbatch jobs, "
-          f"{len(expected)} files identical to the local run")
+    assert not differ, (
+        f"{len(differ)} of {len(expected)} files differ between the SLURM and the local run: {differ[:20]}"
+    )
+    print(
+        f"quick configuration through SLURM: {seconds:.0f} s, {len(submitted)} sbatch jobs, "
+        f"{len(expected)} files identical to the local run"
+    )

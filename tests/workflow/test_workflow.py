@@ -13,9 +13,22 @@ from helpers.workflow import copy_workflow, planned_jobs, snakemake, tree_digest
 from xmodal.core.sources import package_sources
 
 DATA_RULES = [
-    "describe_dataset", "simulate_sequences", "simulate_snapshots", "ingest_sequences", "fit_scalers",
-    "label_frames", "label_snapshots", "audit_labels", "make_windows", "build_snapshot_set", "check_informativeness",
-    "check_twin_physics", "train_vision", "transfer_latent", "train_haptic", "summarise_experiment",
+    "describe_dataset",
+    "simulate_sequences",
+    "simulate_snapshots",
+    "ingest_sequences",
+    "fit_scalers",
+    "label_frames",
+    "label_snapshots",
+    "audit_labels",
+    "make_windows",
+    "build_snapshot_set",
+    "check_informativeness",
+    "check_twin_physics",
+    "train_vision",
+    "transfer_latent",
+    "train_haptic",
+    "summarise_experiment",
 ]
 
 
@@ -89,7 +102,11 @@ def test_quick_configuration_end_to_end(quick_run):
         assert model in summary
     # nothing left to do: the DAG is complete and up to date
     evaluation = json.loads((results / "reproduction/evaluation/summary.json").read_text())
-    assert {r["model"] for r in evaluation["reproduction"]} == {"vision (phase 1)", "proposed (head)", "baseline (none)"}
+    assert {r["model"] for r in evaluation["reproduction"]} == {
+        "vision (phase 1)",
+        "proposed (head)",
+        "baseline (none)",
+    }
     for name in ("latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained"):
         assert (results / f"reproduction/figures/{name}.png").stat().st_size > 10_000
         assert (results / f"reproduction/figures/{name}.svg").exists()
@@ -108,8 +125,16 @@ def test_quick_configuration_end_to_end(quick_run):
     assert "Nothing to be done" in again.stdout + again.stderr
 
 
-DATA_JOBS = {"simulate_sequences", "simulate_snapshots", "describe_dataset", "ingest_sequences", "label_frames",
-             "label_snapshots", "fit_scalers", "build_snapshot_set"}
+DATA_JOBS = {
+    "simulate_sequences",
+    "simulate_snapshots",
+    "describe_dataset",
+    "ingest_sequences",
+    "label_frames",
+    "label_snapshots",
+    "fit_scalers",
+    "build_snapshot_set",
+}
 
 
 def planned_after(workdir, tmp_path, override: dict) -> dict[str, int]:
@@ -159,8 +184,12 @@ def test_path_source_reads_an_existing_folder_without_the_twin(quick_run, tmp_pa
     workdir = quick_run[0]
     lab = {"dataset": "lab", "data": {"source": "path", "path": str(workdir / "data/raw/twin-quick")}}
     jobs = planned_after(workdir, tmp_path, lab)
-    assert jobs["ingest_sequences"] == 9 and jobs["train_haptic"] == 4  # quick: 4 train + 4 test + 1 untrained; 4 strategies
-    assert not {"simulate_sequences", "describe_dataset", "audit_labels", "check_twin_physics", "write_paper"} & set(jobs)
+    assert (
+        jobs["ingest_sequences"] == 9 and jobs["train_haptic"] == 4
+    )  # quick: 4 train + 4 test + 1 untrained; 4 strategies
+    assert not {"simulate_sequences", "describe_dataset", "audit_labels", "check_twin_physics", "write_paper"} & set(
+        jobs
+    )
 
 
 @pytest.mark.slow
@@ -169,9 +198,12 @@ def test_editing_a_module_reruns_exactly_its_consumers(quick_run, module):
     """A touched module makes stale exactly the jobs whose script imports it (directly or not)."""
     workdir = quick_run[0]
     path = workdir / "src/xmodal" / module
-    consumers = {s.stem for s in (workdir / "workflow/scripts").glob("*.py")
-                 if str(Path("src/xmodal") / module) in package_sources(s, workdir / "src")
-                 or str(workdir / "src/xmodal" / module) in package_sources(s, workdir / "src")}
+    consumers = {
+        s.stem
+        for s in (workdir / "workflow/scripts").glob("*.py")
+        if str(Path("src/xmodal") / module) in package_sources(s, workdir / "src")
+        or str(workdir / "src/xmodal" / module) in package_sources(s, workdir / "src")
+    }
     assert consumers
     source, stat = path.read_bytes(), path.stat()
     try:  # Snakemake compares checksums, so the edit must change the content

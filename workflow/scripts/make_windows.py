@@ -5,7 +5,15 @@ from xmodal.raw.metadata import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 p = sm.params
-run_step(sm.log[0], lambda: make_windows(
-    sm.input.signals, sm.input.labels, load_scalers(sm.input.scalers), p.length, p.stride,
-    read_metadata(sm.input.metadata).frame_rate_hz, sm.output[0],
-))
+run_step(
+    sm.log[0],
+    lambda: make_windows(
+        sm.input.signals,
+        sm.input.labels,
+        load_scalers(sm.input.scalers),
+        p.length,
+        p.stride,
+        read_metadata(sm.input.metadata).frame_rate_hz,
+        sm.output[0],
+    ),
+)

@@ -8,8 +8,6 @@ TACTILE = [(f"tactile_s{s}_u{u}", "N") for s in range(1, 5) for u in range(1, 5)
 MIC = [("mic_1", "V"), ("mic_2", "V")]
 
 GROUPS = {"pose": POSE, "force_torque": FORCE_TORQUE, "tactile": TACTILE, "mic": MIC}
-CHANNELS = [
-    {"name": name, "unit": unit, "group": group} for group, members in GROUPS.items() for name, unit in members
-]
+CHANNELS = [{"name": name, "unit": unit, "group": group} for group, members in GROUPS.items() for name, unit in members]
 CHANNEL_NAMES = [c["name"] for c in CHANNELS]
 TIME_COLUMN = "time_s"

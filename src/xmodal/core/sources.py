@@ -57,7 +57,11 @@ def module_files(modules: set[str], src: Path | str) -> list[str]:
         path = base / "__init__.py" if base.is_dir() else base.with_suffix(".py")
         files.add(path)
         if not base.is_dir():
-            files |= {p for p in path.parent.iterdir() if p.is_file() and p.suffix not in (".py", ".pyc") and p.name not in NOT_CODE}
+            files |= {
+                p
+                for p in path.parent.iterdir()
+                if p.is_file() and p.suffix not in (".py", ".pyc") and p.name not in NOT_CODE
+            }
     return sorted(str(p) for p in files)
 
 

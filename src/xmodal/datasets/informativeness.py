@@ -18,7 +18,14 @@ def summary_features(X: np.ndarray) -> np.ndarray:
     return np.concatenate([X.mean(1), X.std(1), X.min(1), X.max(1), tail.mean(1)], axis=1)
 
 
-def check(train_path: Path | str, test_path: Path | str, shape_values: list[float], seed: int, n_estimators: int, out_path: Path | str) -> dict:
+def check(
+    train_path: Path | str,
+    test_path: Path | str,
+    shape_values: list[float],
+    seed: int,
+    n_estimators: int,
+    out_path: Path | str,
+) -> dict:
     train, test = np.load(train_path), np.load(test_path)
     f_train, f_test = summary_features(train["X"]), summary_features(test["X"])
     pos = [TARGETS.index("x_mm"), TARGETS.index("y_mm")]

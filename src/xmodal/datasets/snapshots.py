@@ -24,7 +24,13 @@ def build_snapshot_set(snapshot_dirs: list, label_paths: list, out_path: Path | 
             ys.append([getattr(row, c) for c in TARGETS])
             objs.append(row.object)
             files.append(row.file)
-    data = {"images": np.stack(images), "y": np.array(ys, np.float32), "object": np.array(objs), "image_file": np.array(files), "targets": np.array(TARGETS)}
+    data = {
+        "images": np.stack(images),
+        "y": np.array(ys, np.float32),
+        "object": np.array(objs),
+        "image_file": np.array(files),
+        "targets": np.array(TARGETS),
+    }
     Path(out_path).parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(out_path, **data)
     log.info("%s: %d snapshots", out_path, len(images))

@@ -28,7 +28,11 @@ def labels_at(labels: pd.DataFrame, times: np.ndarray, frame_period: float, wher
     """
     t = labels["time_s"].to_numpy()
     if times.min() < t[0] - frame_period or times.max() > t[-1] + frame_period:
-        raise InputError(where, f"window targets at {times.min():.2f}-{times.max():.2f} s fall outside the labelled frames ({t[0]:.2f}-{t[-1]:.2f} s)")
+        raise InputError(
+            where,
+            f"window targets at {times.min():.2f}-{times.max():.2f} s "
+            f"fall outside the labelled frames ({t[0]:.2f}-{t[-1]:.2f} s)",
+        )
     out = np.stack([np.interp(times, t, labels[c].to_numpy()) for c in TARGETS], axis=1)
     norm = np.hypot(out[:, 2], out[:, 3])
     turn = norm > 1e-9
@@ -36,7 +40,15 @@ def labels_at(labels: pd.DataFrame, times: np.ndarray, frame_period: float, wher
     return out
 
 
-def make_windows(signal_paths: list, label_paths: list, scalers: dict, length: int, stride: int, frame_rate_hz: float, out_path: Path | str) -> dict:
+def make_windows(
+    signal_paths: list,
+    label_paths: list,
+    scalers: dict,
+    length: int,
+    stride: int,
+    frame_rate_hz: float,
+    out_path: Path | str,
+) -> dict:
     """Slice every sequence into windows of `length` steps every `stride` steps; the target of a
     window is the label at its last step. Signals are normalised with the training-split scalers."""
     xs, ys, recs, objs, ends = [], [], [], [], []
@@ -47,17 +59,25 @@ def make_windows(signal_paths: list, label_paths: list, scalers: dict, length: i
         object_id = Path(sig_path).stem
         for rec, sig in signals.groupby("recording", sort=True):
             if rec in seen:
-                raise InputError(sig["source"].iloc[0], f"recording name {rec!r} is also used by {seen[rec]}: names must be unique in a split")
+                raise InputError(
+                    sig["source"].iloc[0],
+                    f"recording name {rec!r} is also used by {seen[rec]}: names must be unique in a split",
+                )
             seen[rec] = sig["source"].iloc[0]
             starts = window_starts(len(sig), length, stride)
             if len(starts) == 0:
-                raise InputError(sig["source"].iloc[0], f"{len(sig)} steps at the model rate is shorter than one window ({length} steps)")
+                raise InputError(
+                    sig["source"].iloc[0],
+                    f"{len(sig)} steps at the model rate is shorter than one window ({length} steps)",
+                )
             values = normalise(sig[CHANNEL_NAMES].to_numpy(), scalers).astype(np.float32)
             end_steps = starts + length - 1
             rec_labels = labels[labels["recording"] == rec]
             if rec_labels.empty:
                 raise InputError(lab_path, f"no labels for recording {rec}")
-            ys.append(labels_at(rec_labels, sig["time_s"].to_numpy()[end_steps], 1.0 / frame_rate_hz, f"{lab_path} ({rec})"))
+            ys.append(
+                labels_at(rec_labels, sig["time_s"].to_numpy()[end_steps], 1.0 / frame_rate_hz, f"{lab_path} ({rec})")
+            )
             xs.append(np.stack([values[s : s + length] for s in starts]))
             recs += [rec] * len(starts)
             objs += [object_id] * len(starts)
@@ -75,5 +95,3 @@ def make_windows(signal_paths: list, label_paths: list, scalers: dict, length: i
     np.savez_compressed(out_path, **data)
     log.info("%s: %d windows of %d steps from %d recordings", out_path, len(data["X"]), length, len(set(recs)))
     return data
-
-

@@ -14,10 +14,16 @@ import seaborn as sns  # noqa: E402
 from xmodal.core.plotting import save_figure  # noqa: E402
 
 SETTING = {"alpha": ("phase1", "alpha"), "beta": ("phase1", "beta"), "window": ("windows", "length")}
-METRICS = [("position_error_mm", "position error [mm]"), ("orientation_error_deg", "orientation error [deg]"), ("shape_accuracy", "shape accuracy")]
+METRICS = [
+    ("position_error_mm", "position error [mm]"),
+    ("orientation_error_deg", "orientation error [deg]"),
+    ("shape_accuracy", "shape accuracy"),
+]
 
 
-def collect(overall_paths: list, experiments: list, axes: dict, settings: dict, table_csv, table_md, plot_dir) -> pd.DataFrame:
+def collect(
+    overall_paths: list, experiments: list, axes: dict, settings: dict, table_csv, table_md, plot_dir
+) -> pd.DataFrame:
     frames = {name: pd.read_csv(path) for name, path in zip(experiments, overall_paths)}
     rows = []
     for axis, names in axes.items():
@@ -29,8 +35,16 @@ def collect(overall_paths: list, experiments: list, axes: dict, settings: dict, 
             for r in frame.itertuples():
                 if axis == "strategy" and r.model.startswith("vision"):
                     continue
-                rows.append({"axis": axis, "setting": value, "experiment": name, "model": r.model, "seeds": r.seeds,
-                             **{m: getattr(r, m) for m, _ in METRICS}})
+                rows.append(
+                    {
+                        "axis": axis,
+                        "setting": value,
+                        "experiment": name,
+                        "model": r.model,
+                        "seeds": r.seeds,
+                        **{m: getattr(r, m) for m, _ in METRICS},
+                    }
+                )
     table = pd.DataFrame(rows)
     table.to_csv(table_csv, index=False)
     Path(table_md).write_text(table.to_markdown(index=False, floatfmt=".3f") + "\n")

@@ -22,11 +22,18 @@ PAPER = {
     "baseline (none)": {"position_error_mm": 42.08, "orientation_error_deg": 25.29, "shape_accuracy": 0.474},
 }
 VISION = "vision (phase 1)"
-MODEL_NAMES = {"head": "proposed (head)", "none": "baseline (none)", "distill": "distill", "init_state": "init_state (oracle)"}
+MODEL_NAMES = {
+    "head": "proposed (head)",
+    "none": "baseline (none)",
+    "distill": "distill",
+    "init_state": "init_state (oracle)",
+}
 
 
 def _errors(y_true: np.ndarray, y_pred: np.ndarray, objects: np.ndarray, meta: DatasetMetadata) -> pd.DataFrame:
-    return pd.DataFrame({"object": objects, **tg.target_errors(y_true, y_pred, meta.is_sphere(objects), meta.shape_values)})
+    return pd.DataFrame(
+        {"object": objects, **tg.target_errors(y_true, y_pred, meta.is_sphere(objects), meta.shape_values)}
+    )
 
 
 def vision_errors(latent_paths: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
@@ -49,8 +56,12 @@ def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: D
         pred = pred[pred["split"] != "train"]
         last = pred["end_step"] == pred.groupby(["split", "object", "recording"])["end_step"].transform("max")
         for unit, rows in (("window", pred), ("sequence", pred[last])):
-            part = _errors(rows[[f"true_{c}" for c in tg.TARGETS]].to_numpy(), rows[[f"pred_{c}" for c in tg.TARGETS]].to_numpy(),
-                           rows["object"].to_numpy(), meta)
+            part = _errors(
+                rows[[f"true_{c}" for c in tg.TARGETS]].to_numpy(),
+                rows[[f"pred_{c}" for c in tg.TARGETS]].to_numpy(),
+                rows["object"].to_numpy(),
+                meta,
+            )
             part.insert(0, "seed", seed)
             part.insert(0, "model", MODEL_NAMES[strategy])
             part["split"], part["unit"] = rows["split"].to_numpy(), unit
@@ -105,9 +116,15 @@ def paired_difference(seeds: pd.DataFrame, treated: str, control: str, by: list[
         common = a.index.intersection(b.index)
         if len(common) == 0:
             continue
-        row = {**dict(zip(by, key if isinstance(key, tuple) else (key,))), "difference": f"{treated} - {control}", "seeds": len(common)}
+        row = {
+            **dict(zip(by, key if isinstance(key, tuple) else (key,))),
+            "difference": f"{treated} - {control}",
+            "seeds": len(common),
+        }
         for metric in ("position_error_mm", "orientation_error_deg", "shape_accuracy"):
-            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = _ci((a.loc[common, metric] - b.loc[common, metric]).to_numpy())
+            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = _ci(
+                (a.loc[common, metric] - b.loc[common, metric]).to_numpy()
+            )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -122,9 +139,18 @@ def reproduction_table(overall: pd.DataFrame) -> pd.DataFrame:
             continue
         ours = ours.iloc[0]
         for metric in ("position_error_mm", "orientation_error_deg", "shape_accuracy"):
-            rows.append({"model": model, "metric": metric, "paper": paper[metric], "twin": ours[metric],
-                         "twin_ci_low": ours[f"{metric}_ci_low"], "twin_ci_high": ours[f"{metric}_ci_high"],
-                         "seeds": ours["seeds"], "n_per_seed": ours["n_per_seed"]})
+            rows.append(
+                {
+                    "model": model,
+                    "metric": metric,
+                    "paper": paper[metric],
+                    "twin": ours[metric],
+                    "twin_ci_low": ours[f"{metric}_ci_low"],
+                    "twin_ci_high": ours[f"{metric}_ci_high"],
+                    "seeds": ours["seeds"],
+                    "n_per_seed": ours["n_per_seed"],
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -142,7 +168,13 @@ def evaluate(vision_errors_df: pd.DataFrame, haptic_errors_df: pd.DataFrame, out
     by_object = with_ci(per_seed(errors, ["model", "split", "unit", "object"]), ["model", "split", "unit", "object"])
     diff = paired_difference(seeds, "proposed (head)", "baseline (none)", ["split", "unit"])
     repro = reproduction_table(overall)
-    for name, frame in (("per_seed", seeds), ("overall", overall), ("per_object", by_object), ("paired_difference", diff), ("reproduction", repro)):
+    for name, frame in (
+        ("per_seed", seeds),
+        ("overall", overall),
+        ("per_object", by_object),
+        ("paired_difference", diff),
+        ("reproduction", repro),
+    ):
         frame.to_csv(out / f"{name}.csv", index=False)
         (out / f"{name}.md").write_text(to_markdown(frame))
     summary = {"reproduction": repro.to_dict(orient="records"), "paired_difference": diff.to_dict(orient="records")}
@@ -150,11 +182,15 @@ def evaluate(vision_errors_df: pd.DataFrame, haptic_errors_df: pd.DataFrame, out
     return summary
 
 
-def evaluate_experiment(vision_latents: list, vision_seeds: list, runs: list[dict], meta: DatasetMetadata, out_dir, figure_stems: dict) -> dict:
+def evaluate_experiment(
+    vision_latents: list, vision_seeds: list, runs: list[dict], meta: DatasetMetadata, out_dir, figure_stems: dict
+) -> dict:
     """runs: [{strategy, seed, predictions, history}]. Writes tables to out_dir and the figures."""
     shape_names = meta.shape_names
     vis = vision_errors(vision_latents, vision_seeds, meta)
-    hap = haptic_errors([r["predictions"] for r in runs], [r["strategy"] for r in runs], [r["seed"] for r in runs], meta)
+    hap = haptic_errors(
+        [r["predictions"] for r in runs], [r["strategy"] for r in runs], [r["seed"] for r in runs], meta
+    )
     summary = evaluate(vis, hap, out_dir)
     errors = pd.concat([vis, hap], ignore_index=True)
     order = [VISION] + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
@@ -166,7 +202,9 @@ def evaluate_experiment(vision_latents: list, vision_seeds: list, runs: list[dic
     figures.error_boxplots(errors, order, figure_stems["error_boxplots"])
     tables = figures.confusion_tables(errors, order, shape_names, figure_stems["shape_confusion"])
     for model, table in tables.items():
-        frame = pd.DataFrame(table, index=[f"true {s}" for s in shape_names], columns=[f"pred {s}" for s in shape_names])
+        frame = pd.DataFrame(
+            table, index=[f"true {s}" for s in shape_names], columns=[f"pred {s}" for s in shape_names]
+        )
         frame.to_csv(Path(out_dir) / f"confusion_{model.split()[0]}.csv")
     figures.untrained_results(errors, order[1:], figure_stems["untrained"])
     return summary

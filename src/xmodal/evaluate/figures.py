@@ -37,13 +37,33 @@ def latent_pca(latent_npz: Path | str, shape_classes: dict[str, float], stem) ->
     theta = tg.theta_deg(y[:, 2], y[:, 3])
     sphere = np.isclose(y[:, 2], 0) & np.isclose(y[:, 3], 0)
     pairs = [p for p in PAIRS if max(p) < n_comp]
-    colourings = [("shape", None), ("orientation [deg]", "twilight"), ("x position [mm]", "viridis"), ("y position [mm]", "viridis")]
-    fig, axes = plt.subplots(len(colourings), len(pairs), figsize=(2.2 * len(pairs), 2.1 * len(colourings)), constrained_layout=True, squeeze=False)
+    colourings = [
+        ("shape", None),
+        ("orientation [deg]", "twilight"),
+        ("x position [mm]", "viridis"),
+        ("y position [mm]", "viridis"),
+    ]
+    fig, axes = plt.subplots(
+        len(colourings),
+        len(pairs),
+        figsize=(2.2 * len(pairs), 2.1 * len(colourings)),
+        constrained_layout=True,
+        squeeze=False,
+    )
     for row, (label, cmap) in enumerate(colourings):
         for col, (i, j) in enumerate(pairs):
             ax = axes[row, col]
             if cmap is None:
-                sns.scatterplot(x=pcs[:, i], y=pcs[:, j], hue=shape, hue_order=shape_names, s=8, ax=ax, legend=(col == len(pairs) - 1), linewidth=0)
+                sns.scatterplot(
+                    x=pcs[:, i],
+                    y=pcs[:, j],
+                    hue=shape,
+                    hue_order=shape_names,
+                    s=8,
+                    ax=ax,
+                    legend=(col == len(pairs) - 1),
+                    linewidth=0,
+                )
                 if col == len(pairs) - 1:
                     ax.legend(fontsize=6, markerscale=0.8, loc="center left", bbox_to_anchor=(1, 0.5))
             else:
@@ -56,7 +76,9 @@ def latent_pca(latent_npz: Path | str, shape_classes: dict[str, float], stem) ->
             ax.set_xlabel(f"PC{i + 1}")
             ax.set_ylabel(f"PC{j + 1}")
             ax.tick_params(labelsize=6)
-    fig.suptitle("Phase-1 latent (15-unit sigmoid layer), PCA over all snapshots; grey: spheres (no orientation)", fontsize=8)
+    fig.suptitle(
+        "Phase-1 latent (15-unit sigmoid layer), PCA over all snapshots; grey: spheres (no orientation)", fontsize=8
+    )
     save_figure(fig, stem)
 
 
@@ -81,9 +103,20 @@ def error_boxplots(errors: pd.DataFrame, order: list[str], stem) -> None:
     test = errors[(errors["split"] == "test") & (errors["unit"].isin(["image", "sequence"]))]
     test = test[test["model"].isin(order)]
     fig, axes = plt.subplots(1, 2, figsize=(6.4, 2.8), constrained_layout=True)
-    for ax, col, label in zip(axes, ("position_error_mm", "orientation_error_deg"), ("position error [mm]", "orientation error [deg]")):
-        sns.boxplot(data=test, x="model", y=col, order=order, ax=ax, showmeans=True, fliersize=1.5, linewidth=0.8,
-                    meanprops={"marker": "x", "markeredgecolor": "black"})
+    for ax, col, label in zip(
+        axes, ("position_error_mm", "orientation_error_deg"), ("position error [mm]", "orientation error [deg]")
+    ):
+        sns.boxplot(
+            data=test,
+            x="model",
+            y=col,
+            order=order,
+            ax=ax,
+            showmeans=True,
+            fliersize=1.5,
+            linewidth=0.8,
+            meanprops={"marker": "x", "markeredgecolor": "black"},
+        )
         ax.set_xlabel("")
         ax.set_ylabel(label)
         ax.tick_params(axis="x", labelrotation=20, labelsize=7)
@@ -102,7 +135,17 @@ def confusion_tables(errors: pd.DataFrame, order: list[str], shape_names: list[s
         table = confusion(sub, k)
         tables[model] = table
         acc = np.trace(table) / max(1, table.sum())
-        sns.heatmap(table, annot=True, fmt="d", cbar=False, cmap="Blues", ax=ax, xticklabels=shape_names, yticklabels=shape_names, annot_kws={"size": 7})
+        sns.heatmap(
+            table,
+            annot=True,
+            fmt="d",
+            cbar=False,
+            cmap="Blues",
+            ax=ax,
+            xticklabels=shape_names,
+            yticklabels=shape_names,
+            annot_kws={"size": 7},
+        )
         ax.set_title(f"{model}: {acc:.1%} ({np.trace(table)}/{table.sum()})", fontsize=8)
         ax.set_xlabel("predicted")
         ax.set_ylabel("true")
@@ -119,7 +162,9 @@ def untrained_results(errors: pd.DataFrame, order: list[str], stem) -> None:
         for ax in axes:
             ax.text(0.5, 0.5, "no untrained objects in this configuration", ha="center", va="center")
     else:
-        sns.barplot(data=data, y="object", x="position_error_mm", hue="model", hue_order=order, ax=axes[0], errorbar=None)
+        sns.barplot(
+            data=data, y="object", x="position_error_mm", hue="model", hue_order=order, ax=axes[0], errorbar=None
+        )
         sns.barplot(data=data, y="object", x="shape_correct", hue="model", hue_order=order, ax=axes[1], errorbar=None)
         axes[0].set_xlabel("position error [mm]")
         axes[1].set_xlabel("shape accuracy")

@@ -35,7 +35,9 @@ def track_recordings(make_recognizer, shards: list, label_paths: list, meta: Dat
         for rec in recordings_in(shard):
             signals = pd.read_parquet(rec / "signals.parquet")
             table = pd.DataFrame(replay(make_recognizer(), signals))
-            truth = labels_at(labels[labels["recording"] == rec.name], table["time_s"].to_numpy(), period, str(label_path))
+            truth = labels_at(
+                labels[labels["recording"] == rec.name], table["time_s"].to_numpy(), period, str(label_path)
+            )
             for i, col in enumerate(TARGETS):
                 table[f"true_{col}"] = truth[:, i]
             table["recording"], table["object"], table["split"] = rec.name, shard.name, shard.parent.name
@@ -50,19 +52,31 @@ def errors(tracks: pd.DataFrame, label_values: list) -> pd.DataFrame:
     for out in OUTPUTS:
         pred = tracks[[f"{out}_{c}" for c in TARGETS]].to_numpy()
         errs = tg.target_errors(true, pred, tracks["sphere"].to_numpy(), label_values)
-        rows.append(pd.DataFrame({
-            "split": tracks["split"], "object": tracks["object"], "output": out,
-            **{k: errs[k] for k in ("position_error_mm", "orientation_error_deg", "shape_correct")},
-        }))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "split": tracks["split"],
+                    "object": tracks["object"],
+                    "output": out,
+                    **{k: errs[k] for k in ("position_error_mm", "orientation_error_deg", "shape_correct")},
+                }
+            )
+        )
     return pd.concat(rows, ignore_index=True)
 
 
 def error_table(errs: pd.DataFrame) -> pd.DataFrame:
     errs = errs.assign(objects=np.where(errs["split"] == "untrained", "untrained", "trained (test)"))
-    return (errs.groupby(["objects", "output"], sort=False)
-            .agg(predictions=("position_error_mm", "size"), position_error_mm=("position_error_mm", "mean"),
-                 orientation_error_deg=("orientation_error_deg", "mean"), shape_accuracy=("shape_correct", "mean"))
-            .reset_index())
+    return (
+        errs.groupby(["objects", "output"], sort=False)
+        .agg(
+            predictions=("position_error_mm", "size"),
+            position_error_mm=("position_error_mm", "mean"),
+            orientation_error_deg=("orientation_error_deg", "mean"),
+            shape_accuracy=("shape_correct", "mean"),
+        )
+        .reset_index()
+    )
 
 
 def _tracking_row(axes, rec: pd.DataFrame, steps: int, title: str):
@@ -88,7 +102,9 @@ def _tracking_row(axes, rec: pd.DataFrame, steps: int, title: str):
 
 
 def tracking_figure(tracks: pd.DataFrame, recordings: list[str], steps: int, stem) -> None:
-    fig, axes = plt.subplots(len(recordings), 3, figsize=(9.0, 2.0 * len(recordings) + 0.6), squeeze=False, constrained_layout=True)
+    fig, axes = plt.subplots(
+        len(recordings), 3, figsize=(9.0, 2.0 * len(recordings) + 0.6), squeeze=False, constrained_layout=True
+    )
     for row, name in zip(axes, recordings):
         rec = tracks[tracks["recording"] == name]
         _tracking_row(row, rec, steps, rec["object"].iloc[0])
@@ -96,14 +112,19 @@ def tracking_figure(tracks: pd.DataFrame, recordings: list[str], steps: int, ste
         ax.set_xlabel("time [s] (10 Hz)")
     axes[0, 1].legend(fontsize=6, loc="upper right")
     axes[0, 0].legend(fontsize=5, ncol=2, loc="upper right")
-    fig.suptitle(f"Online recognition over {steps} predictions ({steps / 10:.0f} s at 10 Hz): truth, raw, low-pass, tracked", fontsize=8)
+    fig.suptitle(
+        f"Online recognition over {steps} predictions ({steps / 10:.0f} s at 10 Hz): truth, raw, low-pass, tracked",
+        fontsize=8,
+    )
     save_figure(fig, stem, dpi=170)
 
 
 def snapshot_figure(tracks: pd.DataFrame, sequences_root, recordings: list[str], meta: DatasetMetadata, stem) -> None:
     """Camera frames with an arrow per prediction: colour = shape, direction = orientation, start = position."""
     names = meta.shape_names
-    fig, axes = plt.subplots(1, len(recordings), figsize=(2.0 * len(recordings), 2.4), constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(recordings), figsize=(2.0 * len(recordings), 2.4), constrained_layout=True, squeeze=False
+    )
     for ax, name in zip(axes[0], recordings):
         rec = tracks[tracks["recording"] == name]
         p = rec.iloc[len(rec) // 2]
@@ -113,16 +134,33 @@ def snapshot_figure(tracks: pd.DataFrame, sequences_root, recordings: list[str],
         start = meta.camera.to_pixels(np.array([p["tracked_x_mm"], p["tracked_y_mm"]]), 0.0)
         theta = np.radians(p["tracked_theta_deg"])
         length = 14.0
-        ax.annotate("", xy=(start[0] + length * np.cos(theta), start[1] - length * np.sin(theta)), xytext=tuple(start),
-                    arrowprops=dict(arrowstyle="-|>", color=SHAPE_COLOURS[int(p["tracked_shape_class"]) % 5], lw=2))
+        ax.annotate(
+            "",
+            xy=(start[0] + length * np.cos(theta), start[1] - length * np.sin(theta)),
+            xytext=tuple(start),
+            arrowprops=dict(arrowstyle="-|>", color=SHAPE_COLOURS[int(p["tracked_shape_class"]) % 5], lw=2),
+        )
         ax.set_title(f"{p['object']}\npred: {names[int(p['tracked_shape_class'])]}", fontsize=6)
         ax.axis("off")
     fig.suptitle("Tracked predictions: arrow colour = shape,\ndirection = orientation, tail = position", fontsize=6)
     save_figure(fig, stem)
 
 
-def evaluate_online(model_path, scalers_path, meta: DatasetMetadata, shards: list, label_paths: list, sequences_root,
-                    tracks_out, table_csv, table_md, trained_stem, untrained_stem, snapshot_stem, steps: int = 150) -> pd.DataFrame:
+def evaluate_online(
+    model_path,
+    scalers_path,
+    meta: DatasetMetadata,
+    shards: list,
+    label_paths: list,
+    sequences_root,
+    tracks_out,
+    table_csv,
+    table_md,
+    trained_stem,
+    untrained_stem,
+    snapshot_stem,
+    steps: int = 150,
+) -> pd.DataFrame:
     model, scalers, info = checked_model(model_path, scalers_path, meta)
     recogniser = lambda: Recognizer(model, scalers, meta, info.window_length, float(meta.rate_hz))  # noqa: E731
     tracks = track_recordings(recogniser, shards, label_paths, meta)

@@ -14,18 +14,36 @@ def summarise(vision_paths: list, haptic_paths: list, table_csv, table_md) -> pd
     rows = []
     for path in vision_paths:
         m = json.loads(Path(path).read_text())
-        rows.append({"model": "vision (phase 1)", "split": "test", "seed": Path(path).parent.name, **{k: m["test"][k] for k in METRICS}})
+        rows.append(
+            {
+                "model": "vision (phase 1)",
+                "split": "test",
+                "seed": Path(path).parent.name,
+                **{k: m["test"][k] for k in METRICS},
+            }
+        )
     for path in haptic_paths:
         m = json.loads(Path(path).read_text())
         for split in ("test", "untrained"):
             if split in m:
-                rows.append({"model": f"phase 2: {m['strategy']}", "split": split, "seed": m["seed"],
-                             "best_epoch": m["best_epoch"], **{k: m[split][k] for k in METRICS}})
+                rows.append(
+                    {
+                        "model": f"phase 2: {m['strategy']}",
+                        "split": split,
+                        "seed": m["seed"],
+                        "best_epoch": m["best_epoch"],
+                        **{k: m[split][k] for k in METRICS},
+                    }
+                )
     per_seed = pd.DataFrame(rows)
     stats = per_seed.groupby(["model", "split"])[METRICS].agg(["mean", "std", "count"])
     stats.columns = [f"{a}_{b}" for a, b in stats.columns]
     stats = stats.reset_index()
     stats.to_csv(table_csv, index=False)
-    Path(table_md).write_text(stats.to_markdown(index=False, floatfmt=".3f") + "\n\nPer seed:\n\n"
-                              + per_seed.to_markdown(index=False, floatfmt=".3f") + "\n")
+    Path(table_md).write_text(
+        stats.to_markdown(index=False, floatfmt=".3f")
+        + "\n\nPer seed:\n\n"
+        + per_seed.to_markdown(index=False, floatfmt=".3f")
+        + "\n"
+    )
     return stats

@@ -59,17 +59,25 @@ def parse_quaternion(path: Path, block: object) -> Feed:
     columns = block["columns"]
     if not isinstance(columns, list) or len(columns) != 4 or not all(isinstance(c, str) for c in columns):
         raise InputError(path, f"quaternion.columns must name the x, y, z, w columns, got {columns!r}")
-    return Feed("quaternion", tuple(columns), channel_list(path, block["channels"], "quaternion.channels", 3),
-                centre_deg=parse_centre(path, block, "quaternion"))
+    return Feed(
+        "quaternion",
+        tuple(columns),
+        channel_list(path, block["channels"], "quaternion.channels", 3),
+        centre_deg=parse_centre(path, block, "quaternion"),
+    )
 
 
 def load_csv_mapping(path: Path | str) -> CsvMapping:
     path = Path(path).resolve()
-    raw = check_keys(path, load_yaml(path), "the mapping", RIG_REQUIRED + ("time", "columns"), RIG_OPTIONAL + ("quaternion",))
+    raw = check_keys(
+        path, load_yaml(path), "the mapping", RIG_REQUIRED + ("time", "columns"), RIG_OPTIONAL + ("quaternion",)
+    )
     feeds = parse_scalar_feeds(path, raw["columns"], "columns", "column")
     if "quaternion" in raw:
         feeds.append(parse_quaternion(path, raw["quaternion"]))
-    check_coverage(path, [(c, "quaternion" if f.kind == "quaternion" else f"columns.{c}") for f in feeds for c in f.channels])
+    check_coverage(
+        path, [(c, "quaternion" if f.kind == "quaternion" else f"columns.{c}") for f in feeds for c in f.channels]
+    )
     column, scale = parse_time(path, raw["time"])
     return CsvMapping(path, parse_rig(path, raw), column, scale, tuple(feeds))
 
@@ -98,20 +106,26 @@ def csv_series(path: Path, mapping: CsvMapping) -> tuple[Series, float]:
     parts = []
     for feed in mapping.feeds:
         names = feed.source if isinstance(feed.source, tuple) else (feed.source,)
-        raw = np.stack([numeric_column(table, n, path, f"channel(s) {', '.join(feed.channels)}") for n in names], axis=1)
+        raw = np.stack(
+            [numeric_column(table, n, path, f"channel(s) {', '.join(feed.channels)}") for n in names], axis=1
+        )
         try:
             parts.append(feed.finish(raw))
         except ValueError as err:
             raise InputError(path, f"columns {list(names)}: {err}") from err
     origin = float(raw_times[0])
-    return Series(path, f"column '{mapping.time_column}'", raw_times - origin, np.hstack(parts), mapping.channels), origin
+    return Series(
+        path, f"column '{mapping.time_column}'", raw_times - origin, np.hstack(parts), mapping.channels
+    ), origin
 
 
 def csv_frames(folder: Path, mapping: CsvMapping, origin: float) -> Iterator[tuple[float, object]]:
     """(time, loader) per row of <folder>/frames.csv; image paths there are relative to the folder."""
     index_path = folder / FRAME_INDEX
     if not index_path.is_file():
-        raise InputError(index_path, f"frame index is missing: it lists each frame's 'file' and '{mapping.time_column}'")
+        raise InputError(
+            index_path, f"frame index is missing: it lists each frame's 'file' and '{mapping.time_column}'"
+        )
     index = read_table(index_path)
     times = numeric_column(index, mapping.time_column, index_path, "frame time") * mapping.time_scale - origin
     if "file" not in index.columns:
@@ -124,7 +138,9 @@ def import_csv_recording(entry: SequenceEntry, directory: Path, mapping: CsvMapp
     series, origin = csv_series(entry.path, mapping)
     check_series(series, mapping.rig.max_gap_s)
     start, end, signals = resample([series], mapping.rig.rate_hz, entry.path)
-    frames = select_frames(csv_frames(entry.frames, mapping, origin), (start, end), mapping.rig, entry.frames / FRAME_INDEX, "frames")
+    frames = select_frames(
+        csv_frames(entry.frames, mapping, origin), (start, end), mapping.rig, entry.frames / FRAME_INDEX, "frames"
+    )
     write_sequence(directory, signals, frames, None)
 
 
@@ -132,4 +148,6 @@ def import_csv(mapping_path: Path | str, recordings_path: Path | str, out: Path 
     """Convert every CSV recording listed in the recordings file into the raw dataset `out` (all or nothing)."""
     mapping = load_csv_mapping(mapping_path)
     recordings = load_recordings(recordings_path, csv_frames=True)
-    return write_dataset(out, mapping.path, mapping.rig, recordings, "csv", lambda e, d: import_csv_recording(e, d, mapping))
+    return write_dataset(
+        out, mapping.path, mapping.rig, recordings, "csv", lambda e, d: import_csv_recording(e, d, mapping)
+    )

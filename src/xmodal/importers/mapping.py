@@ -50,7 +50,9 @@ def load_yaml(path: Path) -> dict:
     return raw
 
 
-def check_keys(path: Path, block: object, context: str, required: Iterable[str] = (), optional: Iterable[str] = ()) -> dict:
+def check_keys(
+    path: Path, block: object, context: str, required: Iterable[str] = (), optional: Iterable[str] = ()
+) -> dict:
     """`block` must be a mapping with all `required` keys and nothing beyond `optional`: typos fail loudly."""
     required, optional = tuple(required), tuple(optional)
     if not isinstance(block, dict):
@@ -160,8 +162,15 @@ def parse_scalar_feeds(path: Path, block: object, context: str, key: str) -> lis
         spec = check_keys(path, spec, where, (key,), ("scale", "offset"))
         if not isinstance(spec[key], str) or not spec[key]:
             raise InputError(path, f"{where}.{key} must be a name, got {spec[key]!r}")
-        feeds.append(Feed("scalar", spec[key], (str(channel),), number(path, spec.get("scale", 1.0), f"{where}.scale"),
-                          number(path, spec.get("offset", 0.0), f"{where}.offset")))
+        feeds.append(
+            Feed(
+                "scalar",
+                spec[key],
+                (str(channel),),
+                number(path, spec.get("scale", 1.0), f"{where}.scale"),
+                number(path, spec.get("offset", 0.0), f"{where}.offset"),
+            )
+        )
     return feeds
 
 
@@ -184,7 +193,9 @@ def check_coverage(path: Path, feeds: list[tuple[str, str]]) -> None:
         fed[channel] = source
     missing = [c for c in CHANNEL_NAMES if c not in fed]
     if missing:
-        raise InputError(path, f"channel(s) {missing} are not fed by the mapping; every channel needs exactly one source")
+        raise InputError(
+            path, f"channel(s) {missing} are not fed by the mapping; every channel needs exactly one source"
+        )
 
 
 def quaternion_to_ypr(quat_xyzw: np.ndarray, centre_deg=(0.0, 0.0, 0.0)) -> np.ndarray:

@@ -51,7 +51,13 @@ class Recordings:
 
     def inputs(self) -> list[Path]:
         frames = [e.frames for e in self.sequences if e.frames is not None]
-        return [self.path, self.objects_file, *(e.path for e in self.sequences), *frames, *(i for s in self.snapshots for i in s.images)]
+        return [
+            self.path,
+            self.objects_file,
+            *(e.path for e in self.sequences),
+            *frames,
+            *(i for s in self.snapshots for i in s.images),
+        ]
 
 
 def resolve(base: Path, value: object, path: Path, context: str) -> Path:
@@ -60,7 +66,9 @@ def resolve(base: Path, value: object, path: Path, context: str) -> Path:
     return (base / value).resolve()
 
 
-def check_object(path: Path, objects: ObjectSet, split: str, object_id: object, context: str, splits: tuple[str, ...]) -> None:
+def check_object(
+    path: Path, objects: ObjectSet, split: str, object_id: object, context: str, splits: tuple[str, ...]
+) -> None:
     if split not in splits:
         raise InputError(path, f"{context}: split {split!r} is not one of {list(splits)}")
     try:
@@ -69,7 +77,9 @@ def check_object(path: Path, objects: ObjectSet, split: str, object_id: object, 
         raise InputError(path, f"{context}: object {object_id!r} is not in the objects file") from err
     # the untrained split is the generalisation test: only objects the models never train on
     if (split == "untrained") != (obj.set == "untrained"):
-        raise InputError(path, f"{context}: object {object_id!r} has set '{obj.set}', so it cannot go into the {split} split")
+        raise InputError(
+            path, f"{context}: object {object_id!r} has set '{obj.set}', so it cannot go into the {split} split"
+        )
 
 
 def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames: bool) -> tuple[SequenceEntry, ...]:
@@ -86,14 +96,20 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
             raise InputError(path, f"{context}: {source} does not exist")
         frames = None
         if csv_frames:  # default: a folder named like the CSV file, next to it
-            frames = resolve(base, entry["frames"], path, f"{context}.frames") if "frames" in entry else source.with_suffix("")
+            frames = (
+                resolve(base, entry["frames"], path, f"{context}.frames")
+                if "frames" in entry
+                else source.with_suffix("")
+            )
         # the twin's naming, <split>-<object>-<index>, unless the entry names the recording
         index = counts[(split, object_id)] = counts.get((split, object_id), -1) + 1
         name = str(entry.get("name", recording_id(split, object_id, index)))
         if not NAME_PATTERN.match(name):
             raise InputError(path, f"{context}.name {name!r} may hold only letters, digits, '_', '.' and '-'")
         if (split, name) in names:
-            raise InputError(path, f"{context}: recording name {name!r} is also used by {names[(split, name)]} in the {split} split")
+            raise InputError(
+                path, f"{context}: recording name {name!r} is also used by {names[(split, name)]} in the {split} split"
+            )
         names[(split, name)] = context
         out.append(SequenceEntry(split, object_id, source, name, frames))
     return tuple(out)
@@ -123,10 +139,18 @@ def parse_snapshots(path: Path, entries: object, objects: ObjectSet) -> tuple[Sn
 
 def load_recordings(path: Path | str, csv_frames: bool = False) -> Recordings:
     path = Path(path).resolve()
-    raw = check_keys(path, load_yaml(path), "the recordings file", ("name", "objects_file", "sequences"), ("snapshots",))
+    raw = check_keys(
+        path, load_yaml(path), "the recordings file", ("name", "objects_file", "sequences"), ("snapshots",)
+    )
     if not isinstance(raw["name"], str) or not raw["name"]:
         raise InputError(path, f"'name' must be a dataset name, got {raw['name']!r}")
     objects_file = resolve(path.parent, raw["objects_file"], path, "objects_file")
     objects = load_objects(objects_file)
-    return Recordings(path, raw["name"], objects_file, objects, parse_sequences(path, raw["sequences"], objects, csv_frames),
-                      parse_snapshots(path, raw.get("snapshots") or [], objects))
+    return Recordings(
+        path,
+        raw["name"],
+        objects_file,
+        objects,
+        parse_sequences(path, raw["sequences"], objects, csv_frames),
+        parse_snapshots(path, raw.get("snapshots") or [], objects),
+    )

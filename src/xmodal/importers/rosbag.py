@@ -91,13 +91,25 @@ def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
     feeds = parse_scalar_feeds(path, block["fields"], f"{context}.fields", "field") if "fields" in block else []
     if "array" in block:
         spec = check_keys(path, block["array"], f"{context}.array", ("field", "channels"), ("scale", "offset"))
-        feeds.append(Feed("array", str(spec["field"]), channel_list(path, spec["channels"], f"{context}.array.channels"),
-                          number(path, spec.get("scale", 1.0), f"{context}.array.scale"),
-                          number(path, spec.get("offset", 0.0), f"{context}.array.offset")))
+        feeds.append(
+            Feed(
+                "array",
+                str(spec["field"]),
+                channel_list(path, spec["channels"], f"{context}.array.channels"),
+                number(path, spec.get("scale", 1.0), f"{context}.array.scale"),
+                number(path, spec.get("offset", 0.0), f"{context}.array.offset"),
+            )
+        )
     if "quaternion" in block:
         spec = check_keys(path, block["quaternion"], f"{context}.quaternion", ("field", "channels"), ("centre_deg",))
-        feeds.append(Feed("quaternion", str(spec["field"]), channel_list(path, spec["channels"], f"{context}.quaternion.channels", 3),
-                          centre_deg=parse_centre(path, spec, f"{context}.quaternion")))
+        feeds.append(
+            Feed(
+                "quaternion",
+                str(spec["field"]),
+                channel_list(path, spec["channels"], f"{context}.quaternion.channels", 3),
+                centre_deg=parse_centre(path, spec, f"{context}.quaternion"),
+            )
+        )
     if not feeds:
         raise InputError(path, f"{context} feeds no channel: give fields, array or quaternion")
     return TopicSpec(str(topic), full_msgtype(block["type"]), parse_stamp(path, block, context), tuple(feeds))
@@ -113,7 +125,9 @@ def parse_image(path: Path, block: object) -> TopicSpec:
 
 def load_rosbag_mapping(path: Path | str) -> RosMapping:
     path = Path(path).resolve()
-    raw = check_keys(path, load_yaml(path), "the mapping", RIG_REQUIRED + ("topics", "image"), RIG_OPTIONAL + ("typestore",))
+    raw = check_keys(
+        path, load_yaml(path), "the mapping", RIG_REQUIRED + ("topics", "image"), RIG_OPTIONAL + ("typestore",)
+    )
     if not isinstance(raw["topics"], dict) or not raw["topics"]:
         raise InputError(path, "'topics' must map topic names to what they feed")
     topics = tuple(parse_topic(path, t, b) for t, b in raw["topics"].items())
@@ -154,11 +168,20 @@ def check_bag(reader: AnyReader, bag: Path, mapping: RosMapping) -> None:
     for spec in (*mapping.topics, mapping.image):
         info = topics.get(spec.topic)
         if info is None:
-            raise InputError(bag, f"topic '{spec.topic}' (named in {mapping.path.name}) is not in the bag; it has {sorted(topics)}")
+            raise InputError(
+                bag, f"topic '{spec.topic}' (named in {mapping.path.name}) is not in the bag; it has {sorted(topics)}"
+            )
         if info.msgtype != spec.msgtype:
-            raise InputError(bag, f"topic '{spec.topic}' carries {info.msgtype or 'several message types'}, the mapping expects {spec.msgtype}")
+            raise InputError(
+                bag,
+                f"topic '{spec.topic}' carries {info.msgtype or 'several message types'}, "
+                f"the mapping expects {spec.msgtype}",
+            )
         if spec.msgtype not in reader.typestore.types:
-            raise InputError(bag, f"topic '{spec.topic}': message type {spec.msgtype} is unknown (the bag holds no definition for it)")
+            raise InputError(
+                bag,
+                f"topic '{spec.topic}': message type {spec.msgtype} is unknown (the bag holds no definition for it)",
+            )
         if info.msgcount == 0:
             raise InputError(bag, f"topic '{spec.topic}' has no messages")
 
@@ -171,7 +194,9 @@ def stamp_ns(msg: object, receive_ns: int, spec: TopicSpec, bag: Path) -> int:
         raise InputError(bag, f"topic '{spec.topic}': messages have no header, so 'stamp: header' cannot apply")
     ns = int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
     if ns == 0:
-        raise InputError(bag, f"topic '{spec.topic}': header.stamp is zero (never set by the driver?); use 'stamp: receive'")
+        raise InputError(
+            bag, f"topic '{spec.topic}': header.stamp is zero (never set by the driver?); use 'stamp: receive'"
+        )
     return ns
 
 
@@ -234,12 +259,16 @@ def image_rgb(msg: object, bag: Path, topic: str) -> np.ndarray:
             raise InputError(bag, f"topic '{topic}': a compressed frame ({msg.format}) cannot be decoded")
         return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
     if msg.encoding not in ENCODINGS:
-        raise InputError(bag, f"topic '{topic}': image encoding '{msg.encoding}' is not supported; use one of {list(ENCODINGS)}")
+        raise InputError(
+            bag, f"topic '{topic}': image encoding '{msg.encoding}' is not supported; use one of {list(ENCODINGS)}"
+        )
     depth, reverse = ENCODINGS[msg.encoding]
     h, w, step = int(msg.height), int(msg.width), int(msg.step)
     data = np.asarray(msg.data, dtype=np.uint8)
     if step < w * depth or data.size < h * step:
-        raise InputError(bag, f"topic '{topic}': image data ({data.size} bytes, step {step}) is too short for {w}x{h} {msg.encoding}")
+        raise InputError(
+            bag, f"topic '{topic}': image data ({data.size} bytes, step {step}) is too short for {w}x{h} {msg.encoding}"
+        )
     pixels = data[: h * step].reshape(h, step)[:, : w * depth].reshape(h, w, depth)
     if depth == 1:
         return np.repeat(pixels, 3, axis=2)
@@ -261,7 +290,12 @@ def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> No
         ref_ns = reader.start_time
         start, end, signals = resample(read_signals(reader, bag, mapping, ref_ns), mapping.rig.rate_hz, bag)
         frames = camera_frames(reader, bag, mapping.image, ref_ns)
-        write_sequence(directory, signals, select_frames(frames, (start, end), mapping.rig, bag, f"topic '{mapping.image.topic}'"), None)
+        write_sequence(
+            directory,
+            signals,
+            select_frames(frames, (start, end), mapping.rig, bag, f"topic '{mapping.image.topic}'"),
+            None,
+        )
 
 
 def import_rosbag(mapping_path: Path | str, recordings_path: Path | str, out: Path | str) -> dict:

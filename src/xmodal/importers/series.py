@@ -34,10 +34,16 @@ def check_series(series: Series, max_gap_s: float) -> None:
     dt = np.diff(t)
     if (dt <= 0).any():
         i = int(np.argmax(dt <= 0)) + 1
-        raise InputError(where, f"{what}: timestamps out of order: sample {i} at {t[i]:.6f} s is not after sample {i - 1} at {t[i - 1]:.6f} s")
+        raise InputError(
+            where,
+            f"{what}: timestamps out of order: sample {i} at {t[i]:.6f} "
+            f"s is not after sample {i - 1} at {t[i - 1]:.6f} s",
+        )
     if dt.max() > max_gap_s:
         i = int(np.argmax(dt))
-        raise InputError(where, f"{what}: gap of {dt[i]:.3f} s after {t[i]:.3f} s, longer than max_gap_s ({max_gap_s} s)")
+        raise InputError(
+            where, f"{what}: gap of {dt[i]:.3f} s after {t[i]:.3f} s, longer than max_gap_s ({max_gap_s} s)"
+        )
     bad = ~np.isfinite(series.values)
     if bad.any():
         row, col = np.argwhere(bad)[0]
@@ -62,8 +68,13 @@ def resample(series: list[Series], rate_hz: float, where: Path) -> tuple[float, 
     return start, end, pd.DataFrame({c: columns[c] for c in [TIME_COLUMN, *CHANNEL_NAMES]})
 
 
-def select_frames(frames: Iterable[tuple[float, Callable[[], np.ndarray]]], span: tuple[float, float], rig: Rig,
-                  where: Path, what: str) -> Iterator[tuple[float, np.ndarray]]:
+def select_frames(
+    frames: Iterable[tuple[float, Callable[[], np.ndarray]]],
+    span: tuple[float, float],
+    rig: Rig,
+    where: Path,
+    what: str,
+) -> Iterator[tuple[float, np.ndarray]]:
     """Yield (time_s from span start, RGB) for the frames inside the span, about frame_rate_hz apart.
 
     `frames` yields (time, loader) so that skipped frames are never decoded. A kept frame follows
@@ -84,17 +95,26 @@ def select_frames(frames: Iterable[tuple[float, Callable[[], np.ndarray]]], span
         rgb = load()
         want = (int(rig.camera["height_px"]), int(rig.camera["width_px"]), 3)
         if rgb.shape != want:
-            raise InputError(where, f"{what}: frame at {t:.3f} s is {rgb.shape[1]}x{rgb.shape[0]} px, the camera block says "
-                                    f"{want[1]}x{want[0]} (rectify or crop the frames to the camera described)")
+            raise InputError(
+                where,
+                f"{what}: frame at {t:.3f} s is {rgb.shape[1]}x{rgb.shape[0]} px, the camera block says "
+                f"{want[1]}x{want[0]} (rectify or crop the frames to the camera described)",
+            )
         # the labels come from these frames: every part of the signals needs one within a few periods
         reach = start if kept == 0 else last_kept
         if t - reach > 3 * period:
-            raise InputError(where, f"{what}: no camera frame between {reach - start:.3f} and {t - start:.3f} s of the signals "
-                                    f"(more than 3 frame periods), so windows there would have no label")
+            raise InputError(
+                where,
+                f"{what}: no camera frame between {reach - start:.3f} and {t - start:.3f} s of the signals "
+                f"(more than 3 frame periods), so windows there would have no label",
+            )
         last_kept, kept = t, kept + 1
         yield t - start, rgb
     if kept == 0:
         raise InputError(where, f"{what}: no camera frame inside the span of the signals ({start:.3f}-{end:.3f} s)")
     if end - last_kept > 3 * period:
-        raise InputError(where, f"{what}: the camera stops at {last_kept - start:.3f} s, the signals at {end - start:.3f} s; "
-                                f"windows at the end would have no label")
+        raise InputError(
+            where,
+            f"{what}: the camera stops at {last_kept - start:.3f} s, the signals at {end - start:.3f} s; "
+            f"windows at the end would have no label",
+        )

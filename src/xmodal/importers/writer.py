@@ -38,8 +38,16 @@ def check_output(out: Path, inputs: list[Path]) -> None:
 
 
 def metadata(recordings: Recordings, rig: Rig, source: str) -> dict:
-    return dataset_metadata(recordings.name, source, rig.rate_hz, rig.frame_rate_hz, recordings.used_objects(),
-                            dict(recordings.objects.shape_classes), rig.box["inner_mm"], rig.camera)
+    return dataset_metadata(
+        recordings.name,
+        source,
+        rig.rate_hz,
+        rig.frame_rate_hz,
+        recordings.used_objects(),
+        dict(recordings.objects.shape_classes),
+        rig.box["inner_mm"],
+        rig.camera,
+    )
 
 
 def copy_snapshots(root: Path, entry: SnapshotEntry, rig: Rig) -> None:
@@ -50,12 +58,20 @@ def copy_snapshots(root: Path, entry: SnapshotEntry, rig: Rig) -> None:
     for image_path in entry.images:
         rgb = read_image(image_path)
         if rgb.shape != want:
-            raise InputError(image_path, f"snapshot is {rgb.shape[1]}x{rgb.shape[0]} px, the camera block says {want[1]}x{want[0]}")
+            raise InputError(
+                image_path, f"snapshot is {rgb.shape[1]}x{rgb.shape[0]} px, the camera block says {want[1]}x{want[0]}"
+            )
         write_image(shard / f"{image_path.stem}.png", rgb)
 
 
-def write_dataset(out: Path | str, mapping_path: Path, rig: Rig, recordings: Recordings, source: str,
-                  import_sequence: Callable[[SequenceEntry, Path], None]) -> dict:
+def write_dataset(
+    out: Path | str,
+    mapping_path: Path,
+    rig: Rig,
+    recordings: Recordings,
+    source: str,
+    import_sequence: Callable[[SequenceEntry, Path], None],
+) -> dict:
     """Write the whole raw dataset to `out` atomically; `import_sequence(entry, folder)` writes one
     recording folder (rawformat.write_sequence). Returns counts for the caller to report."""
     out = Path(out)
@@ -64,10 +80,20 @@ def write_dataset(out: Path | str, mapping_path: Path, rig: Rig, recordings: Rec
         for entry in recordings.sequences:
             directory = sequence_shard(scratch, entry.split, entry.object) / entry.name
             import_sequence(entry, directory)
-            log.info("%s -> %s/%s/%s: %d frames", entry.path, entry.split, entry.object, entry.name,
-                     len(pd.read_csv(directory / "frames.csv")))
+            log.info(
+                "%s -> %s/%s/%s: %d frames",
+                entry.path,
+                entry.split,
+                entry.object,
+                entry.name,
+                len(pd.read_csv(directory / "frames.csv")),
+            )
         for snapshots in recordings.snapshots:
             copy_snapshots(scratch, snapshots, rig)
         write_metadata(scratch / "dataset.yaml", metadata(recordings, rig, source))
         read_metadata(scratch / "dataset.yaml")
-    return {"out": str(out), "sequences": len(recordings.sequences), "snapshots": sum(len(s.images) for s in recordings.snapshots)}
+    return {
+        "out": str(out),
+        "sequences": len(recordings.sequences),
+        "snapshots": sum(len(s.images) for s in recordings.snapshots),
+    }

@@ -28,7 +28,9 @@ def check_channels(meta: DatasetMetadata) -> None:
         if got is None:
             raise InputError(meta_path, f"channel '{expected['name']}' is missing from the metadata")
         if got.unit != expected["unit"]:
-            raise InputError(meta_path, f"channel '{expected['name']}' has unit {got.unit!r}, expected {expected['unit']!r}")
+            raise InputError(
+                meta_path, f"channel '{expected['name']}' has unit {got.unit!r}, expected {expected['unit']!r}"
+            )
     extra = sorted(set(declared) - set(CHANNEL_NAMES))
     if extra:
         raise InputError(meta_path, f"unknown channels {extra}")
@@ -61,7 +63,9 @@ def validate_signals(path: Path, frame: pd.DataFrame, rate_hz: float) -> None:
     dt = np.diff(time)
     if (dt <= 0).any():
         i = int(np.argmax(dt <= 0))
-        raise InputError(path, f"timestamps are not strictly increasing at row {i + 1} (t={time[i + 1]:.4f} s after {time[i]:.4f} s)")
+        raise InputError(
+            path, f"timestamps are not strictly increasing at row {i + 1} (t={time[i + 1]:.4f} s after {time[i]:.4f} s)"
+        )
     measured = 1.0 / float(np.median(dt))
     if abs(measured - rate_hz) > RATE_TOLERANCE * rate_hz:
         raise InputError(path, f"sampling rate {measured:.2f} Hz does not match the declared {rate_hz} Hz")
@@ -132,5 +136,3 @@ def ingest_shard(shard: Path | str, meta: DatasetMetadata, out_path: Path | str,
     Path(out_path).parent.mkdir(parents=True, exist_ok=True)
     table.to_parquet(out_path, index=False)
     return table
-
-

@@ -51,10 +51,12 @@ def snapshot_errors(label_path: Path | str, shard: Path | str) -> pd.DataFrame:
 
 
 def _errors(lab: pd.DataFrame, truth: pd.DataFrame) -> pd.DataFrame:
-    return pd.DataFrame({
-        "position_error_mm": np.hypot(lab["x_mm"] - truth["x_mm"], lab["y_mm"] - truth["y_mm"]),
-        "orientation_error_deg": angle_error_deg(lab["theta_deg"], truth["theta_deg"]),
-    })
+    return pd.DataFrame(
+        {
+            "position_error_mm": np.hypot(lab["x_mm"] - truth["x_mm"], lab["y_mm"] - truth["y_mm"]),
+            "orientation_error_deg": angle_error_deg(lab["theta_deg"], truth["theta_deg"]),
+        }
+    )
 
 
 def summarise(errors: pd.DataFrame) -> pd.DataFrame:
@@ -63,7 +65,16 @@ def summarise(errors: pd.DataFrame) -> pd.DataFrame:
         row = {"kind": kind, "object": obj, "n": len(grp)}
         for col, name in (("position_error_mm", "pos_mm"), ("orientation_error_deg", "ori_deg")):
             v = grp[col].dropna()
-            row.update({f"{name}_mean": v.mean(), f"{name}_median": v.median(), f"{name}_p95": v.quantile(0.95), f"{name}_max": v.max()} if len(v) else {})
+            row.update(
+                {
+                    f"{name}_mean": v.mean(),
+                    f"{name}_median": v.median(),
+                    f"{name}_p95": v.quantile(0.95),
+                    f"{name}_max": v.max(),
+                }
+                if len(v)
+                else {}
+            )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -85,7 +96,9 @@ def plot(errors: pd.DataFrame, stem: Path | str) -> None:
     sns.set_theme(style="whitegrid", context="paper")
     fig, axes = plt.subplots(1, 2, figsize=(7.2, 3.4), sharey=True, constrained_layout=True)
     order = sorted(errors["object"].unique())
-    for ax, col, label in zip(axes, ("position_error_mm", "orientation_error_deg"), ("position error [mm]", "orientation error [deg]")):
+    for ax, col, label in zip(
+        axes, ("position_error_mm", "orientation_error_deg"), ("position error [mm]", "orientation error [deg]")
+    ):
         sns.boxplot(data=errors, y="object", x=col, hue="kind", order=order, ax=ax, fliersize=1.5, linewidth=0.7)
         ax.set_xlabel(label)
         ax.set_ylabel("")
@@ -95,7 +108,16 @@ def plot(errors: pd.DataFrame, stem: Path | str) -> None:
     save_figure(fig, stem)
 
 
-def audit(seq_labels: list, seq_shards: list, snap_labels: list, snap_shards: list, table_csv, table_md, summary_json, figure_stem) -> dict:
+def audit(
+    seq_labels: list,
+    seq_shards: list,
+    snap_labels: list,
+    snap_shards: list,
+    table_csv,
+    table_md,
+    summary_json,
+    figure_stem,
+) -> dict:
     parts = [frame_errors(l, s) for l, s in zip(seq_labels, seq_shards)]
     parts += [snapshot_errors(l, s) for l, s in zip(snap_labels, snap_shards)]
     errors = pd.concat(parts, ignore_index=True)

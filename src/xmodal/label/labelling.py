@@ -70,7 +70,9 @@ def _fail_on_missing(missing: list[Path]) -> None:
         raise InputError(missing[0], f"no object found in {len(missing)} frame(s): {shown}{more}")
 
 
-def label_frames(shard: Path | str, meta: DatasetMetadata, object_id: str, params: dict, out_path: Path | str) -> pd.DataFrame:
+def label_frames(
+    shard: Path | str, meta: DatasetMetadata, object_id: str, params: dict, out_path: Path | str
+) -> pd.DataFrame:
     """Label every camera frame of every recording in a sequence shard."""
     obj = meta.object(object_id, shard)
     camera = meta.camera
@@ -94,7 +96,9 @@ def label_frames(shard: Path | str, meta: DatasetMetadata, object_id: str, param
     return out
 
 
-def label_snapshots(shard: Path | str, meta: DatasetMetadata, object_id: str, params: dict, out_path: Path | str) -> pd.DataFrame:
+def label_snapshots(
+    shard: Path | str, meta: DatasetMetadata, object_id: str, params: dict, out_path: Path | str
+) -> pd.DataFrame:
     """Label every snapshot image of a shard."""
     shard = Path(shard)
     obj = meta.object(object_id, shard)

@@ -30,8 +30,10 @@ def resolve(config: dict, name: str) -> dict:
             phase2[target] = over[key]
     if "latent_dim" in over and "hidden" not in over:
         phase2["hidden"] = over["latent_dim"]  # keep the LSTM in the latent's space
-    windows = {"length": over.get("window_length", config["windows"]["length"]),
-               "stride": over.get("stride", config["windows"]["stride"])}
+    windows = {
+        "length": over.get("window_length", config["windows"]["length"]),
+        "stride": over.get("stride", config["windows"]["stride"]),
+    }
     return {
         "name": name,
         "phase1": phase1,
@@ -62,8 +64,14 @@ def check_experiments(config: dict) -> None:
         exp = resolve(config, name)
         where = f"config: experiments.{name}"
         if exp["windows"]["length"] > steps:
-            raise InputError(f"{where}.window_length", f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})")
+            raise InputError(
+                f"{where}.window_length",
+                f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})",
+            )
         uses_transfer = any(s in TRANSFER_STRATEGIES for s in exp["strategies"])
         if uses_transfer and exp["phase2"]["hidden"] != exp["phase1"]["latent_dim"]:
-            raise InputError(f"{where}", f"phase-2 hidden size {exp['phase2']['hidden']} does not fit the phase-1 latent "
-                             f"({exp['phase1']['latent_dim']}): transfer strategies {exp['strategies']} need them equal")
+            raise InputError(
+                f"{where}",
+                f"phase-2 hidden size {exp['phase2']['hidden']} does not fit the phase-1 latent "
+                f"({exp['phase1']['latent_dim']}): transfer strategies {exp['strategies']} need them equal",
+            )

@@ -30,7 +30,9 @@ def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object
     for obj in np.unique(objects):
         recs = np.unique(keys[objects == obj])
         if len(recs) < 2:
-            raise InputError(f"{obj}", "phase 2 needs at least two training sequences per object (one is held out for validation)")
+            raise InputError(
+                f"{obj}", "phase 2 needs at least two training sequences per object (one is held out for validation)"
+            )
         held.update(rng.choice(recs, size=min(per_object, len(recs) - 1), replace=False))
     return np.isin(keys, list(held))
 
@@ -42,18 +44,34 @@ def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | N
     if transfer is None:
         raise InputError("config: learning.strategies", f"strategy {strategy!r} needs the phase-1 transfer artifact")
     if transfer["latent_dim"] != params["hidden"]:
-        raise InputError("config: learning.phase2.hidden", f"phase-1 latent size {transfer['latent_dim']} does not fit the "
-                         f"phase-2 LSTM ({params['hidden']} hidden units)")
+        raise InputError(
+            "config: learning.phase2.hidden",
+            f"phase-1 latent size {transfer['latent_dim']} does not fit the "
+            f"phase-2 LSTM ({params['hidden']} hidden units)",
+        )
     own = model.state_dict()
-    copied = {dst: transfer["state"][src] for dst, src in MATCHING_LAYERS.items()
-              if src in transfer["state"] and transfer["state"][src].shape == own[dst].shape}
+    copied = {
+        dst: transfer["state"][src]
+        for dst, src in MATCHING_LAYERS.items()
+        if src in transfer["state"] and transfer["state"][src].shape == own[dst].shape
+    }
     model.load_state_dict({**own, **copied})
     log.info("%s: initialised %s from phase 1", strategy, sorted(copied))
     return model
 
 
-def train_haptic(windows: dict, transfer_path, strategy: str, meta: DatasetMetadata, params: dict, out: dict, *,
-                 window: dict, scalers: Path | str, stop_after: int | None = None) -> dict:
+def train_haptic(
+    windows: dict,
+    transfer_path,
+    strategy: str,
+    meta: DatasetMetadata,
+    params: dict,
+    out: dict,
+    *,
+    window: dict,
+    scalers: Path | str,
+    stop_after: int | None = None,
+) -> dict:
     """windows: {'train', 'test', optional 'untrained'} npz paths. params: epochs, patience, batch_size, lr,
     encoder_hidden, hidden, val_sequences_per_object, distill_weight, seed, threads. window (length, stride)
     and the scalers file the windows were cut with are recorded in the model file (learn.model_file)."""
@@ -63,7 +81,9 @@ def train_haptic(windows: dict, transfer_path, strategy: str, meta: DatasetMetad
     transfer = torch.load(transfer_path, weights_only=False) if transfer_path else None
     sets = {split: np.load(path) for split, path in windows.items()}
     train = sets["train"]
-    val_mask = validation_sequences(train["recording"], train["object"], params["val_sequences_per_object"], params["seed"])
+    val_mask = validation_sequences(
+        train["recording"], train["object"], params["val_sequences_per_object"], params["seed"]
+    )
     x = {s: torch.from_numpy(d["X"]).to(device) for s, d in sets.items()}
     y = {s: torch.from_numpy(tg.to_model(d["y"], inner)).to(device) for s, d in sets.items()}
     h0 = {s: torch.from_numpy(transfer["latent_start"][s]).to(device) for s in sets} if strategy == "init_state" else {}
@@ -101,28 +121,59 @@ def train_haptic(windows: dict, transfer_path, strategy: str, meta: DatasetMetad
         test = prediction_error(run("test")["prediction"], y["test"])
         return {"val_score": float(val), "val_prediction": float(val), "test_prediction": float(test)}
 
-    state = fit(model, optimizer, len(fit_idx), params["batch_size"], step, evaluate, params["epochs"], params["patience"],
-                params["seed"], out["checkpoint"], {**params, "strategy": strategy}, stop_after=stop_after,
-                inputs=[*windows.values(), *([transfer_path] if transfer_path else [])])
-    metrics = {"strategy": strategy, "seed": params["seed"], "best_epoch": state.best_epoch, "epochs_run": state.epoch,
-               "resumed_at": state.resumed_at,
-               "train_windows": int(len(fit_idx)), "val_windows": int(len(val_idx))}
+    state = fit(
+        model,
+        optimizer,
+        len(fit_idx),
+        params["batch_size"],
+        step,
+        evaluate,
+        params["epochs"],
+        params["patience"],
+        params["seed"],
+        out["checkpoint"],
+        {**params, "strategy": strategy},
+        stop_after=stop_after,
+        inputs=[*windows.values(), *([transfer_path] if transfer_path else [])],
+    )
+    metrics = {
+        "strategy": strategy,
+        "seed": params["seed"],
+        "best_epoch": state.best_epoch,
+        "epochs_run": state.epoch,
+        "resumed_at": state.resumed_at,
+        "train_windows": int(len(fit_idx)),
+        "val_windows": int(len(val_idx)),
+    }
     tables = []
     with torch.no_grad():
         for split, data in sets.items():
             pred = tg.from_model(run(split)["prediction"].cpu().numpy(), inner)
             metrics[split] = recognition_metrics(data["y"], pred, data["object"], meta)
-            tables.append(pd.DataFrame({
-                "split": split, "recording": data["recording"], "object": data["object"], "end_step": data["end_step"],
-                **{f"true_{c}": data["y"][:, i] for i, c in enumerate(data["targets"])},
-                **{f"pred_{c}": pred[:, i] for i, c in enumerate(data["targets"])},
-            }))
+            tables.append(
+                pd.DataFrame(
+                    {
+                        "split": split,
+                        "recording": data["recording"],
+                        "object": data["object"],
+                        "end_step": data["end_step"],
+                        **{f"true_{c}": data["y"][:, i] for i, c in enumerate(data["targets"])},
+                        **{f"pred_{c}": pred[:, i] for i, c in enumerate(data["targets"])},
+                    }
+                )
+            )
     info = HapticModelInfo.describe(strategy, window, meta, train["channels"], train["targets"], scalers)
     save_haptic(out["model"], model.state_dict(), params, int(train["X"].shape[2]), info)
     pd.DataFrame(state.history).to_csv(out["history"], index=False)
     pd.concat(tables, ignore_index=True).to_parquet(out["predictions"], index=False)
     Path(out["metrics"]).write_text(json.dumps(metrics, indent=2))
-    log.info("phase 2 (%s, seed %d) done: best epoch %d, test %s", strategy, params["seed"], state.best_epoch, metrics["test"])
+    log.info(
+        "phase 2 (%s, seed %d) done: best epoch %d, test %s",
+        strategy,
+        params["seed"],
+        state.best_epoch,
+        metrics["test"],
+    )
     return metrics
 
 

@@ -109,19 +109,39 @@ def fit(
             scores = evaluate()
         state.epoch += 1
         seconds = time.perf_counter() - start
-        row = {"epoch": state.epoch, **{f"train_{k}": v / n_train for k, v in sums.items()}, **scores, "seconds": seconds}
+        row = {
+            "epoch": state.epoch,
+            **{f"train_{k}": v / n_train for k, v in sums.items()},
+            **scores,
+            "seconds": seconds,
+        }
         state.history.append(row)
         if batches == 0:
             raise RuntimeError("no training batch: too few training samples for the batch size")
         if scores["val_score"] < state.best_score:
             state.best_score, state.best_epoch = scores["val_score"], state.epoch
             state.best_model = copy.deepcopy(model.state_dict())
-        log.info("epoch %d/%d %s (%.2f s, %.0f samples/s)", state.epoch, epochs,
-                 " ".join(f"{k}={v:.4f}" for k, v in row.items() if k not in ("epoch", "seconds")), seconds, n_train / seconds)
+        log.info(
+            "epoch %d/%d %s (%.2f s, %.0f samples/s)",
+            state.epoch,
+            epochs,
+            " ".join(f"{k}={v:.4f}" for k, v in row.items() if k not in ("epoch", "seconds")),
+            seconds,
+            n_train / seconds,
+        )
         stopping = patience is not None and state.epoch - state.best_epoch >= patience
         if state.epoch % checkpoint_every == 0 or stopping or state.epoch == epochs:
-            _save(checkpoint, {"settings_digest": key, "model": model.state_dict(), "optimizer": optimizer.state_dict(),
-                               "shuffle": shuffle.get_state(), "torch_rng": torch.get_rng_state(), "state": state})
+            _save(
+                checkpoint,
+                {
+                    "settings_digest": key,
+                    "model": model.state_dict(),
+                    "optimizer": optimizer.state_dict(),
+                    "shuffle": shuffle.get_state(),
+                    "torch_rng": torch.get_rng_state(),
+                    "state": state,
+                },
+            )
         if stopping:
             log.info("early stop: no better validation score for %d epochs (best epoch %d)", patience, state.best_epoch)
             break

@@ -15,7 +15,9 @@ def recognition_metrics(y_true: np.ndarray, y_pred: np.ndarray, objects: np.ndar
     return {
         "n": int(len(y_true)),
         "position_error_mm": float(errors["position_error_mm"].mean()),
-        "orientation_error_deg": float(np.nanmean(errors["orientation_error_deg"])) if (~sphere).any() else float("nan"),
+        "orientation_error_deg": float(np.nanmean(errors["orientation_error_deg"]))
+        if (~sphere).any()
+        else float("nan"),
         "shape_accuracy": float(errors["shape_correct"].mean()),
         "shape_correct": int(errors["shape_correct"].sum()),
     }

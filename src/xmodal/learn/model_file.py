@@ -34,10 +34,21 @@ class HapticModelInfo:
     xmodal_version: str
 
     @classmethod
-    def describe(cls, strategy: str, window: dict, meta: DatasetMetadata, channels, targets, scalers_path) -> HapticModelInfo:
-        return cls(strategy, int(window["length"]), int(window["stride"]), float(meta.rate_hz), tuple(map(str, channels)),
-                   tuple(map(str, targets)), dict(meta.shape_classes), tuple(meta.box_inner_mm),
-                   file_digest([scalers_path]), __version__)
+    def describe(
+        cls, strategy: str, window: dict, meta: DatasetMetadata, channels, targets, scalers_path
+    ) -> HapticModelInfo:
+        return cls(
+            strategy,
+            int(window["length"]),
+            int(window["stride"]),
+            float(meta.rate_hz),
+            tuple(map(str, channels)),
+            tuple(map(str, targets)),
+            dict(meta.shape_classes),
+            tuple(meta.box_inner_mm),
+            file_digest([scalers_path]),
+            __version__,
+        )
 
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
@@ -54,26 +65,34 @@ class HapticModelInfo:
         problems = []
         if list(self.channels) != meta.channel_names:
             missing = [c for c in self.channels if c not in meta.channel_names]
-            problems.append(f"the dataset's channels differ from the model's {len(self.channels)}"
-                            + (f" (missing {missing})" if missing else " (order or extra channels)"))
+            problems.append(
+                f"the dataset's channels differ from the model's {len(self.channels)}"
+                + (f" (missing {missing})" if missing else " (order or extra channels)")
+            )
         if float(meta.rate_hz) != self.rate_hz:
             problems.append(f"the dataset is at {meta.rate_hz} Hz, the model was trained at {self.rate_hz} Hz")
         if dict(meta.shape_classes) != self.shape_classes:
             problems.append(f"shape classes {meta.shape_classes} differ from the model's {self.shape_classes}")
         if tuple(meta.box_inner_mm) != self.box_inner_mm:
-            problems.append(f"box inner size {list(meta.box_inner_mm)} mm differs from the model's {list(self.box_inner_mm)} mm")
+            problems.append(
+                f"box inner size {list(meta.box_inner_mm)} mm differs from the model's {list(self.box_inner_mm)} mm"
+            )
         if sorted(scalers.get("channels", {})) != sorted(self.channels):
             problems.append(f"the scalers {scalers_path} cover other channels than the model reads")
         elif file_digest([scalers_path]) != self.scalers_digest:
-            problems.append(f"the scalers {scalers_path} are not the ones the model was trained with "
-                            f"(digest {file_digest([scalers_path])}, model expects {self.scalers_digest})")
+            problems.append(
+                f"the scalers {scalers_path} are not the ones the model was trained with "
+                f"(digest {file_digest([scalers_path])}, model expects {self.scalers_digest})"
+            )
         if problems:
             raise InputError(where, "does not fit these inputs: " + "; ".join(problems))
 
 
 def save_haptic(path: Path | str, state: dict, params: dict, n_channels: int, info: HapticModelInfo) -> None:
-    torch.save({"model": state, "params": params, "strategy": info.strategy, "n_channels": n_channels,
-                "info": info.to_dict()}, path)
+    torch.save(
+        {"model": state, "params": params, "strategy": info.strategy, "n_channels": n_channels, "info": info.to_dict()},
+        path,
+    )
 
 
 def read_haptic(path: Path | str) -> dict:
@@ -88,6 +107,8 @@ def read_haptic(path: Path | str) -> dict:
     if not isinstance(saved, dict) or not {"model", "params", "n_channels"} <= set(saved):
         raise InputError(path, "is not a phase-2 model file (no model, params and n_channels)")
     if "info" not in saved:
-        raise InputError(path, "does not record its window, channels and scalers (an older xmodal wrote it): train it again")
+        raise InputError(
+            path, "does not record its window, channels and scalers (an older xmodal wrote it): train it again"
+        )
     saved["info"] = HapticModelInfo.from_dict(saved["info"], path)
     return saved

@@ -27,16 +27,24 @@ from xmodal.raw.format import read_image
 log = logging.getLogger("xmodal.learn.transfer")
 STRATEGIES = ("none", "head", "distill", "init_state")
 # phase-2 parameter <- phase-1 parameter, copied where the shapes match
-MATCHING_LAYERS = {"head.weight": "head.weight", "head.bias": "head.bias",
-                   "encoder.2.weight": "fc3.weight", "encoder.2.bias": "fc3.bias"}
+MATCHING_LAYERS = {
+    "head.weight": "head.weight",
+    "head.bias": "head.bias",
+    "encoder.2.weight": "fc3.weight",
+    "encoder.2.bias": "fc3.bias",
+}
 
 
 def check_strategy(strategy: str) -> None:
     if strategy not in STRATEGIES:
-        raise InputError("config: learning.strategies", f"unknown transfer strategy {strategy!r}; choose from {list(STRATEGIES)}")
+        raise InputError(
+            "config: learning.strategies", f"unknown transfer strategy {strategy!r}; choose from {list(STRATEGIES)}"
+        )
 
 
-def frames_at(shard_root: Path, recordings: np.ndarray, objects: np.ndarray, steps: np.ndarray, split: str, rate_hz: float) -> list[Path]:
+def frames_at(
+    shard_root: Path, recordings: np.ndarray, objects: np.ndarray, steps: np.ndarray, split: str, rate_hz: float
+) -> list[Path]:
     """The camera frame nearest in time to each (recording, step) of a window set."""
     paths, cache = [], {}
     for rec, obj, step in zip(recordings, objects, steps):
@@ -62,12 +70,18 @@ def visual_latents(vision: VisionVAE, paths: list[Path], batch: int = 256) -> np
     return np.concatenate(out).astype(np.float32)
 
 
-def transfer_latent(vision_path, windows: dict[str, str], sequences_root, window_length: int, rate_hz: float, out_path) -> dict:
+def transfer_latent(
+    vision_path, windows: dict[str, str], sequences_root, window_length: int, rate_hz: float, out_path
+) -> dict:
     """The transfer artifact: phase-1 layers, and the visual latent at each window's end and start."""
     torch.set_num_threads(1)
     vision = load_vision(vision_path)
-    artifact = {"state": {k: v for k, v in vision.state_dict().items() if k in set(MATCHING_LAYERS.values())},
-                "latent_dim": vision.head.in_features, "latent_end": {}, "latent_start": {}}
+    artifact = {
+        "state": {k: v for k, v in vision.state_dict().items() if k in set(MATCHING_LAYERS.values())},
+        "latent_dim": vision.head.in_features,
+        "latent_end": {},
+        "latent_start": {},
+    }
     for split, path in windows.items():
         data = np.load(path)
         ends = data["end_step"]

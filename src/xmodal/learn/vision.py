@@ -36,7 +36,9 @@ def held_out(objects: np.ndarray, fraction: float, seed: int) -> np.ndarray:
     return mask
 
 
-def train_vision(train_npz, test_npz, meta: DatasetMetadata, params: dict, out: dict, stop_after: int | None = None) -> dict:
+def train_vision(
+    train_npz, test_npz, meta: DatasetMetadata, params: dict, out: dict, stop_after: int | None = None
+) -> dict:
     """params: alpha, beta, latent_dim, epochs, patience, batch_size, lr, val_fraction, seed, threads."""
     device = configure_torch(params["seed"], params["threads"])
     inner = meta.box_inner_mm
@@ -61,31 +63,70 @@ def train_vision(train_npz, test_npz, meta: DatasetMetadata, params: dict, out: 
         return {k: v.detach() for k, v in losses.items()}
 
     def evaluate():
-        val = vae_loss(model(x_all[val_idx_t], sample=False), x_all[val_idx_t], y_all[val_idx_t], params["alpha"], params["beta"])
+        val = vae_loss(
+            model(x_all[val_idx_t], sample=False), x_all[val_idx_t], y_all[val_idx_t], params["alpha"], params["beta"]
+        )
         test_out = model(x_test, sample=False)
         test_pred = ((test_out["prediction"] - y_test) ** 2).sum(1).mean()
-        return {"val_score": float(val["loss"]), "val_prediction": float(val["prediction"]), "test_prediction": float(test_pred)}
+        return {
+            "val_score": float(val["loss"]),
+            "val_prediction": float(val["prediction"]),
+            "test_prediction": float(test_pred),
+        }
 
-    state = fit(model, optimizer, len(fit_idx), params["batch_size"], step, evaluate, params["epochs"], params["patience"],
-                params["seed"], out["checkpoint"], params, checkpoint_every=params.get("checkpoint_every", 10), stop_after=stop_after,
-                inputs=[train_npz, test_npz], min_batch=2)
+    state = fit(
+        model,
+        optimizer,
+        len(fit_idx),
+        params["batch_size"],
+        step,
+        evaluate,
+        params["epochs"],
+        params["patience"],
+        params["seed"],
+        out["checkpoint"],
+        params,
+        checkpoint_every=params.get("checkpoint_every", 10),
+        stop_after=stop_after,
+        inputs=[train_npz, test_npz],
+        min_batch=2,
+    )
     model.eval()
     with torch.no_grad():
         test_out = model(x_test, sample=False)
         train_feat = model(x_all, sample=False)["features"].cpu().numpy()
     pred = tg.from_model(test_out["prediction"].cpu().numpy(), inner)
-    metrics = {"best_epoch": state.best_epoch, "epochs_run": state.epoch, "resumed_at": state.resumed_at,
-               "test": recognition_metrics(test["y"], pred, test["object"], meta)}
+    metrics = {
+        "best_epoch": state.best_epoch,
+        "epochs_run": state.epoch,
+        "resumed_at": state.resumed_at,
+        "test": recognition_metrics(test["y"], pred, test["object"], meta),
+    }
     # what using the model needs: image size, latent size, and the target layout its head predicts
-    info = {"image_size": int(train["images"].shape[1]), "latent_dim": int(params["latent_dim"]),
-            "targets": [str(t) for t in train["targets"]] if "targets" in train else list(tg.TARGETS),
-            "shape_classes": dict(meta.shape_classes), "box_inner_mm": list(meta.box_inner_mm), "xmodal_version": __version__}
-    torch.save({"model": model.state_dict(), "params": params, "image_size": info["image_size"], "info": info}, out["model"])
+    info = {
+        "image_size": int(train["images"].shape[1]),
+        "latent_dim": int(params["latent_dim"]),
+        "targets": [str(t) for t in train["targets"]] if "targets" in train else list(tg.TARGETS),
+        "shape_classes": dict(meta.shape_classes),
+        "box_inner_mm": list(meta.box_inner_mm),
+        "xmodal_version": __version__,
+    }
+    torch.save(
+        {"model": model.state_dict(), "params": params, "image_size": info["image_size"], "info": info}, out["model"]
+    )
     pd.DataFrame(state.history).to_csv(out["history"], index=False)
     Path(out["metrics"]).write_text(json.dumps(metrics, indent=2))
-    np.savez_compressed(out["latents"], train_features=train_feat, train_y=train["y"], train_object=train["object"],
-                        test_features=test_out["features"].cpu().numpy(), test_mean=test_out["mean"].cpu().numpy(),
-                        test_y=test["y"], test_pred=pred, test_object=test["object"])
+    np.savez_compressed(
+        out["latents"],
+        train_features=train_feat,
+        train_y=train["y"],
+        train_object=train["object"],
+        test_features=test_out["features"].cpu().numpy(),
+        test_mean=test_out["mean"].cpu().numpy(),
+        test_y=test["y"],
+        test_pred=pred,
+        test_object=test["object"],
+    )
     log.info("phase 1 done: best epoch %d, test %s", state.best_epoch, metrics["test"])
     return metrics
 

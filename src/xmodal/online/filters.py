@@ -35,7 +35,9 @@ class GatedKalman:
     After `patience` rejections in a row the state has really moved (the object slid to another
     wall), so the filter restarts at the measurement instead of staying stuck."""
 
-    def __init__(self, dim: int, process_std: float, measurement_std: float, gate_probability: float = 0.99, patience: int = 2):
+    def __init__(
+        self, dim: int, process_std: float, measurement_std: float, gate_probability: float = 0.99, patience: int = 2
+    ):
         self.kf = KalmanFilter(dim_x=dim, dim_z=dim)
         self.kf.F = np.eye(dim)
         self.kf.H = np.eye(dim)
@@ -110,8 +112,17 @@ class Tracker:
         belief = self.shape.step(y[4])
         best = int(np.argmax(belief))
         return {
-            "x_mm": pos[0], "y_mm": pos[1], "x_std_mm": pos_std[0], "y_std_mm": pos_std[1], "position_accepted": pos_ok,
-            "sin2t": ori[0], "cos2t": ori[1], "theta_deg": float(tg.theta_deg(ori[0], ori[1])),
-            "orientation_std": float(ori_std.mean()), "orientation_accepted": ori_ok,
-            "shape_class": best, "shape_label": float(self.shape.values[best]), "shape_probability": float(belief[best]),
+            "x_mm": pos[0],
+            "y_mm": pos[1],
+            "x_std_mm": pos_std[0],
+            "y_std_mm": pos_std[1],
+            "position_accepted": pos_ok,
+            "sin2t": ori[0],
+            "cos2t": ori[1],
+            "theta_deg": float(tg.theta_deg(ori[0], ori[1])),
+            "orientation_std": float(ori_std.mean()),
+            "orientation_accepted": ori_ok,
+            "shape_class": best,
+            "shape_label": float(self.shape.values[best]),
+            "shape_probability": float(belief[best]),
         }

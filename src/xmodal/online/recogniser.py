@@ -43,8 +43,15 @@ class Prediction:
 
 
 def _as_dict(y: np.ndarray, label_values) -> dict:
-    return {"x_mm": y[0], "y_mm": y[1], "sin2t": y[2], "cos2t": y[3], "theta_deg": float(tg.theta_deg(y[2], y[3])),
-            "shape_label": y[4], "shape_class": int(tg.shape_class([y[4]], label_values)[0])}
+    return {
+        "x_mm": y[0],
+        "y_mm": y[1],
+        "sin2t": y[2],
+        "cos2t": y[3],
+        "theta_deg": float(tg.theta_deg(y[2], y[3])),
+        "shape_label": y[4],
+        "shape_class": int(tg.shape_class([y[4]], label_values)[0]),
+    }
 
 
 def checked_model(model_path, scalers_path, meta: DatasetMetadata) -> tuple[object, dict, HapticModelInfo]:
@@ -59,7 +66,9 @@ class Recognizer:
     """Feed 50 Hz samples with `push`; every `rate_hz / output_hz` samples, once a full window has
     arrived, it returns a Prediction (raw, low-pass and tracked outputs), otherwise None."""
 
-    def __init__(self, model, scalers: dict, meta: DatasetMetadata, window: int, rate_hz: float = 50.0, output_hz: float = 10.0):
+    def __init__(
+        self, model, scalers: dict, meta: DatasetMetadata, window: int, rate_hz: float = 50.0, output_hz: float = 10.0
+    ):
         state = {k: v.detach().cpu().double().numpy() for k, v in model.state_dict().items()}
         self.mean, self.std = state["input_mean"], state["input_std"]
         self.w1, self.b1 = state["encoder.0.weight"], state["encoder.0.bias"]
@@ -125,12 +134,18 @@ class Recognizer:
         done = ((self.count - self.window) // self.every) % self.slots  # the window opened `window` samples ago
         y_model = _sigmoid(self.w_head @ self.h[done] + self.b_head)
         y = tg.from_model(y_model[None], self.inner)[0]
-        return Prediction(time_s, _as_dict(y, self.label_values), _as_dict(self.lowpass(y), self.label_values), self.tracker.step(y))
+        return Prediction(
+            time_s, _as_dict(y, self.label_values), _as_dict(self.lowpass(y), self.label_values), self.tracker.step(y)
+        )
 
 
 def prediction_row(p: Prediction) -> dict:
-    return {"time_s": p.time_s, **{f"raw_{k}": v for k, v in p.raw.items()},
-            **{f"lowpass_{k}": v for k, v in p.lowpass.items()}, **{f"tracked_{k}": v for k, v in p.tracked.items()}}
+    return {
+        "time_s": p.time_s,
+        **{f"raw_{k}": v for k, v in p.raw.items()},
+        **{f"lowpass_{k}": v for k, v in p.lowpass.items()},
+        **{f"tracked_{k}": v for k, v in p.tracked.items()},
+    }
 
 
 def replay(recognizer: Recognizer, signals, realtime: bool = False) -> list[dict]:

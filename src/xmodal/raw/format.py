@@ -1,12 +1,12 @@
 """The raw-recording layout shared by the simulated twin and real robots (see docs/raw-format.md).
 
-    <root>/dataset.yaml                                    metadata: rate, channels, objects, camera
-    <root>/sequences/<split>/<object>/<recording>/signals.parquet   time_s + the 30 channels
-    <root>/sequences/<split>/<object>/<recording>/frames.csv        frame file, time_s
-    <root>/sequences/<split>/<object>/<recording>/frames/*.png      top-down RGB frames (labelling only)
-    <root>/sequences/<split>/<object>/<recording>/truth.parquet     optional: simulator truth
-    <root>/snapshots/<split>/<object>/<recording>.png               still images of the open box
-    <root>/snapshots/<split>/<object>/truth.csv                     optional: simulator truth
+<root>/dataset.yaml                                    metadata: rate, channels, objects, camera
+<root>/sequences/<split>/<object>/<recording>/signals.parquet   time_s + the 30 channels
+<root>/sequences/<split>/<object>/<recording>/frames.csv        frame file, time_s
+<root>/sequences/<split>/<object>/<recording>/frames/*.png      top-down RGB frames (labelling only)
+<root>/sequences/<split>/<object>/<recording>/truth.parquet     optional: simulator truth
+<root>/snapshots/<split>/<object>/<recording>.png               still images of the open box
+<root>/snapshots/<split>/<object>/truth.csv                     optional: simulator truth
 """
 
 from __future__ import annotations
@@ -87,8 +87,16 @@ def write_sequence(directory: Path, signals: pd.DataFrame, frames: list, truth: 
         truth.to_parquet(directory / "truth.parquet", index=False)
 
 
-def dataset_metadata(name: str, source: str, rate_hz: float, frame_rate_hz: float, objects: list[dict],
-                     shape_classes: dict, box_inner_mm: list, camera: dict) -> dict:
+def dataset_metadata(
+    name: str,
+    source: str,
+    rate_hz: float,
+    frame_rate_hz: float,
+    objects: list[dict],
+    shape_classes: dict,
+    box_inner_mm: list,
+    camera: dict,
+) -> dict:
     """dataset.yaml of any source: the twin, an importer, a lab's own converter."""
     return {
         "format_version": FORMAT_VERSION,

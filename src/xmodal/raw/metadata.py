@@ -18,7 +18,17 @@ from xmodal.core.targets import shape_names
 from xmodal.raw.format import FORMAT_VERSION
 from xmodal.raw.objects import resting_height_mm
 
-METADATA_KEYS = ("format_version", "name", "rate_hz", "frame_rate_hz", "channels", "objects", "shape_classes", "camera", "box")
+METADATA_KEYS = (
+    "format_version",
+    "name",
+    "rate_hz",
+    "frame_rate_hz",
+    "channels",
+    "objects",
+    "shape_classes",
+    "camera",
+    "box",
+)
 CAMERA_FIELDS = ("width_px", "height_px", "fovy_deg", "height_mm")
 
 
@@ -168,8 +178,10 @@ def parse_metadata(raw: object, path: Path | str = "dataset.yaml") -> DatasetMet
         rate_hz=meta["rate_hz"],
         frame_rate_hz=meta["frame_rate_hz"],
         channels=tuple(Channel(c["name"], c["unit"], c["group"]) for c in meta["channels"]),
-        objects=tuple(DatasetObject(str(o["id"]), o["geometry"], tuple(o["size_mm"]), o["shape_label"])
-                      for o in meta["objects"] or []),
+        objects=tuple(
+            DatasetObject(str(o["id"]), o["geometry"], tuple(o["size_mm"]), o["shape_label"])
+            for o in meta["objects"] or []
+        ),
         shape_classes=dict(meta["shape_classes"]),
         camera=Camera(*(cam[f] for f in CAMERA_FIELDS)),
         box_inner_mm=tuple(meta["box"]["inner_mm"]),

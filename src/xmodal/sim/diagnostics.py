@@ -45,16 +45,24 @@ def sequence_physics(shards: list, meta: DatasetMetadata, out_csv: Path | str, o
         for rec in recordings_in(shard):
             truth = pd.read_parquet(rec / "truth.parquet")
             gap = wall_gap_mm(truth, obj, meta.box_inner_mm)
-            rows.append({
-                "split": shard.parent.name, "object": obj.id, "recording": rec.name,
-                "wall_hits": wall_hits(gap),
-                "max_penetration_mm": float(max(0.0, -gap.min())),
-                "travel_mm": float(np.hypot(np.diff(truth["x_mm"]), np.diff(truth["y_mm"])).sum()),
-            })
+            rows.append(
+                {
+                    "split": shard.parent.name,
+                    "object": obj.id,
+                    "recording": rec.name,
+                    "wall_hits": wall_hits(gap),
+                    "max_penetration_mm": float(max(0.0, -gap.min())),
+                    "travel_mm": float(np.hypot(np.diff(truth["x_mm"]), np.diff(truth["y_mm"])).sum()),
+                }
+            )
     table = pd.DataFrame(rows)
     table.to_csv(out_csv, index=False)
-    per_object = table.groupby("object").agg(hits_min=("wall_hits", "min"), hits_median=("wall_hits", "median"),
-                                              hits_max=("wall_hits", "max"), penetration_max_mm=("max_penetration_mm", "max"))
+    per_object = table.groupby("object").agg(
+        hits_min=("wall_hits", "min"),
+        hits_median=("wall_hits", "median"),
+        hits_max=("wall_hits", "max"),
+        penetration_max_mm=("max_penetration_mm", "max"),
+    )
     summary = {
         "sequences": int(len(table)),
         "sequences_without_wall_hit": int((table["wall_hits"] == 0).sum()),

@@ -27,8 +27,15 @@ def simulate_sequences(out_dir: Path | str, obj: ObjectSpec, sim: dict, split: s
             signals, frames, truth = twin.record_sequence(generator(sim["seed"], "sequence", split, obj.id, k), steps)
             write_sequence(scratch / rid, signals, frames, truth)
             elapsed = time.perf_counter() - start
-            log.info("%s: %d/%d, %.1f s simulated in %.2f s (%.0fx real time)", rid, k + 1, count,
-                     steps / sim["rate_hz"], elapsed, steps / sim["rate_hz"] / elapsed)
+            log.info(
+                "%s: %d/%d, %.1f s simulated in %.2f s (%.0fx real time)",
+                rid,
+                k + 1,
+                count,
+                steps / sim["rate_hz"],
+                elapsed,
+                steps / sim["rate_hz"] / elapsed,
+            )
     twin.close()
 
 

@@ -11,7 +11,16 @@ from scipy.spatial.transform import Rotation
 from xmodal.core.channels import CHANNEL_NAMES, TIME_COLUMN
 from xmodal.raw.objects import ObjectSpec
 from xmodal.sim.motion import random_trajectory
-from xmodal.sim.scene import ARM_JOINTS, GRASP_JOINTS, HIDDEN_GROUP, MM, BoxGeometry, build_scene_xml, object_rest_height_m, taxel_layout
+from xmodal.sim.scene import (
+    ARM_JOINTS,
+    GRASP_JOINTS,
+    HIDDEN_GROUP,
+    MM,
+    BoxGeometry,
+    build_scene_xml,
+    object_rest_height_m,
+    taxel_layout,
+)
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
@@ -39,7 +48,10 @@ class Twin:
         self.object_body = m.body("object").id
         self.spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         self.nstate = mujoco.mj_stateSize(m, self.spec)
-        sensor = {name: (m.sensor_adr[m.sensor(name).id], m.sensor_dim[m.sensor(name).id]) for name in ("ft_force", "ft_torque", "object_box")}
+        sensor = {
+            name: (m.sensor_adr[m.sensor(name).id], m.sensor_dim[m.sensor(name).id])
+            for name in ("ft_force", "ft_torque", "object_box")
+        }
         self.sensor_slices = {k: slice(a, a + n) for k, (a, n) in sensor.items()}
         self._hand_load()
         self._renderer = None
@@ -153,7 +165,9 @@ class Twin:
         torque = torque + np.cross(self.hand_com_from_site, hand_weight)
         return np.hstack([force, torque])
 
-    def _microphones(self, sensors: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def _microphones(
+        self, sensors: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, rng: np.random.Generator
+    ) -> np.ndarray:
         """Piezo RMS per 20 ms frame (n_frames, 2): impacts and sliding, attenuated with distance."""
         mic = self.sim["mic"]
         contact = sensors[:, self.sensor_slices["object_box"]]
@@ -176,8 +190,12 @@ class Twin:
     def _noise_sd(self) -> np.ndarray:
         noise = self.sim["noise"]
         return np.array(
-            [noise["pose_mm"]] * 3 + [noise["pose_deg"]] * 3 + [noise["force_n"]] * 3 + [noise["torque_nm"]] * 3
-            + [noise["tactile_n"]] * 16 + [noise["mic_v"]] * 2
+            [noise["pose_mm"]] * 3
+            + [noise["pose_deg"]] * 3
+            + [noise["force_n"]] * 3
+            + [noise["torque_nm"]] * 3
+            + [noise["tactile_n"]] * 16
+            + [noise["mic_v"]] * 2
         )
 
     def _bias(self, rng: np.random.Generator) -> np.ndarray:
@@ -189,26 +207,34 @@ class Twin:
     def _noise(self, clean: np.ndarray, rng: np.random.Generator, bias: np.ndarray) -> np.ndarray:
         sd = self._noise_sd()
         noisy = clean + bias + rng.standard_normal(clean.shape) * sd
-        noisy[:, -2:] = np.sqrt(clean[:, -2:] ** 2 + (rng.standard_normal((len(clean), 2)) * self.sim["noise"]["mic_v"]) ** 2)
+        noisy[:, -2:] = np.sqrt(
+            clean[:, -2:] ** 2 + (rng.standard_normal((len(clean), 2)) * self.sim["noise"]["mic_v"]) ** 2
+        )
         return noisy
 
-    def _channels(self, states: np.ndarray, sensors: np.ndarray, rng: np.random.Generator, bias: np.ndarray | None = None):
+    def _channels(
+        self, states: np.ndarray, sensors: np.ndarray, rng: np.random.Generator, bias: np.ndarray | None = None
+    ):
         """The 30 noisy channels at the sensor rate from physics-rate states; also the sampled qpos
         and the physics-step index of each sample. bias=None draws a new per-recording bias."""
         qpos, qvel = self._qpos(states), self._qvel(states)
         take = np.arange(self.substeps - 1, len(states), self.substeps)  # end of every 20 ms
         q = qpos[take]
         rot = self.hand_rotation(q)
-        pose = np.hstack([
-            (q[:, self.arm_qpos[:3]] + np.array(self.sim["arm"]["home_m"])) / MM,
-            np.degrees(q[:, self.arm_qpos[3:]]),
-        ])
-        clean = np.hstack([
-            pose,
-            self._wrist(sensors[take], rot),
-            self._tactile(q[:, self.grasp_qpos]),
-            self._microphones(sensors, qpos, qvel, rng),
-        ])
+        pose = np.hstack(
+            [
+                (q[:, self.arm_qpos[:3]] + np.array(self.sim["arm"]["home_m"])) / MM,
+                np.degrees(q[:, self.arm_qpos[3:]]),
+            ]
+        )
+        clean = np.hstack(
+            [
+                pose,
+                self._wrist(sensors[take], rot),
+                self._tactile(q[:, self.grasp_qpos]),
+                self._microphones(sensors, qpos, qvel, rng),
+            ]
+        )
         return self._noise(clean, rng, self._bias(rng) if bias is None else bias), q, take
 
     # --- recordings ------------------------------------------------------------------------------

@@ -40,9 +40,15 @@ class VisionVAE(nn.Module):
         self.logvar = nn.Linear(latent_dim, latent_dim)
         self.head = nn.Linear(latent_dim, N_TARGETS)
         self.decode_fc = nn.Sequential(
-            nn.Linear(latent_dim, hidden[1]), nn.BatchNorm1d(hidden[1]), nn.ReLU(),
-            nn.Linear(hidden[1], hidden[0]), nn.BatchNorm1d(hidden[0]), nn.ReLU(),
-            nn.Linear(hidden[0], flat), nn.BatchNorm1d(flat), nn.ReLU(),
+            nn.Linear(latent_dim, hidden[1]),
+            nn.BatchNorm1d(hidden[1]),
+            nn.ReLU(),
+            nn.Linear(hidden[1], hidden[0]),
+            nn.BatchNorm1d(hidden[0]),
+            nn.ReLU(),
+            nn.Linear(hidden[0], flat),
+            nn.BatchNorm1d(flat),
+            nn.ReLU(),
         )
         r = tuple(reversed(c))
         self.deconv = nn.Sequential(*[m for i in range(4) for m in _deconv(r[i], r[i + 1], last=i == 3)])
