@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 
 TIMING_COLUMNS = {"seconds"}
-SKIPPED_PARTS = {"benchmarks", ".snakemake", "__pycache__", ".gitkeep"}
+SKIPPED_PARTS = {"benchmarks", ".snakemake", "__pycache__", ".gitkeep", "README.md"}
 
 
 def _csv_without_timings(data: bytes) -> bytes:

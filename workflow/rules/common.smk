@@ -64,6 +64,14 @@ SEQUENCE_SHARDS = [(s, o) for s in SEQUENCE_SPLITS for o in objects_of(s)]
 SNAPSHOT_SHARDS = [(s, o) for s in ("train", "test") for o in TRAIN_OBJECTS]
 
 
+def sequence_folders(splits=SEQUENCE_SPLITS):
+    """The raw sequence shards of some splits, in the one order every rule uses."""
+    return [f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS if s in splits]
+
+
+SNAPSHOT_FOLDERS = [f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS]
+
+
 def code(rule):
     """The package files the rule's script imports (transitively), as inputs: editing one reruns its consumers."""
     return package_sources(Path(workflow.basedir) / "workflow" / "scripts" / f"{rule}.py", "src")
@@ -118,7 +126,7 @@ ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in 
 
 # --- sharing through DVC (rules in dvc.smk) ---
 DVC = f"{shlex.quote(sys.executable)} -m dvc"  # the DVC installed beside this Snakemake, activated or not
-RAW_SHARDS = [f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS] + [f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS]
+RAW_SHARDS = sequence_folders() + SNAPSHOT_FOLDERS
 # the experiments whose models `all` needs, and the folders a colleague pulls instead of recomputing;
 # a raw folder that came from DVC or from a user's own path is not republished
 PUBLISHED_EXPERIMENTS = [REPRODUCTION] + (

@@ -45,7 +45,7 @@ rule evaluate_online:
         model=lambda w: f"{RESULTS}/{w.experiment}/phase2/{ONLINE_STRATEGY}/seed{EXPERIMENTS[w.experiment]['seeds'][0]}/model.pt",
         scalers=f"{PROCESSED}/scalers.json",
         metadata=f"{RAW}/dataset.yaml",
-        shards=[f"{RAW}/sequences/{s}/{o}" for s in ONLINE_SPLITS for o in objects_of(s)],
+        shards=sequence_folders(ONLINE_SPLITS),
         labels=[f"{INTERIM}/labels/{s}/{o}.parquet" for s in ONLINE_SPLITS for o in objects_of(s)],
     output:
         tracks=f"{RESULTS}/{{experiment}}/online/tracks.parquet",

@@ -41,9 +41,9 @@ rule audit_labels:
     input:
         code=code("audit_labels"),
         frame_labels=[f"{INTERIM}/labels/{s}/{o}.parquet" for s, o in SEQUENCE_SHARDS],
-        frame_shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
+        frame_shards=sequence_folders(),
         snapshot_labels=[f"{INTERIM}/snapshot_labels/{s}/{o}.parquet" for s, o in SNAPSHOT_SHARDS],
-        snapshot_shards=[f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS],
+        snapshot_shards=SNAPSHOT_FOLDERS,
     output:
         table=f"{RESULTS}/label_audit/audit.csv",
         markdown=f"{RESULTS}/label_audit/audit.md",

@@ -33,7 +33,7 @@ rule transfer_latent:
         code=code("transfer_latent"),
         model=f"{RESULTS}/phase1/{{phase1}}/seed{{seed}}/model.pt",
         windows=lambda w: expand(f"{PROCESSED}/windows/{w.windows}/{{split}}.npz", split=SEQUENCE_SPLITS),
-        shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
+        shards=sequence_folders(),
         metadata=f"{RAW}/dataset.yaml",
     output:
         f"{RESULTS}/transfer/{{phase1}}/{{windows}}/seed{{seed}}/transfer.pt",

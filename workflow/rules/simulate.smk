@@ -65,7 +65,7 @@ rule simulate_snapshots:
 rule check_twin_physics:
     input:
         code=code("check_twin_physics"),
-        shards=[f"{RAW}/sequences/{s}/{o}" for s, o in SEQUENCE_SHARDS],
+        shards=sequence_folders(),
         metadata=f"{RAW}/dataset.yaml",
     output:
         table=f"{RESULTS}/data_checks/twin_physics.csv",

@@ -1,0 +1,57 @@
+"""The typed dataset metadata: both camera directions, lookups by id, errors that name the file."""
+
+import numpy as np
+import pytest
+import yaml
+
+from helpers.metadata import small_metadata
+from xmodal.core.errors import InputError
+from xmodal.raw.metadata import Camera, read_metadata
+
+
+def test_pixels_and_box_coordinates_round_trip():
+    camera = Camera(96, 96, 30.0, 250.0)
+    xy = np.array([[0.0, 0.0], [30.0, -20.0], [-41.5, 50.0]])
+    for plane in (0.0, 12.5):
+        assert np.allclose(camera.to_box(camera.to_pixels(xy, plane), plane), xy)
+    # the inner floor centre is the image centre; +x is a later column, +y an earlier row
+    assert np.allclose(camera.to_pixels(np.zeros(2), 0.0), [47.5, 47.5])
+    u, v = camera.to_pixels(np.array([10.0, 10.0]), 0.0)
+    assert u > 47.5 and v < 47.5
+
+
+def test_objects_by_id_and_shape_classes():
+    meta = small_metadata({"prism_wood": "box", "sphere_small": "sphere"})
+    assert meta.object("sphere_small").is_sphere and not meta.object("prism_wood").is_sphere
+    assert meta.is_sphere(np.array(["prism_wood", "sphere_small", "prism_wood"])).tolist() == [False, True, False]
+    assert meta.shape_names == ["prism", "cylinder", "large_sphere", "medium_sphere", "small_sphere"]
+    assert meta.label_values == sorted(meta.shape_values)
+    with pytest.raises(InputError, match="'cube' is not listed in the dataset metadata") as err:
+        meta.object("cube", "somewhere/cube")
+    assert "somewhere/cube" in str(err.value)
+
+
+def test_the_twin_metadata_reads_back(tiny_raw):
+    meta = read_metadata(tiny_raw / "dataset.yaml")
+    assert meta.source == "simulate" and meta.rate_hz == 50 and meta.frame_rate_hz == 10
+    assert len(meta.channel_names) == 30 and meta.object_ids == ["prism_wood", "sphere_small"]
+    assert meta.camera.width_px == 96 and len(meta.box_inner_mm) == 3
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda m: m.pop("camera"), "lacks the key 'camera'"),
+        (lambda m: m.update(rate_hz=-5), "'rate_hz' must be a positive number"),
+        (lambda m: m["objects"][0].pop("geometry"), "objects[0] needs id, geometry, size_mm and shape_label"),
+        (lambda m: m.update(format_version=7), "format_version 7 is not 1"),
+    ],
+)
+def test_malformed_metadata_names_the_file_and_key(tiny_raw, tmp_path, change, message):
+    raw = yaml.safe_load((tiny_raw / "dataset.yaml").read_text())
+    change(raw)
+    path = tmp_path / "dataset.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    with pytest.raises(InputError) as err:
+        read_metadata(path)
+    assert message in str(err.value) and str(path) in str(err.value)
