@@ -149,12 +149,12 @@ def planned_after(workdir, tmp_path, override: dict) -> dict[str, int]:
 def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path):
     workdir = quick_run[0]
     jobs = planned_after(workdir, tmp_path, {"learning": {"phase1": {"alpha": 0.5}}})
-    # quick ablations (merged over config.yaml): alpha [alpha_0, reproduction], beta [beta_0, reproduction,
-    # beta_1], window [window_short, reproduction]. New phase-1 models: reproduction (shared with
-    # window_short), beta_0, beta_1; alpha_0 sets its own alpha. Transfers: those four experiments.
-    # Phase 2: their transfer strategies (3 + 3 + 1 + 1); baselines (none) do not depend on phase 1.
-    assert jobs["train_vision"] == 3 and jobs["transfer_latent"] == 4
-    assert jobs["train_haptic"] == 8
+    # quick ablations: alpha [alpha_0, reproduction], window [window_short, reproduction] (no beta axis).
+    # New phase-1 model: reproduction's, shared with window_short; alpha_0 sets its own alpha.
+    # Transfers: those two experiments. Phase 2: their transfer strategies (3 + 3); baselines (none) do
+    # not depend on phase 1.
+    assert jobs["train_vision"] == 1 and jobs["transfer_latent"] == 2
+    assert jobs["train_haptic"] == 6
     assert not DATA_JOBS & set(jobs) and "make_windows" not in jobs
 
 
@@ -162,9 +162,8 @@ def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path)
 def test_changing_the_window_reruns_windows_and_phase2_only(quick_run, tmp_path):
     workdir = quick_run[0]
     jobs = planned_after(workdir, tmp_path, {"windows": {"length": 150, "stride": 50}})
-    # reproduction (4 strategies), alpha_0, beta_0 and beta_1 (head each) use the default window;
-    # window_short keeps its own
-    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 7 and jobs["transfer_latent"] == 4
+    # reproduction (4 strategies) and alpha_0 (head) use the default window; window_short keeps its own
+    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 5 and jobs["transfer_latent"] == 2
     assert "train_vision" not in jobs and not DATA_JOBS & set(jobs)
 
 
@@ -214,8 +213,15 @@ def test_editing_a_module_reruns_exactly_its_consumers(quick_run, module):
         os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
     assert result.returncode == 0, result.stderr
     jobs = re.findall(r"^rule (\w+):\n(.*?)(?=^\S|\Z)", result.stdout + result.stderr, re.S | re.M)
-    stale = {rule for rule, block in jobs if f"src/xmodal/{module}" in block.split("reason:")[-1].split("\n")[0]}
-    assert stale == consumers
+    reasons = [(rule, block.split("reason:")[-1].split("\n")[0]) for rule, block in jobs]
+    # every consumer reruns; a job that does not import the module reruns only because an upstream job does
+    # (Snakemake then names that reason alone, so a consumer downstream of another one may too)
+    assert consumers <= {rule for rule, _ in reasons}
+    for rule, reason in reasons:
+        if f"src/xmodal/{module}" in reason:
+            assert rule in consumers, (rule, reason)
+        else:
+            assert "updated by another job" in reason, (rule, reason)
 
 
 @pytest.mark.slow
