@@ -1,10 +1,14 @@
 # Two entry points for a fresh machine: `make reproduce` (install + the whole pipeline) and
 # `make test` (install + the test suite, which also runs the quick configuration end to end).
-VENV ?= .venv
+# CONFIG=config/quick.yaml runs a target with another configuration (merged over config/config.yaml).
+# The environment is the activated virtualenv if there is one, else .venv (VENV=... picks another).
+VENV ?= $(or $(VIRTUAL_ENV),.venv)
 BIN := $(VENV)/bin
+CONFIG ?=
+SMK_CONFIG := $(if $(CONFIG),--configfile $(CONFIG))
 export MUJOCO_GL ?= egl
 
-.PHONY: install reproduce quick test test-cluster lint dry-run benchmark pull
+.PHONY: install reproduce quick test test-cluster lint dry-run benchmark publish pull
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -15,7 +19,7 @@ $(VENV)/.installed: pyproject.toml
 install: $(VENV)/.installed
 
 reproduce: install
-	$(BIN)/snakemake --cores 2
+	$(BIN)/snakemake --cores 2 $(SMK_CONFIG)
 
 quick: install
 	$(BIN)/snakemake --cores 2 --configfile config/quick.yaml
@@ -34,12 +38,17 @@ lint: install
 	$(BIN)/lint-imports
 
 dry-run: install
-	$(BIN)/snakemake -n
+	$(BIN)/snakemake -n $(SMK_CONFIG)
 
-# after a fresh clone: fetch the shared data and models, then mark them up to date (docs/sharing.md)
+# share this run's data and models: pointers and manifest for git, then the files to the remote (docs/sharing.md)
+publish: install
+	$(BIN)/snakemake --cores 2 publish $(SMK_CONFIG)
+
+# after a fresh clone: fetch the shared data and models, then mark them up to date (docs/sharing.md);
+# the touch refuses when this clone's config or code differ from the published manifest
 pull: install
 	$(BIN)/dvc pull
-	$(BIN)/snakemake --touch --cores 1 published
+	$(BIN)/snakemake --touch --cores 1 published $(SMK_CONFIG)
 
 benchmark: install
 	$(BIN)/python benchmarks/simulator_realtime.py

@@ -1,5 +1,7 @@
 # Small configuration for CI and smoke tests: the whole DAG in a few minutes.
 # Use with: snakemake --cores 2 --configfile config/quick.yaml  (merged over config/config.yaml)
+# It runs: the reproduction (4 strategies, seed 0) and the ablation axes alpha [alpha_0, reproduction],
+# window [window_short, reproduction] and strategy; the β axis of config.yaml is switched off ([]).
 dataset: twin-quick
 data:
   objects: [prism_wood, cylinder_heavy, sphere_large, sphere_small, u_sphere_medium]
@@ -24,4 +26,5 @@ ablations:
   alpha: [alpha_0, reproduction]
   window: [window_short, reproduction]
   strategy: [reproduction]
+  beta: []                     # config files merge: without this, config.yaml's β axis would run too
 include_ablations_in_paper: true

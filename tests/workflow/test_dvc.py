@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -111,9 +113,39 @@ def planned(workdir: Path, *targets: str, overrides: tuple[Path, ...] = ()) -> d
     return planned_jobs(result.stdout + result.stderr)
 
 
+def doc_block(path: Path, marker: str) -> list[str]:
+    """The command lines of the fenced bash block that follows `<!-- marker -->` in a document."""
+    text = path.read_text()
+    block = text.split(f"<!-- {marker} -->", 1)[1].split("```bash\n", 1)[1].split("```", 1)[0]
+    return [line for line in block.splitlines() if line.strip() and not line.lstrip().startswith("#")]
+
+
+def as_written(lines: list[str], **values: str) -> str:
+    """A shell script of the documented lines, with the placeholders filled and the quick configuration."""
+    script = "\n".join(["set -euo pipefail", *lines])
+    for name, value in values.items():
+        script = script.replace(f"<{name}>", value)
+    return script.replace("CONFIG=config/config.yaml", "CONFIG=config/quick.yaml")
+
+
+def shell(script: str, cwd: Path) -> subprocess.CompletedProcess:
+    """Run documented commands as a user would, with this environment's snakemake, dvc and git on PATH."""
+    names = {
+        "GIT_AUTHOR_NAME": "xmodal-test",
+        "GIT_COMMITTER_NAME": "xmodal-test",
+        "GIT_AUTHOR_EMAIL": "test@xmodal.invalid",
+        "GIT_COMMITTER_EMAIL": "test@xmodal.invalid",
+    }
+    env = {**os.environ, **names, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+    return subprocess.run(["bash", "-c", script], cwd=cwd, capture_output=True, text=True, env=env)
+
+
+SHARING = REPO / "docs/sharing.md"
+
+
 @pytest.fixture(scope="module")
 def published(quick_run, tmp_path_factory):
-    """The quick run, published: a git repository whose data and models were pushed to a local remote."""
+    """The quick run in a git repository, published and pushed by the owner's commands of docs/sharing.md."""
     assert quick_run[1].returncode == 0, quick_run[1].stderr[-3000:]
     base = tmp_path_factory.mktemp("share")
     origin = base / "origin"
@@ -121,29 +153,34 @@ def published(quick_run, tmp_path_factory):
     for name in (".gitignore", ".dvcignore"):
         shutil.copy2(REPO / name, origin / name)
     init_repo(origin)
-    result = snakemake(origin, "--cores", "1", "publish", "--configfile", "config/quick.yaml")
-    assert result.returncode == 0, result.stderr[-3000:]
-    run([*DVC, "remote", "add", "-d", "store", str(base / "remote")], origin)
-    run([*DVC, "push"], origin)
-    run([*GIT, "add", "-A"], origin)
-    run([*GIT, "commit", "-qm", "quick run, published"], origin)
+    run([*GIT, "add", "-A"], origin)  # the workflow itself; data and results are ignored
+    run([*GIT, "commit", "-qm", "the workflow"], origin)
+    result = shell(as_written(doc_block(SHARING, "owner"), **{"remote-url": str(base / "remote")}), origin)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return base, origin
 
 
 @pytest.mark.slow
-def test_clone_pull_reuses_data_and_models(published):
+def test_a_colleague_follows_the_documented_commands(published):
     base, origin = published
-    pointers = run([*GIT, "ls-files", "*.dvc"], origin).split()
-    assert "data/raw/twin-quick.dvc" in pointers and "results/twin-quick/reproduction/phase2.dvc" in pointers
-    assert "results/twin-quick/reproduction/phase2/head/seed0/model.pt" not in run([*GIT, "ls-files"], origin)
-    clone = base / "clone"
-    run([*GIT, "clone", "-q", str(origin), str(clone)], base)
-    run([*DVC, "pull"], clone)
+    tracked = run([*GIT, "ls-files"], origin).split()
+    assert {
+        "data/raw/twin-quick.dvc",
+        "results/twin-quick/reproduction/phase2.dvc",
+        ".dvc/config",
+        "results/twin-quick/published.json",
+    } <= set(tracked)
+    assert "results/twin-quick/reproduction/phase2/head/seed0/model.pt" not in tracked
+    manifest = json.loads((origin / "results/twin-quick/published.json").read_text())
+    assert manifest["experiments"] == ["reproduction", "alpha_0", "window_short"]  # quick has no beta axis
+    steps = doc_block(SHARING, "colleague")
+    setup, last = steps[:-1], steps[-1]
+    started = time.perf_counter()
+    result = shell(as_written(setup, **{"repo-url": str(origin)}), base)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    clone = base / "xmodal"
     for folder in ("data/raw/twin-quick", "data/processed/twin-quick", "results/twin-quick/phase1"):
         assert tree_digest(clone / folder) == tree_digest(origin / folder), folder
-    # pulled files carry new timestamps in no particular order: mark them up to date once
-    result = snakemake(clone, "--touch", "--cores", "1", "published", "--configfile", "config/quick.yaml")
-    assert result.returncode == 0, result.stderr[-3000:]
     after_pull = planned(clone, "all", "ablations")
     assert not RECOMPUTE & set(after_pull), after_pull
     assert after_pull["evaluate_experiment"] >= 1  # evaluation is not shared: it reruns, from the pulled models
@@ -152,6 +189,64 @@ def test_clone_pull_reuses_data_and_models(published):
     override.write_text(yaml.safe_dump({"learning": {"phase2": {"lr": 0.001}}}))
     jobs = planned(clone, "all", "ablations", overrides=(override,))
     assert set(jobs) - set(after_pull) == {"train_haptic"}, jobs
+    result = shell(as_written(["CONFIG=config/config.yaml", last]), clone)
+    assert result.returncode == 0, result.stderr[-3000:]
+    print(
+        f"colleague: pull, touch and the run after it took {time.perf_counter() - started:.0f} s; "
+        f"planned after the pull: {after_pull}; after an lr change: {jobs}"
+    )
+
+
+@pytest.mark.slow
+def test_the_touch_refuses_a_clone_that_differs_from_the_manifest(published):
+    base, origin = published
+    clone = base / "clone-differs"
+    run([*GIT, "clone", "-q", str(origin), str(clone)], base)
+    run([*DVC, "pull"], clone)
+    override = base / "other-lr.yaml"
+    override.write_text(yaml.safe_dump({"learning": {"phase2": {"lr": 0.001}}}))
+    touch = ("--touch", "--cores", "1", "published", "--configfile", "config/quick.yaml")
+    result = snakemake(clone, *touch, str(override))
+    assert result.returncode != 0 and "the config differs in learning.phase2.lr" in result.stdout + result.stderr
+    edited = clone / "src/xmodal/evaluate/summary.py"
+    edited.write_text(edited.read_text() + "\n# a local edit\n")
+    result = snakemake(clone, *touch)
+    assert result.returncode != 0 and "src/xmodal/evaluate/summary.py" in result.stdout + result.stderr
+    assert not (clone / ".snakemake/metadata").exists() or not any((clone / ".snakemake/metadata").iterdir())
+
+
+def test_the_make_targets_of_the_readme_run_the_documented_commands():
+    """README.md shows make targets; they must expand to the commands docs/sharing.md gives (and the test runs)."""
+    readme = doc_block(REPO / "README.md", "sharing")
+    documented = {
+        line.split("#")[0].strip().replace("$CONFIG", "config/quick.yaml")
+        for marker in ("owner", "colleague")
+        for line in doc_block(SHARING, marker)
+    }
+    bin_dir = f"{Path(sys.executable).parent}/"
+    targets = {
+        target for line in readme for target in ("publish", "pull", "reproduce") if f"make {target} CONFIG=" in line
+    }
+    assert targets == {"publish", "pull", "reproduce"}
+    for line in readme:
+        for target in ("publish", "pull", "reproduce"):
+            if f"make {target} CONFIG=" in line:
+                out = subprocess.run(
+                    [
+                        "make",
+                        "-n",
+                        "-C",
+                        str(REPO),
+                        target,
+                        "CONFIG=config/quick.yaml",
+                        f"VENV={Path(sys.executable).parents[1]}",
+                    ],
+                    capture_output=True,
+                    text=True,
+                ).stdout
+                commands = [c.replace(bin_dir, "").strip() for c in out.splitlines() if c.startswith(bin_dir)]
+                commands = [c for c in commands if not c.startswith("pip ")]
+                assert commands and set(commands) <= documented, (target, commands)
 
 
 @pytest.mark.slow

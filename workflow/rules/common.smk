@@ -14,6 +14,7 @@ from xmodal.core.sources import package_sources  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
 from xmodal.learn.experiments import resolve  # noqa: E402
 from xmodal.raw.objects import parse_objects  # noqa: E402
+from xmodal.sharing import manifest_problems  # noqa: E402
 
 
 validate(config, "../schemas/config.schema.yaml")
@@ -120,7 +121,8 @@ def phase2_files(w, name):
 FIGURES, ONLINE_FIGURES = list(FIGURES), list(ONLINE_FIGURES)  # xmodal.evaluate.figures
 
 
-ABLATIONS = config["ablations"]
+# an axis set to [] in a configuration is not run there (config files merge, so an axis is inherited otherwise)
+ABLATIONS = {axis: names for axis, names in config["ablations"].items() if names}
 ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in names})
 
 
@@ -132,6 +134,7 @@ RAW_SHARDS = sequence_folders() + SNAPSHOT_FOLDERS
 PUBLISHED_EXPERIMENTS = [REPRODUCTION] + (
     [e for e in ABLATION_EXPERIMENTS if e != REPRODUCTION] if config["include_ablations_in_paper"] else []
 )
+MANIFEST = f"{RESULTS}/published.json"
 PUBLISHED = (
     ([RAW] if SOURCE == "simulate" else [])
     + [INTERIM, PROCESSED, f"{RESULTS}/phase1", f"{RESULTS}/transfer"]

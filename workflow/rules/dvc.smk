@@ -4,6 +4,7 @@
 # DVC talks to the remote and hashes the repository: from the machine Snakemake runs on, not a cluster node
 localrules:
     publish_artifacts,
+    write_manifest,
     publish,
     published,
 
@@ -45,13 +46,42 @@ rule publish_artifacts:
         f"{DVC} add {{params.folders}} > {{log}} 2>&1"
 
 
+# what a clone must match before `--touch published` may mark the pulled jobs done (xmodal.sharing)
+rule write_manifest:
+    input:
+        code=code("write_manifest"),
+        pointers=rules.publish_artifacts.output,
+    output:
+        MANIFEST,
+    params:
+        config=config,
+        dataset=DS,
+        experiments=PUBLISHED_EXPERIMENTS,
+        folders=PUBLISHED,
+    log:
+        f"{LOGS}/write_manifest.log",
+    conda:
+        ENV
+    script:
+        "../scripts/write_manifest.py"
+
+
 rule publish:
     input:
         rules.publish_artifacts.output,
+        MANIFEST,
 
 
 # After `dvc pull`, `snakemake --touch published` marks the pulled jobs done (pulled files get new
 # timestamps in no particular order) and records their params, so later changes rerun just what they affect.
+onstart:
+    # the touch records the clone's config and code as the provenance of the pulled files: check them first
+    if "published" in workflow.dag_settings.targets:
+        problems = manifest_problems(MANIFEST, config, workflow.basedir, DS)
+        if problems:
+            raise WorkflowError(f"not marking the pulled files done, this clone differs from {MANIFEST}: " + "; ".join(problems))
+
+
 rule published:
     input:
         published_models(),

@@ -233,11 +233,10 @@ properties:
         phase2_epochs: {$ref: "#/$defs/epochs"}
   reproduce: {type: string}
   paper_dir: {type: string}
-  ablations:
+  ablations:                     # an empty list leaves the axis out of this configuration
     type: object
     additionalProperties:
       type: array
       items: {type: string}
-      minItems: 1
     propertyNames: {enum: [alpha, beta, window, strategy]}
   include_ablations_in_paper: {type: boolean}

@@ -12,6 +12,7 @@ from scipy import stats
 
 from xmodal.core import targets as tg
 from xmodal.evaluate import figures
+from xmodal.evaluate.models import MODEL_NAMES, VISION
 from xmodal.raw.metadata import DatasetMetadata
 
 METRICS = {"position_error_mm": "mean", "orientation_error_deg": "mean", "shape_correct": "mean"}
@@ -20,13 +21,6 @@ PAPER = {
     "vision (phase 1)": {"position_error_mm": None, "orientation_error_deg": None, "shape_accuracy": 0.639},
     "proposed (head)": {"position_error_mm": 23.80, "orientation_error_deg": 11.84, "shape_accuracy": 0.711},
     "baseline (none)": {"position_error_mm": 42.08, "orientation_error_deg": 25.29, "shape_accuracy": 0.474},
-}
-VISION = "vision (phase 1)"
-MODEL_NAMES = {
-    "head": "proposed (head)",
-    "none": "baseline (none)",
-    "distill": "distill",
-    "init_state": "init_state (oracle)",
 }
 
 

@@ -17,6 +17,7 @@ from sklearn.metrics import confusion_matrix  # noqa: E402
 
 from xmodal.core import targets as tg  # noqa: E402
 from xmodal.core.plotting import save_figure  # noqa: E402
+from xmodal.evaluate.models import palette  # noqa: E402
 
 sns.set_theme(style="whitegrid", context="paper", font_scale=0.9)
 # the experiment figures (evaluate_experiment) and the online ones (evaluate_online), by file stem
@@ -89,8 +90,9 @@ def training_curves(histories: dict[str, list[Path]], stem) -> None:
         frames = [pd.read_csv(p)[["epoch", "test_prediction"]] for p in paths]
         table = pd.concat(frames).groupby("epoch")["test_prediction"]
         mean, low, high = table.mean(), table.min(), table.max()
-        ax.plot(mean.index, mean.values, label=name, lw=1.2)
-        ax.fill_between(mean.index, low.values, high.values, alpha=0.25)
+        colour = palette([name])[name]
+        ax.plot(mean.index, mean.values, label=name, lw=1.2, color=colour)
+        ax.fill_between(mean.index, low.values, high.values, alpha=0.25, color=colour)
     ax.set_xlabel("epoch")
     ax.set_ylabel("test prediction error")
     ax.set_title("targets scaled to [0.2, 0.8]; band: seed min-max", fontsize=7)
@@ -111,6 +113,10 @@ def error_boxplots(errors: pd.DataFrame, order: list[str], stem) -> None:
             x="model",
             y=col,
             order=order,
+            hue="model",
+            hue_order=order,
+            palette=palette(order),
+            legend=False,
             ax=ax,
             showmeans=True,
             fliersize=1.5,
@@ -163,9 +169,25 @@ def untrained_results(errors: pd.DataFrame, order: list[str], stem) -> None:
             ax.text(0.5, 0.5, "no untrained objects in this configuration", ha="center", va="center")
     else:
         sns.barplot(
-            data=data, y="object", x="position_error_mm", hue="model", hue_order=order, ax=axes[0], errorbar=None
+            data=data,
+            y="object",
+            x="position_error_mm",
+            hue="model",
+            hue_order=order,
+            palette=palette(order),
+            ax=axes[0],
+            errorbar=None,
         )
-        sns.barplot(data=data, y="object", x="shape_correct", hue="model", hue_order=order, ax=axes[1], errorbar=None)
+        sns.barplot(
+            data=data,
+            y="object",
+            x="shape_correct",
+            hue="model",
+            hue_order=order,
+            palette=palette(order),
+            ax=axes[1],
+            errorbar=None,
+        )
         axes[0].set_xlabel("position error [mm]")
         axes[1].set_xlabel("shape accuracy")
         axes[1].set_ylabel("")

@@ -1,0 +1,27 @@
+"""The models every table and figure names, and the one colour each model has in every figure."""
+
+from __future__ import annotations
+
+VISION = "vision (phase 1)"
+MODEL_NAMES = {
+    "head": "proposed (head)",
+    "none": "baseline (none)",
+    "distill": "distill",
+    "init_state": "init_state (oracle)",
+}
+# seaborn's "deep" palette, one fixed entry per model, so a model looks the same in every plot
+MODEL_COLOURS = {
+    VISION: "#55a868",
+    MODEL_NAMES["head"]: "#4c72b0",
+    MODEL_NAMES["none"]: "#dd8452",
+    MODEL_NAMES["distill"]: "#8172b3",
+    MODEL_NAMES["init_state"]: "#937860",
+}
+
+
+def palette(models) -> dict[str, str]:
+    """Colours of the given models; a model without a fixed colour fails loudly."""
+    missing = sorted(set(models) - set(MODEL_COLOURS))
+    if missing:
+        raise KeyError(f"no colour for model(s) {missing}: add them to xmodal.evaluate.models.MODEL_COLOURS")
+    return {m: MODEL_COLOURS[m] for m in models}
