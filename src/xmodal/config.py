@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import yaml
@@ -11,6 +12,68 @@ from xmodal.learn.experiments import check_experiments
 from xmodal.raw.format import sequence_shard, snapshot_shard
 from xmodal.raw.metadata import read_metadata
 from xmodal.raw.objects import ObjectSet
+
+SCALAR_TYPES = {"integer": int, "number": (int, float), "boolean": bool, "null": type(None)}
+
+
+def typed_overrides(value, schema: dict, root: dict | None = None):
+    """`value` with the strings that the schema wants as numbers, booleans or null parsed as YAML.
+
+    `snakemake --config key='{a: 1}'` reads nested values with YAML's base loader, so every scalar
+    inside arrives as a string. A string becomes a number only where the schema asks for one and it
+    reads as exactly that; anything else is left for the schema to reject, naming the key.
+    """
+    root = root or schema
+    if "$ref" in schema:
+        schema = {**_resolve(root, schema["$ref"]), **{k: v for k, v in schema.items() if k != "$ref"}}
+    for option in schema.get("oneOf", []) + schema.get("anyOf", []):
+        candidate = typed_overrides(value, option, root)
+        if candidate is not value:
+            return candidate
+    if isinstance(value, dict):
+        properties, extra = schema.get("properties", {}), schema.get("additionalProperties")
+        return {
+            k: typed_overrides(v, properties.get(k, extra if isinstance(extra, dict) else {}), root)
+            for k, v in value.items()
+        }
+    if isinstance(value, list) and isinstance(schema.get("items"), dict):
+        return [typed_overrides(v, schema["items"], root) for v in value]
+    if isinstance(value, str) and "string" not in _types(schema):
+        try:
+            parsed = yaml.safe_load(value)
+        except yaml.YAMLError:
+            return value
+        wanted = tuple(SCALAR_TYPES[t] for t in _types(schema) if t in SCALAR_TYPES)
+        is_bool = isinstance(parsed, bool)
+        if wanted and isinstance(parsed, wanted) and (is_bool == (bool in wanted)):
+            return parsed
+        if isinstance(parsed, list | dict) and _types(schema) & {"array", "object"}:
+            return typed_overrides(parsed, schema, root)
+    return value
+
+
+def check_finite(value, key: str = "config") -> None:
+    """NaN and infinity are never meant: JSON schema lets them through as numbers, so refuse them here."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            check_finite(v, f"{key}.{k}" if key != "config" else f"config: {k}")
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            check_finite(v, f"{key}[{i}]")
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise InputError(key, f"{value} is not a finite number")
+
+
+def _types(schema: dict) -> set[str]:
+    kind = schema.get("type", [])
+    return {kind} if isinstance(kind, str) else set(kind)
+
+
+def _resolve(root: dict, ref: str) -> dict:
+    node = root
+    for part in ref.removeprefix("#/").split("/"):
+        node = node[part]
+    return node
 
 
 def check_config(config: dict, objects: ObjectSet) -> None:

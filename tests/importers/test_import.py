@@ -621,3 +621,25 @@ def test_angles_agree_across_recordings_that_start_either_side_of_180():
         roll = quaternion_to_ypr(quats(rolls), (0.0, 0.0, 180.0))[:, 2]
         np.testing.assert_allclose(roll, rolls, atol=1e-6)  # continuous and on the same side, whatever the start
     assert quaternion_to_ypr(quats(up), (0.0, 0.0, 0.0))[:, 2].max() < 0  # default centre: the nearest turn to 0
+
+
+@pytest.mark.parametrize("where", ["object id", "recording name"])
+def test_a_name_cannot_write_outside_the_output_folder(tmp_path, where):
+    """An object id or recording name like ../../x is refused before anything is written."""
+    from xmodal.importers import import_rosbag
+
+    (tmp_path / "lab").mkdir()
+    prism = load_objects(OBJECTS_FILE).get("prism_wood")
+    bag = write_bag(tmp_path / "lab/run.bag", Messages(True).recording(prism, 2.0, 0), True)
+    objects = yaml.safe_load(OBJECTS_FILE.read_text())
+    entry = {"split": "train", "object": "prism_wood", "path": str(bag)}
+    if where == "object id":
+        objects["objects"][0]["id"] = entry["object"] = "../../../escaped"
+    else:
+        entry["name"] = "../../escaped"
+    (tmp_path / "objects.yaml").write_text(yaml.safe_dump(objects))
+    recordings = tmp_path / "recordings.yaml"
+    recordings.write_text(yaml.safe_dump({"name": "lab", "objects_file": "objects.yaml", "sequences": [entry]}))
+    with pytest.raises(InputError, match="may hold only"):
+        import_rosbag(ROS_MAPPING, recordings, tmp_path / "out/raw")
+    assert not list(tmp_path.rglob("escaped*")) and not (tmp_path / "out").exists()

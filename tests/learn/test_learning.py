@@ -108,7 +108,7 @@ def fake_transfer(tiny, tmp_path):
     train_vision(tiny / "snap_train.npz", tiny / "snap_test.npz", META, {**P1, "epochs": 1}, out)
     vision = load_vision(out["model"])
     state = {k: v for k, v in vision.state_dict().items() if k in set(MATCHING_LAYERS.values())}
-    latents = {s: torch.rand(len(np.load(tiny / f"win_{s}.npz")["y"]), 15).numpy() for s in ("train", "test")}
+    latents = {s: torch.rand(len(np.load(tiny / f"win_{s}.npz")["y"]), 15) for s in ("train", "test")}
     path = tmp_path / "transfer.pt"
     torch.save({"state": state, "latent_dim": 15, "latent_end": latents, "latent_start": latents}, path)
     return path, vision
@@ -189,7 +189,7 @@ def test_phase2_learns_and_is_deterministic(tiny, tmp_path):
 
 def test_head_transfer_copies_the_intended_tensors(tiny, tmp_path):
     transfer, vision = fake_transfer(tiny, tmp_path)
-    artifact = torch.load(transfer, weights_only=False)
+    artifact = torch.load(transfer, weights_only=True)
     torch.manual_seed(0)
     proposed = build_model(30, P2, "head", artifact)
     torch.manual_seed(0)

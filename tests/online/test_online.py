@@ -265,4 +265,8 @@ def test_online_refuses_inputs_the_model_was_not_trained_for(tiny_raw, tmp_path,
     assert "does not record its window" in online(model="old.pt")
     (tmp_path / "garbage.pt").write_bytes(b"not a model")
     assert "is not a phase-2 model file" in online(model="garbage.pt")
+    assert "model file is missing" in online(model="absent.pt")
+    assert "scalers file is missing" in online(scalers="absent.json")
+    (tmp_path / "garbage.json").write_text("{not json")
+    assert "is not a scalers file" in online(scalers="garbage.json")
     assert not (tmp_path / "p.csv").exists()

@@ -3,13 +3,15 @@
 import json
 import os
 import re
+import shlex
+import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
-from helpers.workflow import copy_workflow, planned_jobs, snakemake, tree_digest
+from helpers.workflow import REPO, SNAKEMAKE, copy_workflow, planned_jobs, snakemake, tree_digest
 from xmodal.core.sources import package_sources
 
 DATA_RULES = [
@@ -238,3 +240,44 @@ def test_corrupt_recording_fails_cleanly_through_the_dag(quick_run):
     assert str(victim.relative_to(workdir)) in log and "Parquet" in log
     assert not (workdir / "data/interim/twin-quick/signals/train/prism_wood.parquet").exists()
     assert tree_digest(raw) == before
+
+
+def documented_commands() -> list[str]:
+    """Every snakemake command README.md and docs/ show (inline or in code blocks), and every --config example."""
+    found = []
+    for doc in [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]:
+        text = doc.read_text()
+        blocks = re.findall(r"```bash\n(.*?)```", text, re.S)
+        lines = [line.split("  #")[0].strip() for block in blocks for line in block.replace("\\\n", " ").splitlines()]
+        inline = re.findall(r"`((?:snakemake |--config )[^`]+)`", text)
+        for command in lines + inline:
+            if command.startswith("--config"):
+                command = f"snakemake {command}"
+            if command.startswith("snakemake "):
+                found.append(command)
+    return sorted(set(found))
+
+
+# commands that need what a dry run on a fresh copy cannot have: a user's own folder, a SLURM
+# cluster, Kubernetes or conda (documented, not installed here), the pointers of a publish, or the shell
+# variable of the sharing flow (tests/workflow/test_dvc.py)
+NEEDS_MORE = (
+    "data/raw/lab",
+    "--profile profiles/slurm",
+    "--executor kubernetes",
+    "--sdm conda",
+    "$CONFIG",
+    "source: dvc",
+    "--touch",
+    "--report",
+)
+
+
+@pytest.mark.parametrize("command", documented_commands())
+def test_documented_commands_plan_without_error(workdir, command):
+    if any(part in command for part in NEEDS_MORE):
+        pytest.skip("covered elsewhere: needs a user's data, a cluster or a publish")
+    result = subprocess.run(
+        [*shlex.split(command.replace("snakemake", SNAKEMAKE, 1)), "-n"], cwd=workdir, capture_output=True, text=True
+    )
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]

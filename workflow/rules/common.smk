@@ -8,7 +8,7 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import check_config, check_data_source, selected_objects  # noqa: E402
+from xmodal.config import check_config, check_data_source, check_finite, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
@@ -17,7 +17,15 @@ from xmodal.raw.objects import parse_objects  # noqa: E402
 from xmodal.sharing import manifest_problems  # noqa: E402
 
 
+with open(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml") as handle:
+    CONFIG_SCHEMA = yaml.safe_load(handle)
+# nested --config values arrive as strings: give them the types the schema asks for, then validate
+config.update(typed_overrides(config, CONFIG_SCHEMA))
 validate(config, "../schemas/config.schema.yaml")
+try:
+    check_finite(config)
+except InputError as err:
+    raise WorkflowError(f"invalid configuration: {err}") from None
 with open(config["data"]["objects_file"]) as handle:
     OBJECTS_FILE = yaml.safe_load(handle)
 validate(OBJECTS_FILE, "../schemas/objects.schema.yaml")

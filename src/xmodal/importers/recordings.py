@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import glob
 import os
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from xmodal.core.errors import InputError
+from xmodal.core.names import check_name
 from xmodal.importers.mapping import check_keys, load_yaml
 from xmodal.raw.format import (
     SPLITS,
@@ -17,7 +17,6 @@ from xmodal.raw.format import (
 from xmodal.raw.objects import ObjectSet, load_objects
 
 SNAPSHOT_SPLITS = ("train", "test")  # untrained objects have sequences only (docs/raw-format.md)
-NAME_PATTERN = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
 @dataclass(frozen=True)
@@ -103,9 +102,7 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
             )
         # the twin's naming, <split>-<object>-<index>, unless the entry names the recording
         index = counts[(split, object_id)] = counts.get((split, object_id), -1) + 1
-        name = str(entry.get("name", recording_id(split, object_id, index)))
-        if not NAME_PATTERN.match(name):
-            raise InputError(path, f"{context}.name {name!r} may hold only letters, digits, '_', '.' and '-'")
+        name = check_name(str(entry.get("name", recording_id(split, object_id, index))), f"{context}.name", path)
         if (split, name) in names:
             raise InputError(
                 path, f"{context}: recording name {name!r} is also used by {names[(split, name)]} in the {split} split"

@@ -9,6 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from xmodal.core.errors import InputError
+from xmodal.core.names import inside
 from xmodal.importers.mapping import Rig
 from xmodal.importers.recordings import Recordings, SequenceEntry, SnapshotEntry
 from xmodal.raw.format import (
@@ -78,7 +79,9 @@ def write_dataset(
     check_output(out, [mapping_path, *recordings.inputs()])
     with atomic_directory(out) as scratch:
         for entry in recordings.sequences:
-            directory = sequence_shard(scratch, entry.split, entry.object) / entry.name
+            directory = inside(
+                scratch, sequence_shard(scratch, entry.split, entry.object) / entry.name, recordings.path
+            )
             import_sequence(entry, directory)
             log.info(
                 "%s -> %s/%s/%s: %d frames",

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from xmodal.core.channels import CHANNEL_NAMES
+from xmodal.core.errors import InputError
 
 
 def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float, high: float) -> dict:
@@ -29,7 +31,19 @@ def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float,
 
 
 def load_scalers(path: Path | str) -> dict:
-    return json.loads(Path(path).read_text())
+    """scalers.json, checked: low < high and a finite min and max for each of the 30 channels."""
+    path = Path(path)
+    try:
+        scalers = json.loads(path.read_text())
+        low, high, channels = float(scalers["low"]), float(scalers["high"]), scalers["channels"]
+        ranges = {c: (float(channels[c]["min"]), float(channels[c]["max"])) for c in CHANNEL_NAMES}
+    except FileNotFoundError as err:
+        raise InputError(path, "scalers file is missing") from err
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise InputError(path, f"is not a scalers file with low, high and min/max for each channel ({err!r})") from err
+    if not low < high or not all(math.isfinite(v) for r in ranges.values() for v in r):
+        raise InputError(path, "scalers need low < high and finite channel ranges")
+    return scalers
 
 
 def normalise(values: np.ndarray, scalers: dict) -> np.ndarray:

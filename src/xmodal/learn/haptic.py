@@ -11,6 +11,7 @@ import pandas as pd
 import torch
 
 from xmodal.core import targets as tg
+from xmodal.core.artifacts import load_tensors
 from xmodal.core.errors import InputError
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
@@ -78,7 +79,7 @@ def train_haptic(
     check_strategy(strategy)
     device = configure_torch(params["seed"], params["threads"])
     inner = meta.box_inner_mm
-    transfer = torch.load(transfer_path, weights_only=False) if transfer_path else None
+    transfer = load_tensors(transfer_path, "transfer artifact") if transfer_path else None
     sets = {split: np.load(path) for split, path in windows.items()}
     train = sets["train"]
     val_mask = validation_sequences(
@@ -86,8 +87,8 @@ def train_haptic(
     )
     x = {s: torch.from_numpy(d["X"]).to(device) for s, d in sets.items()}
     y = {s: torch.from_numpy(tg.to_model(d["y"], inner)).to(device) for s, d in sets.items()}
-    h0 = {s: torch.from_numpy(transfer["latent_start"][s]).to(device) for s in sets} if strategy == "init_state" else {}
-    aim = torch.from_numpy(transfer["latent_end"]["train"]).to(device) if strategy == "distill" else None
+    h0 = {s: transfer["latent_start"][s].to(device) for s in sets} if strategy == "init_state" else {}
+    aim = transfer["latent_end"]["train"].to(device) if strategy == "distill" else None
     fit_idx = torch.from_numpy(np.flatnonzero(~val_mask))
     val_idx = torch.from_numpy(np.flatnonzero(val_mask))
 

@@ -4,6 +4,7 @@ selection on a validation split, early stopping, and resumable checkpoints."""
 from __future__ import annotations
 
 import copy
+import dataclasses
 import logging
 import math
 import os
@@ -15,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from xmodal.core.artifacts import load_tensors
 from xmodal.core.digests import digest, file_digest
 
 log = logging.getLogger("xmodal.training")
@@ -81,13 +83,13 @@ def fit(
     state = FitState()
     key = digest({"settings": settings, "inputs": file_digest(inputs or [])})
     if checkpoint.exists():
-        saved = torch.load(checkpoint, weights_only=False)
+        saved = load_tensors(checkpoint, "training checkpoint")
         if saved["settings_digest"] == key:
             model.load_state_dict(saved["model"])
             optimizer.load_state_dict(saved["optimizer"])
             shuffle.set_state(saved["shuffle"])
             torch.set_rng_state(saved["torch_rng"])
-            state = saved["state"]
+            state = FitState(**saved["state"])
             log.info("resumed from %s at epoch %d", checkpoint, state.epoch)
             state.resumed_at = state.epoch
         else:
@@ -139,7 +141,7 @@ def fit(
                     "optimizer": optimizer.state_dict(),
                     "shuffle": shuffle.get_state(),
                     "torch_rng": torch.get_rng_state(),
-                    "state": state,
+                    "state": dataclasses.asdict(state),  # plain values: read back with weights_only
                 },
             )
         if stopping:

@@ -15,6 +15,7 @@ from pathlib import Path
 import torch
 
 from xmodal import __version__
+from xmodal.core.artifacts import load_tensors
 from xmodal.core.digests import file_digest
 from xmodal.core.errors import InputError
 from xmodal.raw.metadata import DatasetMetadata
@@ -97,14 +98,8 @@ def save_haptic(path: Path | str, state: dict, params: dict, n_channels: int, in
 
 def read_haptic(path: Path | str) -> dict:
     """The saved payload of a phase-2 model.pt (tensors and plain values only: nothing is executed)."""
-    path = Path(path)
-    try:
-        saved = torch.load(path, map_location="cpu", weights_only=True)
-    except FileNotFoundError as err:
-        raise InputError(path, "model file is missing") from err
-    except Exception as err:  # a truncated zip, a pickle with code in it, any other file
-        raise InputError(path, f"is not a phase-2 model file ({type(err).__name__}: {str(err)[:200]})") from err
-    if not isinstance(saved, dict) or not {"model", "params", "n_channels"} <= set(saved):
+    saved = load_tensors(path, "phase-2 model file")
+    if not {"model", "params", "n_channels"} <= set(saved):
         raise InputError(path, "is not a phase-2 model file (no model, params and n_channels)")
     if "info" not in saved:
         raise InputError(

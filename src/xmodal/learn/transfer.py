@@ -87,7 +87,7 @@ def transfer_latent(
         ends = data["end_step"]
         for key, steps in (("latent_end", ends), ("latent_start", ends - window_length + 1)):
             frames = frames_at(sequences_root, data["recording"], data["object"], steps, split, rate_hz)
-            artifact[key][split] = visual_latents(vision, frames)
+            artifact[key][split] = torch.from_numpy(visual_latents(vision, frames))
         log.info("%s: visual latents for %d windows", split, len(ends))
     torch.save(artifact, out_path)
     return artifact

@@ -12,6 +12,7 @@ import torch
 
 from xmodal import __version__
 from xmodal.core import targets as tg
+from xmodal.core.artifacts import load_tensors
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.learn.models.vision import VisionVAE, vae_loss
@@ -132,7 +133,7 @@ def train_vision(
 
 
 def load_vision(path) -> VisionVAE:
-    saved = torch.load(path, map_location="cpu", weights_only=True)  # tensors and plain values: nothing runs
+    saved = load_tensors(path, "phase-1 model file")
     model = VisionVAE(image_size=saved["image_size"], latent_dim=saved["params"]["latent_dim"])
     model.load_state_dict(saved["model"])
     return model.eval()

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
 
 from xmodal.core.errors import InputError
+from xmodal.core.names import OBJECT_ID, check_name
 
 GEOMETRY_SIZES = {"box": 3, "cylinder": 2, "sphere": 1}
 
@@ -76,6 +78,13 @@ class ObjectSet:
         ]
 
 
+def number(value: object, key: str, where: str) -> float:
+    """A finite number (not a boolean, not a string); an InputError naming the entry and key otherwise."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(where, f"{key} must be a finite number, got {value!r}")
+    return float(value)
+
+
 def parse_objects(raw: dict, source: str = "objects") -> ObjectSet:
     """Build an ObjectSet from the parsed YAML of an objects file, with checks that name the entry."""
     try:
@@ -83,9 +92,14 @@ def parse_objects(raw: dict, source: str = "objects") -> ObjectSet:
         entries = raw["objects"]
     except (KeyError, TypeError, AttributeError) as err:
         raise InputError(source, f"needs 'shape_classes' and 'objects' ({err})") from err
+    if not isinstance(entries, list):
+        raise InputError(source, f"'objects' must be a list, got {type(entries).__name__}")
     objects, seen = [], set()
     for i, entry in enumerate(entries):
         where = f"{source}: objects[{i}]"
+        if not isinstance(entry, dict):
+            raise InputError(where, f"must be a mapping, got {entry!r}")
+        check_name(entry.get("id"), "object id", where, OBJECT_ID)  # ids become folder names
         if entry.get("id") in seen:
             raise InputError(where, f"duplicate object id {entry.get('id')!r}")
         if entry.get("shape") not in classes:
@@ -93,7 +107,7 @@ def parse_objects(raw: dict, source: str = "objects") -> ObjectSet:
         geometry = entry.get("geometry")
         if geometry not in GEOMETRY_SIZES:
             raise InputError(where, f"geometry {geometry!r} is not one of {sorted(GEOMETRY_SIZES)}")
-        size = tuple(float(s) for s in entry.get("size_mm", ()))
+        size = tuple(number(s, "size_mm", where) for s in entry.get("size_mm", ()))
         if len(size) != GEOMETRY_SIZES[geometry] or min(size, default=0) <= 0:
             raise InputError(where, f"size_mm for a {geometry} needs {GEOMETRY_SIZES[geometry]} positive values")
         if geometry != "sphere" and size[0] < size[1]:
@@ -107,8 +121,8 @@ def parse_objects(raw: dict, source: str = "objects") -> ObjectSet:
                 shape_label=classes[entry["shape"]],
                 geometry=geometry,
                 size_mm=size,
-                mass_g=float(entry["mass_g"]),
-                friction=float(entry.get("friction", 0.4)),
+                mass_g=number(entry.get("mass_g"), "mass_g", where),
+                friction=number(entry.get("friction", 0.4), "friction", where),
             )
         )
     return ObjectSet(classes, tuple(objects))

@@ -1,0 +1,38 @@
+"""Config overrides from the command line get the schema's types; NaN and infinity are refused."""
+
+import math
+
+import pytest
+import yaml
+
+from helpers.workflow import REPO
+from xmodal.config import check_finite, typed_overrides
+from xmodal.core.errors import InputError
+
+SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+
+
+def test_nested_command_line_strings_become_the_numbers_the_schema_wants():
+    # what `--config windows='{length: 100, stride: 50}' learning='{phase1: {alpha: 0.5}}'` gives Snakemake
+    given = {
+        "windows": {"length": "100", "stride": "50"},
+        "learning": {"phase1": {"alpha": "0.5", "patience": "null"}},
+        "include_ablations_in_paper": "true",
+        "dataset": "twin",
+    }
+    typed = typed_overrides(given, SCHEMA)
+    assert typed["windows"] == {"length": 100, "stride": 50}
+    assert typed["learning"]["phase1"] == {"alpha": 0.5, "patience": None}
+    assert typed["include_ablations_in_paper"] is True and typed["dataset"] == "twin"
+
+
+@pytest.mark.parametrize("value", ["100.5", "many", "true"])
+def test_a_string_that_is_not_the_wanted_type_is_left_for_the_schema_to_refuse(value):
+    assert typed_overrides({"windows": {"length": value}}, SCHEMA)["windows"]["length"] == value
+
+
+def test_nan_and_infinity_are_refused_naming_the_key():
+    check_finite({"learning": {"phase1": {"alpha": 0.25}}})
+    for bad in (math.nan, math.inf):
+        with pytest.raises(InputError, match="learning.phase1.alpha"):
+            check_finite({"learning": {"phase1": {"alpha": bad}}})
