@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from helpers.workflow import REPO
-from xmodal.config import check_finite, typed_overrides
+from xmodal.config import check_finite_config, typed_overrides
 from xmodal.core.errors import InputError
 
 SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
@@ -32,7 +32,7 @@ def test_a_string_that_is_not_the_wanted_type_is_left_for_the_schema_to_refuse(v
 
 
 def test_nan_and_infinity_are_refused_naming_the_key():
-    check_finite({"learning": {"phase1": {"alpha": 0.25}}})
+    check_finite_config({"learning": {"phase1": {"alpha": 0.25}}})
     for bad in (math.nan, math.inf):
         with pytest.raises(InputError, match="learning.phase1.alpha"):
-            check_finite({"learning": {"phase1": {"alpha": bad}}})
+            check_finite_config({"learning": {"phase1": {"alpha": bad}}})

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import yaml
 
-from xmodal.core.errors import InputError
+from xmodal.core.errors import InputError, check_finite
 from xmodal.learn.experiments import check_experiments
 from xmodal.raw.format import sequence_shard, snapshot_shard
 from xmodal.raw.metadata import read_metadata
@@ -52,16 +51,10 @@ def typed_overrides(value, schema: dict, root: dict | None = None):
     return value
 
 
-def check_finite(value, key: str = "config") -> None:
+def check_finite_config(config: dict) -> None:
     """NaN and infinity are never meant: JSON schema lets them through as numbers, so refuse them here."""
-    if isinstance(value, dict):
-        for k, v in value.items():
-            check_finite(v, f"{key}.{k}" if key != "config" else f"config: {k}")
-    elif isinstance(value, list):
-        for i, v in enumerate(value):
-            check_finite(v, f"{key}[{i}]")
-    elif isinstance(value, float) and not math.isfinite(value):
-        raise InputError(key, f"{value} is not a finite number")
+    for key, value in config.items():
+        check_finite(value, key, "config")
 
 
 def _types(schema: dict) -> set[str]:

@@ -149,7 +149,10 @@ def test_frame_without_the_object(raw_copy, tmp_path):
     image[:] = (80, 150, 200)  # wood-coloured, no blue blob
     cv2.imwrite(str(frame), image)
     err = expect_failure(
-        raw_copy, tmp_path, r"no object found in 1 frame\(s\)", lambda: label(raw_copy, tmp_path / "out.parquet")
+        raw_copy,
+        tmp_path,
+        r"1 frame\(s\) cannot be labelled: .*\(no object found\)",
+        lambda: label(raw_copy, tmp_path / "out.parquet"),
     )
     assert err.where == str(frame)
 
@@ -187,3 +190,36 @@ def test_sequence_shorter_than_a_window(raw_copy, tmp_path):
     assert info.value.where == signals["source"].iloc[0]
     assert not out.exists()
     assert len(labels) == 60
+
+
+def rewrite_frames_index(root, change):
+    path = recording(root) / "frames.csv"
+    change(pd.read_csv(path)).to_csv(path, index=False)
+    return path
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda f: f.assign(time_s=f["time_s"].astype(str) + "s"), "column 'time_s' is not numeric"),
+        (lambda f: f.assign(time_s=f["time_s"].where(f.index != 4, float("nan"))), "NaN or infinite"),
+        (lambda f: f.assign(file=f["file"].where(f.index != 2, "../../../../dataset.yaml")), "would lie outside"),
+        (lambda f: f.assign(file=f["file"].where(f.index != 2, "/etc/hostname")), "must be a path relative"),
+    ],
+)
+def test_a_bad_frames_table_names_the_file(raw_copy, tmp_path, change, message):
+    index = rewrite_frames_index(raw_copy, change)
+    assert expect_failure(raw_copy, tmp_path, message).where == str(index)
+
+
+@pytest.mark.parametrize("kind", ["link loop", "dangling link", "stray file"])
+def test_an_unreadable_recording_is_never_skipped(raw_copy, tmp_path, kind):
+    shard = sequence_shard(raw_copy, "train", OBJ)
+    entry = shard / "train-extra-001"
+    if kind == "link loop":
+        entry.symlink_to(entry)
+    elif kind == "dangling link":
+        entry.symlink_to(shard / "nowhere")
+    else:
+        entry.write_text("not a folder")
+    assert expect_failure(raw_copy, tmp_path, "recording folder").where == str(entry)

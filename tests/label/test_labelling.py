@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from xmodal.label.audit import angle_error_deg
-from xmodal.label.labelling import label_image, label_snapshots
+from xmodal.label.labelling import UnlabelledFrame, label_image, label_snapshots
 from xmodal.raw.format import snapshot_shard
 from xmodal.raw.metadata import Camera, DatasetObject, read_metadata
 
@@ -37,7 +37,28 @@ def test_drawn_rectangle_is_labelled_at_its_place_and_angle():
 
 
 def test_image_without_object_is_not_labelled():
-    assert label_image(np.full((96, 96, 3), 180, np.uint8), PRISM, CAMERA, PARAMS) is None
+    with pytest.raises(UnlabelledFrame, match="no object found"):
+        label_image(np.full((96, 96, 3), 180, np.uint8), PRISM, CAMERA, PARAMS)
+
+
+def blue(image: np.ndarray, x: int, y: int, w: int, h: int) -> np.ndarray:
+    image = image.copy()
+    image[y : y + h, x : x + w] = (20, 40, 200)
+    return image
+
+
+@pytest.mark.parametrize(
+    "image, reason",
+    [
+        (np.full((64, 96, 3), 180, np.uint8), "frame is 96x64 px, the camera is 96x96"),
+        (np.full((96, 96, 3), (20, 40, 200), np.uint8), "touches the image border"),  # an entirely blue frame
+        (blue(blue(np.full((96, 96, 3), 180, np.uint8), 20, 20, 12, 6), 60, 60, 12, 6), "2 blobs"),
+        (blue(np.full((96, 96, 3), 180, np.uint8), 30, 30, 7, 7), "times the object's footprint"),
+    ],
+)
+def test_implausible_frames_get_no_label_and_a_reason(image, reason):
+    with pytest.raises(UnlabelledFrame, match=reason):
+        label_image(image, PRISM, CAMERA, PARAMS)
 
 
 def test_twin_snapshot_labels_match_truth(tiny_raw, tmp_path):

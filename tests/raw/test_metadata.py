@@ -42,9 +42,15 @@ def test_the_twin_metadata_reads_back(tiny_raw):
     "change, message",
     [
         (lambda m: m.pop("camera"), "lacks the key 'camera'"),
-        (lambda m: m.update(rate_hz=-5), "'rate_hz' must be a positive number"),
-        (lambda m: m["objects"][0].pop("geometry"), "objects[0] needs id, geometry, size_mm and shape_label"),
         (lambda m: m.update(format_version=7), "format_version 7 is not 1"),
+        (lambda m: m.update(rate_hz=-5), "rate_hz: -5 is less than or equal to the minimum of 0"),
+        (lambda m: m.update(frame_rate_hz=True), "frame_rate_hz: True is not of type 'number'"),  # not 1 Hz
+        (lambda m: m["objects"][0].pop("geometry"), "objects.0: 'geometry' is a required property"),
+        (lambda m: m["objects"][0].update(id="../x"), "objects.0.id: '../x' does not match"),
+        (lambda m: m["camera"].update(width_px="96"), "camera.width_px: '96' is not of type 'integer'"),
+        (lambda m: m["camera"].update(fovy_deg=0), "camera.fovy_deg: 0 is less than or equal to the minimum of 0"),
+        (lambda m: m.update(channels=None), "channels: None is not of type 'array'"),
+        (lambda m: m["box"].update(inner_mm=[87.4, float("nan"), 57.4]), "box.inner_mm[1]: nan is not a finite number"),
     ],
 )
 def test_malformed_metadata_names_the_file_and_key(tiny_raw, tmp_path, change, message):

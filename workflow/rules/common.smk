@@ -8,7 +8,7 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import check_config, check_data_source, check_finite, selected_objects, typed_overrides  # noqa: E402
+from xmodal.config import check_config, check_data_source, check_finite_config, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
@@ -23,7 +23,7 @@ with open(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml") as han
 config.update(typed_overrides(config, CONFIG_SCHEMA))
 validate(config, "../schemas/config.schema.yaml")
 try:
-    check_finite(config)
+    check_finite_config(config)
 except InputError as err:
     raise WorkflowError(f"invalid configuration: {err}") from None
 with open(config["data"]["objects_file"]) as handle:

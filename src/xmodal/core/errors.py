@@ -1,5 +1,7 @@
 """The one exception type for bad user input: it always names the file or key at fault."""
 
+import math
+
 
 class InputError(Exception):
     """Bad recording, image, metadata or config. The message names the culprit and the problem."""
@@ -8,3 +10,15 @@ class InputError(Exception):
         self.where = str(where)
         self.problem = problem
         super().__init__(f"{self.where}: {problem}")
+
+
+def check_finite(value: object, key: str, where: object) -> None:
+    """NaN and infinity are never meant as values (YAML and JSON schema let them through): refuse them."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            check_finite(v, f"{key}.{k}", where)
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            check_finite(v, f"{key}[{i}]", where)
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise InputError(where, f"{key}: {value} is not a finite number")

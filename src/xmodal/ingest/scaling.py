@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import math
 from pathlib import Path
 
@@ -12,15 +13,15 @@ import pandas as pd
 from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.core.errors import InputError
 
+log = logging.getLogger("xmodal.ingest.scaling")
+SPIKE_SHARE = 0.02
+
 
 def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float, high: float) -> dict:
     """Per-channel min and max over the training split only; saved for every later stage."""
-    mins, maxs = None, None
-    for path in train_paths:
-        values = pd.read_parquet(path, columns=CHANNEL_NAMES).to_numpy()
-        lo, hi = values.min(axis=0), values.max(axis=0)
-        mins = lo if mins is None else np.minimum(mins, lo)
-        maxs = hi if maxs is None else np.maximum(maxs, hi)
+    values = np.concatenate([pd.read_parquet(path, columns=CHANNEL_NAMES).to_numpy() for path in train_paths])
+    mins, maxs = values.min(axis=0), values.max(axis=0)
+    warn_about_ranges(values, mins, maxs)
     scalers = {
         "low": low,
         "high": high,
@@ -28,6 +29,28 @@ def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float,
     }
     Path(out_path).write_text(json.dumps(scalers, indent=2))
     return scalers
+
+
+def warn_about_ranges(values: np.ndarray, mins: np.ndarray, maxs: np.ndarray) -> list[str]:
+    """Log the channels whose training range is degenerate; the scaling itself stays the paper's min-max.
+
+    A constant channel maps to `low` everywhere (it carries nothing). A channel whose central 98 % of
+    samples spans under 2 % of its full range is dominated by a few spikes: min-max then squeezes
+    everything else into a sliver near one end, so the log names it for the user to inspect.
+    """
+    warned = []
+    central = np.percentile(values, 99, axis=0) - np.percentile(values, 1, axis=0)
+    for name, lo, hi, mid in zip(CHANNEL_NAMES, mins, maxs, central):
+        if hi <= lo:
+            warned.append(f"channel {name} is constant ({lo:g}) over the training split: it will read {name} = low")
+        elif mid < SPIKE_SHARE * (hi - lo):
+            warned.append(
+                f"channel {name}: 98 % of the training samples span {mid:.3g} of its range {hi - lo:.3g} "
+                f"(a few spikes set the min-max scaling)"
+            )
+    for message in warned:
+        log.warning(message)
+    return warned
 
 
 def load_scalers(path: Path | str) -> dict:

@@ -12,6 +12,7 @@ import pyarrow.parquet as pq
 
 from xmodal.core.channels import CHANNEL_NAMES, CHANNELS, TIME_COLUMN
 from xmodal.core.errors import InputError
+from xmodal.core.names import inside
 from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.ingest.signals")
@@ -94,18 +95,32 @@ def validate_frames_index(rec_dir: Path) -> None:
         raise InputError(index_path, f"cannot read the frame index ({err})") from err
     if not {"file", "time_s"} <= set(index.columns) or index.empty:
         raise InputError(index_path, "needs columns 'file' and 'time_s' and at least one frame")
-    if (np.diff(index["time_s"].to_numpy()) <= 0).any():
-        raise InputError(index_path, "frame timestamps are not strictly increasing")
-    if not pd.api.types.is_numeric_dtype(index["time_s"]):
+    times = index["time_s"]
+    if not pd.api.types.is_numeric_dtype(times) or pd.api.types.is_bool_dtype(times):
         raise InputError(index_path, "column 'time_s' is not numeric")
+    if not np.isfinite(times.to_numpy(dtype=float)).all():
+        raise InputError(index_path, "column 'time_s' holds NaN or infinite times")
+    if (np.diff(times.to_numpy()) <= 0).any():
+        raise InputError(index_path, "frame timestamps are not strictly increasing")
     for name in index["file"]:
-        if not (rec_dir / name).is_file():
-            raise InputError(rec_dir / name, "frame listed in frames.csv does not exist")
+        if not isinstance(name, str) or Path(name).is_absolute():
+            raise InputError(index_path, f"frame file {name!r} must be a path relative to the recording")
+        frame = inside(rec_dir, rec_dir / name, index_path)  # a frames table names files of its own recording
+        if not frame.is_file():
+            raise InputError(frame, "frame listed in frames.csv does not exist")
 
 
 def recordings_in(shard: Path | str) -> list[Path]:
     shard = Path(shard)
-    recs = sorted(p for p in shard.iterdir() if p.is_dir()) if shard.is_dir() else []
+    entries = sorted(p for p in shard.iterdir() if not p.name.startswith(".")) if shard.is_dir() else []
+    for entry in entries:  # never skip a recording silently: a file, a dangling link or a link loop is an error
+        try:
+            is_folder = entry.is_dir() and entry.resolve(strict=True).is_dir()
+        except (OSError, RuntimeError) as err:
+            raise InputError(entry, f"cannot be read as a recording folder ({err})") from err
+        if not is_folder:
+            raise InputError(entry, "is not a recording folder (a shard holds one folder per recording)")
+    recs = entries
     if not recs:
         raise InputError(shard, "no recordings in this folder")
     return recs

@@ -16,6 +16,8 @@ from xmodal.raw.metadata import Camera, DatasetMetadata, DatasetObject
 
 log = logging.getLogger("xmodal.label.labelling")
 LABEL_COLUMNS = ["x_mm", "y_mm", "theta_deg", "sin2t", "cos2t", "shape_label"]
+# blob area / footprint: 0.78-1.07 on the twin (perspective, shading); far outside is not this object
+AREA_RATIO = (0.5, 1.6)
 
 
 def object_mask(rgb: np.ndarray, lower, upper) -> np.ndarray:
@@ -23,24 +25,42 @@ def object_mask(rgb: np.ndarray, lower, upper) -> np.ndarray:
     return cv2.inRange(hsv, np.array(lower, np.uint8), np.array(upper, np.uint8))
 
 
-def label_image(rgb: np.ndarray, obj: DatasetObject, camera: Camera, params: dict) -> dict | None:
-    """Label one frame; None when no blob of at least min_area_px is found.
+class UnlabelledFrame(Exception):
+    """A frame that yields no trustworthy label; the message says why."""
+
+
+def label_image(rgb: np.ndarray, obj: DatasetObject, camera: Camera, params: dict) -> dict:
+    """Label one frame, or raise UnlabelledFrame with the reason it cannot be labelled.
 
     The blob centroid is back-projected onto the plane through the object's centre (half its
     resting height), which removes the parallax of tall objects. The long edge is the long side of
-    the minimum-area rectangle around the back-projected outline; spheres get (0, 0).
+    the minimum-area rectangle around the back-projected outline; spheres get (0, 0). A label is only
+    given when it is plausible: the frame has the camera's size, exactly one blob has the object's
+    colour, it does not touch the image border, and its area fits the object's footprint.
     """
+    want = (camera.height_px, camera.width_px, 3)
+    if rgb.shape != want:
+        raise UnlabelledFrame(f"frame is {rgb.shape[1]}x{rgb.shape[0]} px, the camera is {want[1]}x{want[0]}")
     mask = object_mask(rgb, params["hsv_lower"], params["hsv_upper"])
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    if not contours:
-        return None
-    blob = max(contours, key=cv2.contourArea)
-    area = cv2.contourArea(blob)
-    if area < params["min_area_px"]:
-        return None
+    blobs = [c for c in contours if cv2.contourArea(c) >= params["min_area_px"]]
+    if not blobs:
+        raise UnlabelledFrame("no object found")
+    if len(blobs) > 1:
+        raise UnlabelledFrame(f"{len(blobs)} blobs of the object's colour, expected one")
+    blob = blobs[0]
+    x, y, w, h = cv2.boundingRect(blob)
+    if x == 0 or y == 0 or x + w == camera.width_px or y + h == camera.height_px:
+        raise UnlabelledFrame("the object touches the image border (partly out of view?)")
     filled = np.zeros_like(mask)
     cv2.drawContours(filled, [blob], -1, 255, thickness=cv2.FILLED)
     m = cv2.moments(filled & mask, binaryImage=True)
+    ratio = m["m00"] / footprint_px(obj, camera)
+    if not AREA_RATIO[0] <= ratio <= AREA_RATIO[1]:
+        raise UnlabelledFrame(
+            f"blob of {m['m00']:.0f} px is {ratio:.2f} times the object's footprint "
+            f"(expected {AREA_RATIO[0]}-{AREA_RATIO[1]})"
+        )
     plane = obj.height_mm / 2
     centre = camera.to_box(np.array([m["m10"] / m["m00"], m["m01"] / m["m00"]]), plane)[0]
     label = {"x_mm": centre[0], "y_mm": centre[1], "area_px": float(m["m00"]), "shape_label": float(obj.shape_label)}
@@ -52,22 +72,29 @@ def label_image(rgb: np.ndarray, obj: DatasetObject, camera: Camera, params: dic
     return {**label, "theta_deg": theta, "sin2t": np.sin(np.radians(2 * theta)), "cos2t": np.cos(np.radians(2 * theta))}
 
 
-def _label_files(files: list[Path], obj: DatasetObject, camera: Camera, params: dict) -> tuple[list[dict], list[Path]]:
-    rows, missing = [], []
+def footprint_px(obj: DatasetObject, camera: Camera) -> float:
+    """Area in pixels of the object's outline seen from above, at the height of its top face."""
+    size = obj.size_mm
+    area_mm2 = np.pi * size[0] ** 2 / 4 if obj.is_sphere else size[0] * size[1]
+    return area_mm2 * (camera.focal_px / (camera.height_mm - obj.height_mm)) ** 2
+
+
+def _label_files(files: list[Path], obj: DatasetObject, camera: Camera, params: dict) -> tuple[list[dict], list]:
+    rows, failed = [], []
     for path in files:
-        label = label_image(read_image(path), obj, camera, params)
-        if label is None:
-            missing.append(path)
-        else:
-            rows.append(label)
-    return rows, missing
+        try:
+            rows.append(label_image(read_image(path), obj, camera, params))
+        except UnlabelledFrame as reason:
+            failed.append((path, str(reason)))
+    return rows, failed
 
 
-def _fail_on_missing(missing: list[Path]) -> None:
-    if missing:
-        shown = ", ".join(str(p) for p in missing[:20])
-        more = f" and {len(missing) - 20} more" if len(missing) > 20 else ""
-        raise InputError(missing[0], f"no object found in {len(missing)} frame(s): {shown}{more}")
+def _fail_on_missing(failed: list) -> None:
+    """Every frame needs a label (windows interpolate between them): name the frames that have none, and why."""
+    if failed:
+        shown = ", ".join(f"{p} ({reason})" for p, reason in failed[:10])
+        more = f" and {len(failed) - 10} more" if len(failed) > 10 else ""
+        raise InputError(failed[0][0], f"{len(failed)} frame(s) cannot be labelled: {shown}{more}")
 
 
 def label_frames(

@@ -7,13 +7,16 @@ by id, and the shape classes.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 
+import jsonschema
 import numpy as np
 import yaml
 
-from xmodal.core.errors import InputError
+from xmodal.core.errors import InputError, check_finite
 from xmodal.core.targets import shape_names
 from xmodal.raw.format import FORMAT_VERSION
 from xmodal.raw.objects import resting_height_mm
@@ -133,26 +136,27 @@ class DatasetMetadata:
         return shape_names(self.shape_classes)
 
 
+@functools.cache
+def _validator() -> jsonschema.Draft202012Validator:
+    schema = yaml.safe_load(resources.files(__package__).joinpath("dataset.schema.yaml").read_text())
+    return jsonschema.Draft202012Validator(schema)
+
+
 def _check(path: Path, meta: object) -> dict:
+    """dataset.yaml against its schema; the first problem is an InputError naming the key."""
     if not isinstance(meta, dict):
         raise InputError(path, "dataset metadata must be a mapping")
-    for key in METADATA_KEYS:
+    for key in METADATA_KEYS:  # the most common problem, in the words the docs use
         if key not in meta:
             raise InputError(path, f"metadata lacks the key '{key}'")
     if meta["format_version"] != FORMAT_VERSION:
         raise InputError(path, f"format_version {meta['format_version']!r} is not {FORMAT_VERSION}")
-    for key in ("rate_hz", "frame_rate_hz"):
-        if not isinstance(meta[key], (int, float)) or meta[key] <= 0:
-            raise InputError(path, f"'{key}' must be a positive number, got {meta[key]!r}")
-    for key, fields in (("camera", CAMERA_FIELDS), ("box", ("inner_mm",))):
-        if not isinstance(meta[key], dict) or any(f not in meta[key] for f in fields):
-            raise InputError(path, f"'{key}' needs {list(fields)}")
-    for i, obj in enumerate(meta["objects"] or []):
-        if not isinstance(obj, dict) or not {"id", "geometry", "size_mm", "shape_label"} <= set(obj):
-            raise InputError(path, f"objects[{i}] needs id, geometry, size_mm and shape_label")
-    for i, ch in enumerate(meta["channels"]):
-        if not isinstance(ch, dict) or not {"name", "unit", "group"} <= set(ch):
-            raise InputError(path, f"channels[{i}] needs name, unit and group")
+    error = jsonschema.exceptions.best_match(_validator().iter_errors(meta))
+    if error is not None:
+        where = ".".join(str(p) for p in error.absolute_path) or "dataset.yaml"
+        raise InputError(path, f"{where}: {error.message}")
+    for key, value in meta.items():
+        check_finite(value, key, path)
     return meta
 
 
