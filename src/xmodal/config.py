@@ -7,6 +7,7 @@ from pathlib import Path
 import yaml
 
 from xmodal.core.errors import InputError, check_finite
+from xmodal.core.yamlfile import expanded_size
 from xmodal.learn.experiments import check_experiments
 from xmodal.raw.format import sequence_shard, snapshot_shard
 from xmodal.raw.metadata import read_metadata
@@ -49,6 +50,15 @@ def typed_overrides(value, schema: dict, root: dict | None = None):
         if isinstance(parsed, list | dict) and _types(schema) & {"array", "object"}:
             return typed_overrides(parsed, schema, root)
     return value
+
+
+MAX_CONFIG_VALUES = 100_000
+
+
+def check_config_size(config: dict) -> None:
+    """A config whose YAML aliases expand to an enormous tree would hang validation: refuse it first."""
+    if expanded_size(config, MAX_CONFIG_VALUES) > MAX_CONFIG_VALUES:
+        raise InputError("config", f"expands to more than {MAX_CONFIG_VALUES} values (YAML aliases?)")
 
 
 def check_finite_config(config: dict) -> None:

@@ -107,7 +107,9 @@ def test_malformed_metadata(raw_copy, tmp_path):
     (raw_copy / "dataset.yaml").write_text(yaml.safe_dump(meta))
     expect_failure(raw_copy, tmp_path, "lacks the key 'rate_hz'", lambda: read_metadata(raw_copy / "dataset.yaml"))
     (raw_copy / "dataset.yaml").write_text("rate_hz: [unclosed")
-    expect_failure(raw_copy, tmp_path, "cannot read dataset metadata", lambda: read_metadata(raw_copy / "dataset.yaml"))
+    expect_failure(
+        raw_copy, tmp_path, "cannot read the dataset metadata", lambda: read_metadata(raw_copy / "dataset.yaml")
+    )
 
 
 def test_metadata_channel_with_wrong_unit(raw_copy, tmp_path):

@@ -36,8 +36,8 @@ def evaluated(value, attempt: int = 1):
 def planned_resources(output: str) -> list[tuple[str, dict[str, str]]]:
     """(rule, resources) of every job in a dry run's listing."""
     jobs = []
-    for block in re.split(r"\n(?=(?:local)?rule \w+:\n)", output):
-        head = re.match(r"(?:local)?rule (\w+):\n", block)
+    for block in re.split(r"\n(?=(?:local)?(?:rule|checkpoint) \w+:\n)", output):
+        head = re.match(r"(?:local)?(?:rule|checkpoint) (\w+):\n", block)
         if not head:
             continue
         line = re.search(r"^\s+resources: (.*)$", block, re.M)

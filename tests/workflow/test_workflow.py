@@ -193,6 +193,15 @@ def test_path_source_reads_an_existing_folder_without_the_twin(quick_run, tmp_pa
     )
 
 
+def test_a_config_alias_bomb_fails_fast(workdir, tmp_path):
+    from core.test_yamlfile import alias_bomb
+
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text(alias_bomb())
+    result = snakemake(workdir, "-n", "--configfile", str(bomb), timeout=120)
+    assert result.returncode != 0 and "expands to more than" in result.stdout + result.stderr
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("module", ["evaluate/summary.py", "learn/models/haptic.py", "ingest/scaling.py"])
 def test_editing_a_module_reruns_exactly_its_consumers(quick_run, module):
@@ -214,7 +223,9 @@ def test_editing_a_module_reruns_exactly_its_consumers(quick_run, module):
         path.write_bytes(source)
         os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))
     assert result.returncode == 0, result.stderr
-    jobs = re.findall(r"^rule (\w+):\n(.*?)(?=^\S|\Z)", result.stdout + result.stderr, re.S | re.M)
+    jobs = re.findall(
+        r"^(?:local)?(?:rule|checkpoint) (\w+):\n(.*?)(?=^\S|\Z)", result.stdout + result.stderr, re.S | re.M
+    )
     reasons = [(rule, block.split("reason:")[-1].split("\n")[0]) for rule, block in jobs]
     # every consumer reruns; a job that does not import the module reruns only because an upstream job does
     # (Snakemake then names that reason alone, so a consumer downstream of another one may too)
@@ -224,6 +235,32 @@ def test_editing_a_module_reruns_exactly_its_consumers(quick_run, module):
             assert rule in consumers, (rule, reason)
         else:
             assert "updated by another job" in reason, (rule, reason)
+
+
+@pytest.mark.slow
+def test_editing_a_recording_file_in_place_reruns_what_reads_it(quick_run):
+    """A recording is a folder whose own time does not change: its files are inputs one by one."""
+    import cv2
+
+    workdir = quick_run[0]
+    frame = workdir / "data/raw/twin-quick/sequences/train/prism_wood/train-prism_wood-000/frames/0003.png"
+    source, stat = frame.read_bytes(), frame.stat()
+    try:
+        image = cv2.imread(str(frame))
+        image[5, 5] = 255 - image[5, 5]  # one pixel: same labels, different file
+        cv2.imwrite(str(frame), image)
+        result = snakemake(workdir, "all", "ablations", "-n", "--configfile", "config/quick.yaml")
+    finally:
+        frame.write_bytes(source)
+        os.utime(frame, ns=(stat.st_atime_ns, stat.st_mtime_ns))
+    assert result.returncode == 0, result.stderr
+    output = result.stdout + result.stderr
+    blocks = re.findall(r"^(?:local)?(?:rule|checkpoint) (\w+):\n(.*?)(?=^\S|\Z)", output, re.S | re.M)
+    edited = [rule for rule, block in blocks if "0003.png" in block.split("reason:")[-1].split("\n")[0]]
+    assert sorted(edited) == ["ingest_sequences", "label_frames"], edited
+    jobs = planned_jobs(output)
+    assert jobs["ingest_sequences"] == 1 and jobs["label_frames"] == 1
+    assert not {"simulate_sequences", "simulate_snapshots", "label_snapshots", "train_vision"} & set(jobs)
 
 
 @pytest.mark.slow

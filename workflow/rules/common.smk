@@ -8,7 +8,7 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import check_config, check_data_source, check_finite_config, selected_objects, typed_overrides  # noqa: E402
+from xmodal.config import check_config, check_config_size, check_data_source, check_finite_config, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
@@ -19,6 +19,10 @@ from xmodal.sharing import manifest_problems  # noqa: E402
 
 with open(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml") as handle:
     CONFIG_SCHEMA = yaml.safe_load(handle)
+try:
+    check_config_size(config)
+except InputError as err:
+    raise WorkflowError(f"invalid configuration: {err}") from None
 # nested --config values arrive as strings: give them the types the schema asks for, then validate
 config.update(typed_overrides(config, CONFIG_SCHEMA))
 validate(config, "../schemas/config.schema.yaml")
@@ -79,6 +83,22 @@ def sequence_folders(splits=SEQUENCE_SPLITS):
 
 
 SNAPSHOT_FOLDERS = [f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS]
+
+
+def shard_files(kind):
+    """Input function: every file of one raw shard, so that editing a file in place reruns the jobs that
+    read it (a folder's own time does not change when a file in it does). The shards the pipeline
+    writes itself (the twin, a DVC pull) are checkpoints, listed once they exist."""
+
+    def files(w):
+        if SOURCE == "simulate":
+            getattr(checkpoints, f"simulate_{kind}").get(split=w.split, object=w.object)
+        elif SOURCE == "dvc":
+            checkpoints.pull_dataset.get()
+        folder = Path(RAW) / kind / w.split / w.object
+        return sorted(str(p) for p in folder.rglob("*") if p.is_file() and p.name != ".snakemake_timestamp")
+
+    return files
 
 
 def code(rule):

@@ -15,7 +15,7 @@ if SOURCE == "dvc":
         pull_dataset,
 
 
-    rule pull_dataset:
+    checkpoint pull_dataset:
         input:
             pointer=f"{RAW}.dvc",
         output:

@@ -5,6 +5,7 @@ rule ingest_sequences:
     input:
         code=code("ingest_sequences"),
         shard=f"{RAW}/sequences/{{split}}/{{object}}",
+        files=shard_files("sequences"),
         metadata=f"{RAW}/dataset.yaml",
     output:
         f"{INTERIM}/signals/{{split}}/{{object}}.parquet",

@@ -5,6 +5,7 @@ rule label_frames:
     input:
         code=code("label_frames"),
         shard=f"{RAW}/sequences/{{split}}/{{object}}",
+        files=shard_files("sequences"),
         metadata=f"{RAW}/dataset.yaml",
     output:
         f"{INTERIM}/labels/{{split}}/{{object}}.parquet",
@@ -24,6 +25,7 @@ rule label_snapshots:
     input:
         code=code("label_snapshots"),
         shard=f"{RAW}/snapshots/{{split}}/{{object}}",
+        files=shard_files("snapshots"),
         metadata=f"{RAW}/dataset.yaml",
     output:
         f"{INTERIM}/snapshot_labels/{{split}}/{{object}}.parquet",

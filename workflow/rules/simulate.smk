@@ -20,7 +20,8 @@ rule describe_dataset:
         "../scripts/describe_dataset.py"
 
 
-rule simulate_sequences:
+# checkpoints: the jobs that read a shard list its files once it exists (common.smk, shard_files)
+checkpoint simulate_sequences:
     input:
         code=code("simulate_sequences"),
         objects=config["data"]["objects_file"],
@@ -42,7 +43,7 @@ rule simulate_sequences:
         "../scripts/simulate_sequences.py"
 
 
-rule simulate_snapshots:
+checkpoint simulate_snapshots:
     input:
         code=code("simulate_snapshots"),
         objects=config["data"]["objects_file"],

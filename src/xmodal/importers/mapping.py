@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.core.errors import InputError
+from xmodal.core.yamlfile import LimitedLoader, read_yaml
 
 CAMERA_KEYS = ("model", "width_px", "height_px", "fovy_deg", "height_mm")
 DEFAULT_MAX_GAP_S = 0.1  # a sensor silent for longer than this would be interpolated across: refuse it
@@ -20,7 +21,7 @@ DEFAULT_MAX_GAP_S = 0.1  # a sensor silent for longer than this would be interpo
 # --- YAML and key checks ---------------------------------------------------------------------
 
 
-class _StrictLoader(yaml.SafeLoader):
+class _StrictLoader(LimitedLoader):
     """SafeLoader that refuses duplicate keys: a channel listed twice must not silently win."""
 
 
@@ -41,10 +42,7 @@ _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _m
 
 
 def load_yaml(path: Path) -> dict:
-    try:
-        raw = yaml.load(path.read_text(), Loader=_StrictLoader)
-    except (OSError, yaml.YAMLError) as err:
-        raise InputError(path, f"cannot read the YAML file ({err})") from err
+    raw = read_yaml(path, "YAML file", _StrictLoader)
     if not isinstance(raw, dict):
         raise InputError(path, "must be a YAML mapping")
     return raw

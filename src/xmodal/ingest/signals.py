@@ -91,7 +91,7 @@ def validate_frames_index(rec_dir: Path) -> None:
     index_path = rec_dir / "frames.csv"
     try:
         index = pd.read_csv(index_path)
-    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+    except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
         raise InputError(index_path, f"cannot read the frame index ({err})") from err
     if not {"file", "time_s"} <= set(index.columns) or index.empty:
         raise InputError(index_path, "needs columns 'file' and 'time_s' and at least one frame")

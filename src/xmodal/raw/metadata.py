@@ -18,6 +18,7 @@ import yaml
 
 from xmodal.core.errors import InputError, check_finite
 from xmodal.core.targets import shape_names
+from xmodal.core.yamlfile import read_yaml
 from xmodal.raw.format import FORMAT_VERSION
 from xmodal.raw.objects import resting_height_mm
 
@@ -162,12 +163,7 @@ def _check(path: Path, meta: object) -> dict:
 
 def read_metadata(path: Path | str) -> DatasetMetadata:
     """Parse and check dataset.yaml; malformed metadata is an InputError naming the key."""
-    path = Path(path)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise InputError(path, f"cannot read dataset metadata ({err})") from err
-    return parse_metadata(raw, path)
+    return parse_metadata(read_yaml(path, "dataset metadata"), path)
 
 
 def parse_metadata(raw: object, path: Path | str = "dataset.yaml") -> DatasetMetadata:

@@ -6,10 +6,9 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
 from xmodal.core.errors import InputError
 from xmodal.core.names import OBJECT_ID, check_name
+from xmodal.core.yamlfile import read_yaml
 
 GEOMETRY_SIZES = {"box": 3, "cylinder": 2, "sphere": 1}
 
@@ -130,8 +129,7 @@ def parse_objects(raw: dict, source: str = "objects") -> ObjectSet:
 
 def load_objects(path: str | Path) -> ObjectSet:
     path = Path(path)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise InputError(path, f"cannot read objects file ({err})") from err
+    raw = read_yaml(path, "objects file")
+    if not isinstance(raw, dict):
+        raise InputError(path, "the objects file must be a YAML mapping")
     return parse_objects(raw, str(path))
