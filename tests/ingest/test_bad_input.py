@@ -1,7 +1,5 @@
 """Every kind of bad input gets an InputError naming the file and the problem, with no partial output."""
 
-import shutil
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -142,21 +140,34 @@ def test_unreadable_frame(raw_copy, tmp_path):
     assert err.where == str(frame)
 
 
-def test_frame_without_the_object(raw_copy, tmp_path):
-    frame = recording(raw_copy) / "frames/0005.png"
-    shutil.copy(frame, tmp_path / "keep.png")
+def hide_the_object(frame) -> None:
     import cv2
 
     image = cv2.imread(str(frame))
     image[:] = (80, 150, 200)  # wood-coloured, no blue blob
     cv2.imwrite(str(frame), image)
+
+
+def test_a_frame_without_the_object_is_left_out_and_named(raw_copy, tmp_path, caplog):
+    frame = recording(raw_copy) / "frames/0005.png"
+    hide_the_object(frame)
+    with caplog.at_level("WARNING", logger="xmodal.label.labelling"):
+        table = label(raw_copy, tmp_path / "out.parquet")
+    assert "frames/0005.png" not in set(table["file"]) and len(table) == 59
+    assert f"{frame}: no label (no object found)" in caplog.text
+
+
+def test_a_recording_whose_frames_mostly_fail_is_an_error(raw_copy, tmp_path):
+    frames = sorted((recording(raw_copy) / "frames").glob("*.png"))
+    for frame in frames[:13]:  # 13 of 60: more than a fifth
+        hide_the_object(frame)
     err = expect_failure(
         raw_copy,
         tmp_path,
-        r"1 frame\(s\) cannot be labelled: .*\(no object found\)",
+        r"13 of 60 frame\(s\) cannot be labelled: .*\(no object found\)",
         lambda: label(raw_copy, tmp_path / "out.parquet"),
     )
-    assert err.where == str(frame)
+    assert err.where == str(frames[0])
 
 
 def test_snapshot_without_the_object(raw_copy, tmp_path):
@@ -225,3 +236,11 @@ def test_an_unreadable_recording_is_never_skipped(raw_copy, tmp_path, kind):
     else:
         entry.write_text("not a folder")
     assert expect_failure(raw_copy, tmp_path, "recording folder").where == str(entry)
+
+
+def test_a_recording_fewer_than_the_twin_recorded_is_an_error(raw_copy, tmp_path):
+    shard = sequence_shard(raw_copy, "train", OBJ)
+    action = lambda: ingest_shard(shard, read_metadata(raw_copy / "dataset.yaml"), tmp_path / "out.parquet", 50, 2)  # noqa: E731
+    assert expect_failure(
+        raw_copy, tmp_path, "holds 1 recording\\(s\\), the configuration records 2", action
+    ).where == str(shard)

@@ -88,6 +88,7 @@ def test_quick_configuration_end_to_end(quick_run):
     for kind in ("snapshot", "sequence frame"):
         assert audit[kind]["position_error_mm_mean"] <= 2.0
         assert audit[kind]["orientation_error_deg_mean"] <= 3.0
+        assert audit[kind]["unlabelled"] == 0  # every twin frame passes the plausibility checks
     check = json.loads((results / "data_checks/informativeness.json").read_text())
     assert 0.0 <= check["shape_accuracy"] <= 1.0 and check["position_error_mm"] > 0
     assert (results / "label_audit/label_audit.png").stat().st_size > 10_000

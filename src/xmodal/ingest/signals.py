@@ -126,15 +126,21 @@ def recordings_in(shard: Path | str) -> list[Path]:
     return recs
 
 
-def ingest_shard(shard: Path | str, meta: DatasetMetadata, out_path: Path | str, rate_hz: float) -> pd.DataFrame:
+def ingest_shard(
+    shard: Path | str, meta: DatasetMetadata, out_path: Path | str, rate_hz: float, expected: int | None = None
+) -> pd.DataFrame:
     """Validate every recording of a shard and write them, resampled, as one long Parquet table.
 
-    Whether a recording holds at least one window is checked where windows are cut: the window
-    length is an experiment parameter, and changing it must not re-run ingestion.
+    `expected`, when known (the twin's config says how many it records), must be the number of
+    recordings found. Whether a recording holds at least one window is checked where windows are
+    cut: the window length is an experiment parameter, and changing it must not re-run ingestion.
     """
     check_channels(meta)
+    recordings = recordings_in(shard)
+    if expected is not None and len(recordings) != expected:
+        raise InputError(shard, f"holds {len(recordings)} recording(s), the configuration records {expected}")
     parts = []
-    for rec in recordings_in(shard):
+    for rec in recordings:
         signals_path = rec / "signals.parquet"
         if not signals_path.is_file():
             raise InputError(signals_path, "signals file is missing")

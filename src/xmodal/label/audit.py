@@ -15,6 +15,7 @@ import seaborn as sns  # noqa: E402
 
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.plotting import save_figure  # noqa: E402
+from xmodal.ingest.signals import recordings_in  # noqa: E402
 
 
 def angle_error_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -48,6 +49,16 @@ def snapshot_errors(label_path: Path | str, shard: Path | str) -> pd.DataFrame:
     out["kind"] = "snapshot"
     out["object"] = labels["object"].to_numpy()
     return out
+
+
+def unlabelled(seq_labels: list, seq_shards: list, snap_labels: list, snap_shards: list) -> dict:
+    """How many frames and snapshots the labeller left out as implausible (labelling.MAX_UNLABELLED_SHARE)."""
+    frames = sum(len(pd.read_csv(rec / "frames.csv")) for shard in seq_shards for rec in recordings_in(shard))
+    snapshots = sum(len(list(Path(shard).glob("*.png"))) for shard in snap_shards)
+    return {
+        "frames": frames - sum(len(pd.read_parquet(p)) for p in seq_labels),
+        "snapshots": snapshots - sum(len(pd.read_parquet(p)) for p in snap_labels),
+    }
 
 
 def _errors(lab: pd.DataFrame, truth: pd.DataFrame) -> pd.DataFrame:
@@ -125,6 +136,9 @@ def audit(
     table.to_csv(table_csv, index=False)
     Path(table_md).write_text(table.to_markdown(index=False, floatfmt=".2f") + "\n")
     summary = overall(errors)
+    for kind, key in (("sequence frame", "frames"), ("snapshot", "snapshots")):
+        if kind in summary:
+            summary[kind]["unlabelled"] = unlabelled(seq_labels, seq_shards, snap_labels, snap_shards)[key]
     Path(summary_json).write_text(json.dumps(summary, indent=2))
     plot(errors, figure_stem)
     return summary

@@ -18,6 +18,7 @@ log = logging.getLogger("xmodal.label.labelling")
 LABEL_COLUMNS = ["x_mm", "y_mm", "theta_deg", "sin2t", "cos2t", "shape_label"]
 # blob area / footprint: 0.78-1.07 on the twin (perspective, shading); far outside is not this object
 AREA_RATIO = (0.5, 1.6)
+MAX_UNLABELLED_SHARE = 0.2  # an occluded or blurred frame now and then; more means a wrong set-up
 
 
 def object_mask(rgb: np.ndarray, lower, upper) -> np.ndarray:
@@ -79,22 +80,27 @@ def footprint_px(obj: DatasetObject, camera: Camera) -> float:
     return area_mm2 * (camera.focal_px / (camera.height_mm - obj.height_mm)) ** 2
 
 
-def _label_files(files: list[Path], obj: DatasetObject, camera: Camera, params: dict) -> tuple[list[dict], list]:
-    rows, failed = [], []
-    for path in files:
+def _label_files(files: list[Path], obj: DatasetObject, camera: Camera, params: dict) -> tuple[list, list, list]:
+    """(indices of the labelled files, their labels, (file, reason) of the others)."""
+    kept, rows, failed = [], [], []
+    for i, path in enumerate(files):
         try:
             rows.append(label_image(read_image(path), obj, camera, params))
+            kept.append(i)
         except UnlabelledFrame as reason:
             failed.append((path, str(reason)))
-    return rows, failed
+    return kept, rows, failed
 
 
-def _fail_on_missing(failed: list) -> None:
-    """Every frame needs a label (windows interpolate between them): name the frames that have none, and why."""
-    if failed:
+def _check_unlabelled(failed: list, total: int) -> None:
+    """A few frames without a label are dropped (windows interpolate across them), each named in the log;
+    more than MAX_UNLABELLED_SHARE of a recording or shard is an error naming the frames and why."""
+    if len(failed) > MAX_UNLABELLED_SHARE * total:
         shown = ", ".join(f"{p} ({reason})" for p, reason in failed[:10])
         more = f" and {len(failed) - 10} more" if len(failed) > 10 else ""
-        raise InputError(failed[0][0], f"{len(failed)} frame(s) cannot be labelled: {shown}{more}")
+        raise InputError(failed[0][0], f"{len(failed)} of {total} frame(s) cannot be labelled: {shown}{more}")
+    for path, reason in failed:
+        log.warning("%s: no label (%s); the frame is left out", path, reason)
 
 
 def label_frames(
@@ -103,20 +109,18 @@ def label_frames(
     """Label every camera frame of every recording in a sequence shard."""
     obj = meta.object(object_id, shard)
     camera = meta.camera
-    tables, all_missing = [], []
+    tables = []
     for rec in recordings_in(shard):
         validate_frames_index(rec)
         index = pd.read_csv(rec / "frames.csv")
-        rows, missing = _label_files([rec / f for f in index["file"]], obj, camera, params)
-        all_missing += missing
-        if not missing:
-            table = pd.DataFrame(rows)
-            table.insert(0, "time_s", index["time_s"].to_numpy())
-            table.insert(0, "file", index["file"].to_numpy())
-            table.insert(0, "recording", rec.name)
-            tables.append(table)
+        kept, rows, failed = _label_files([rec / f for f in index["file"]], obj, camera, params)
+        _check_unlabelled(failed, len(index))
+        table = pd.DataFrame(rows)
+        table.insert(0, "time_s", index["time_s"].to_numpy()[kept])
+        table.insert(0, "file", index["file"].to_numpy()[kept])
+        table.insert(0, "recording", rec.name)
+        tables.append(table)
         log.info("%s: %d frames labelled", rec.name, len(rows))
-    _fail_on_missing(all_missing)
     out = pd.concat(tables, ignore_index=True)
     Path(out_path).parent.mkdir(parents=True, exist_ok=True)
     out.to_parquet(out_path, index=False)
@@ -132,10 +136,10 @@ def label_snapshots(
     files = sorted(shard.glob("*.png"))
     if not files:
         raise InputError(shard, "no snapshot images in this folder")
-    rows, missing = _label_files(files, obj, meta.camera, params)
-    _fail_on_missing(missing)
+    kept, rows, failed = _label_files(files, obj, meta.camera, params)
+    _check_unlabelled(failed, len(files))
     out = pd.DataFrame(rows)
-    out.insert(0, "file", [f.name for f in files])
+    out.insert(0, "file", [files[i].name for i in kept])
     out.insert(0, "object", object_id)
     Path(out_path).parent.mkdir(parents=True, exist_ok=True)
     out.to_parquet(out_path, index=False)
