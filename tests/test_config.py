@@ -36,3 +36,20 @@ def test_nan_and_infinity_are_refused_naming_the_key():
     for bad in (math.nan, math.inf):
         with pytest.raises(InputError, match="learning.phase1.alpha"):
             check_finite_config({"learning": {"phase1": {"alpha": bad}}})
+
+
+@pytest.mark.parametrize(
+    "given, expected",
+    [
+        ({"learning": {"phase1": {"lr": "1e-3"}}}, 0.001),  # YAML 1.1 would keep this a string
+        ({"learning": {"phase1": {"epochs": "010"}}}, 10),  # not octal 8
+        ({"learning": {"phase1": {"epochs": "1:30"}}}, "1:30"),  # not sexagesimal 90: left for the schema
+    ],
+)
+def test_numbers_are_read_as_decimal_text(given, expected):
+    phase1 = typed_overrides(given, SCHEMA)["learning"]["phase1"]
+    assert list(phase1.values()) == [expected]
+
+
+def test_a_number_where_a_name_belongs_becomes_the_name():
+    assert typed_overrides({"dataset": 123}, SCHEMA)["dataset"] == "123"

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
+import jsonschema
 import yaml
 
 from xmodal.core.errors import InputError, check_finite
@@ -13,22 +15,22 @@ from xmodal.raw.format import sequence_shard, snapshot_shard
 from xmodal.raw.metadata import read_metadata
 from xmodal.raw.objects import ObjectSet
 
-SCALAR_TYPES = {"integer": int, "number": (int, float), "boolean": bool, "null": type(None)}
-
 
 def typed_overrides(value, schema: dict, root: dict | None = None):
-    """`value` with the strings that the schema wants as numbers, booleans or null parsed as YAML.
+    """`value` with the strings the schema wants as numbers, booleans or null given those types.
 
     `snakemake --config key='{a: 1}'` reads nested values with YAML's base loader, so every scalar
-    inside arrives as a string. A string becomes a number only where the schema asks for one and it
-    reads as exactly that; anything else is left for the schema to reject, naming the key.
+    inside arrives as a string (and a top-level `dataset=123` as an int). A value changes type only
+    where the schema asks for another one and the text spells exactly that (decimal integers, floats
+    as Python reads them, true/false, null/~); anything else is left for the schema to reject.
     """
     root = root or schema
     if "$ref" in schema:
         schema = {**_resolve(root, schema["$ref"]), **{k: v for k, v in schema.items() if k != "$ref"}}
-    for option in schema.get("oneOf", []) + schema.get("anyOf", []):
+    options = schema.get("oneOf", []) + schema.get("anyOf", [])
+    for option in options:  # the first option the converted value satisfies
         candidate = typed_overrides(value, option, root)
-        if candidate is not value:
+        if jsonschema.Draft202012Validator({**option, "$defs": root.get("$defs", {})}).is_valid(candidate):
             return candidate
     if isinstance(value, dict):
         properties, extra = schema.get("properties", {}), schema.get("additionalProperties")
@@ -38,18 +40,37 @@ def typed_overrides(value, schema: dict, root: dict | None = None):
         }
     if isinstance(value, list) and isinstance(schema.get("items"), dict):
         return [typed_overrides(v, schema["items"], root) for v in value]
-    if isinstance(value, str) and "string" not in _types(schema):
-        try:
-            parsed = yaml.safe_load(value)
-        except yaml.YAMLError:
-            return value
-        wanted = tuple(SCALAR_TYPES[t] for t in _types(schema) if t in SCALAR_TYPES)
-        is_bool = isinstance(parsed, bool)
-        if wanted and isinstance(parsed, wanted) and (is_bool == (bool in wanted)):
-            return parsed
-        if isinstance(parsed, list | dict) and _types(schema) & {"array", "object"}:
-            return typed_overrides(parsed, schema, root)
+    types = _types(schema)
+    if isinstance(value, int | float) and not isinstance(value, bool) and types == {"string"}:
+        return str(value)
+    if isinstance(value, str) and "null" in types and value.strip() in ("null", "Null", "NULL", "~"):
+        return None
+    if isinstance(value, str) and types and "string" not in types:
+        if types & {"array", "object"}:
+            try:
+                parsed = yaml.safe_load(value)
+            except yaml.YAMLError:
+                return value
+            return typed_overrides(parsed, schema, root) if isinstance(parsed, list | dict) else value
+        return _scalar(value, types)
     return value
+
+
+def _scalar(text: str, types: set[str]):
+    """`text` as the first scalar type of the schema it spells exactly; the text itself otherwise."""
+    word = text.strip()
+    if "null" in types and word in ("null", "Null", "NULL", "~"):
+        return None
+    if "boolean" in types and word in ("true", "True", "TRUE", "false", "False", "FALSE"):
+        return word.lower() == "true"
+    if types & {"integer", "number"} and re.fullmatch(r"[-+]?[0-9]+", word):
+        return int(word)
+    if "number" in types:
+        try:
+            return float(word)
+        except ValueError:
+            pass
+    return text
 
 
 MAX_CONFIG_VALUES = 100_000
@@ -57,7 +78,11 @@ MAX_CONFIG_VALUES = 100_000
 
 def check_config_size(config: dict) -> None:
     """A config whose YAML aliases expand to an enormous tree would hang validation: refuse it first."""
-    if expanded_size(config, MAX_CONFIG_VALUES) > MAX_CONFIG_VALUES:
+    try:
+        size = expanded_size(config, MAX_CONFIG_VALUES)
+    except RecursionError as err:
+        raise InputError("config", "refers to itself through a YAML alias") from err
+    if size > MAX_CONFIG_VALUES:
         raise InputError("config", f"expands to more than {MAX_CONFIG_VALUES} values (YAML aliases?)")
 
 

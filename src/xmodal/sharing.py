@@ -19,6 +19,9 @@ from xmodal.core.digests import digest
 from xmodal.core.errors import InputError
 
 CODE_GLOBS = (
+    "pyproject.toml",
+    "envs/*.yaml",
+    "src/xmodal/**/*.yaml",
     "Snakefile",
     "workflow/**/*.smk",
     "workflow/**/*.py",
@@ -33,6 +36,12 @@ def code_digests(root: Path | str) -> dict[str, str]:
     root = Path(root)
     files = sorted({p for pattern in CODE_GLOBS for p in root.glob(pattern) if p.is_file()})
     return {p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()[:12] for p in files}
+
+
+def _objects_digest(config: dict, root: Path | str) -> str | None:
+    """The objects file's content: the config only names it."""
+    path = Path(root) / config.get("data", {}).get("objects_file", "")
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:12] if path.is_file() else None
 
 
 def _commit(root: Path) -> str | None:
@@ -51,6 +60,7 @@ def manifest(config: dict, root: Path | str, dataset: str, experiments: list[str
         "commit": _commit(Path(root)),
         "xmodal_version": __version__,
         "config_digest": digest(config),
+        "objects_digest": _objects_digest(config, root),
         "config": json.loads(json.dumps(config, default=str)),
         "code": code_digests(root),
     }
@@ -87,6 +97,8 @@ def manifest_problems(path: Path | str, config: dict, root: Path | str, dataset:
     if digest(config) != config_digest:
         keys = _differing_keys(published_config, json.loads(json.dumps(config, default=str)))
         problems.append(f"the config differs in {', '.join(keys) or 'its values'} (was --configfile the same?)")
+    if published.get("objects_digest") != _objects_digest(config, root):
+        problems.append(f"the objects file {config.get('data', {}).get('objects_file')} differs")
     ours = code_digests(root)
     changed = sorted(k for k in set(code) | set(ours) if code.get(k) != ours.get(k))
     if changed:

@@ -37,6 +37,9 @@ def test_missing_and_garbage_files_name_the_file(tmp_path):
     (tmp_path / "garbage.pt").write_bytes(b"PK\x03\x04 not really a zip")
     with pytest.raises(InputError, match="garbage.pt"):
         load_tensors(tmp_path / "garbage.pt", "transfer artifact")
+    (tmp_path / "empty.pt").write_bytes(b"")
+    with pytest.raises(InputError, match="empty.pt"):
+        load_tensors(tmp_path / "empty.pt", "transfer artifact")
     torch.save([1, 2, 3], tmp_path / "list.pt")
     with pytest.raises(InputError, match="not a mapping"):
         load_tensors(tmp_path / "list.pt", "transfer artifact")

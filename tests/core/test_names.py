@@ -12,7 +12,7 @@ from xmodal.raw.objects import parse_objects
 GOOD_OBJECT = {"id": "cube", "shape": "prism", "geometry": "box", "size_mm": [60, 30, 20], "mass_g": 50}
 
 
-@pytest.mark.parametrize("name", ["..", ".", "../x", "a/b", "", ".hidden", "-flag", "a b", None, 3])
+@pytest.mark.parametrize("name", ["..", ".", "../x", "a/b", "", ".hidden", "-flag", "a b", "abc\n", None, 3])
 def test_unsafe_names_are_refused(name):
     with pytest.raises(InputError, match="may hold only"):
         check_name(name, "recording name", "recordings.yaml")

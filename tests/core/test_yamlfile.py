@@ -44,3 +44,10 @@ def test_expanded_size_counts_shared_values_without_expanding_them():
     for _ in range(9):
         nested = [nested] * 10
     assert expanded_size(nested, 1000) > 1000  # stops early: 10**9 values are never walked
+
+
+def test_an_alias_that_contains_itself_is_refused(tmp_path):
+    path = tmp_path / "loop.yaml"
+    path.write_text("a: &x [1, *x]\n")
+    with pytest.raises(InputError, match="refers to itself"):
+        read_yaml(path, "objects file")

@@ -1,5 +1,7 @@
 """Every kind of bad input gets an InputError naming the file and the problem, with no partial output."""
 
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -244,3 +246,20 @@ def test_a_recording_fewer_than_the_twin_recorded_is_an_error(raw_copy, tmp_path
     assert expect_failure(
         raw_copy, tmp_path, "holds 1 recording\\(s\\), the configuration records 2", action
     ).where == str(shard)
+
+
+@pytest.mark.parametrize(
+    "hidden, words",
+    [
+        (range(0, 2), "frames/0000.png to frames/0001.png (2 in a row)"),
+        (range(20, 24), "frames/0020.png to frames/0023.png (4 in a row)"),
+    ],
+)
+def test_a_run_of_unlabelled_frames_is_an_error(raw_copy, tmp_path, hidden, words):
+    """Few enough in all, but in a row: at the start windows would reach past the labels, inside they would
+    interpolate across a long blind stretch."""
+    frames = sorted((recording(raw_copy) / "frames").glob("*.png"))
+    for k in hidden:
+        hide_the_object(frames[k])
+    err = expect_failure(raw_copy, tmp_path, re.escape(words), lambda: label(raw_copy, tmp_path / "out.parquet"))
+    assert err.where == str(recording(raw_copy))

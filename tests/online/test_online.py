@@ -257,7 +257,7 @@ def test_online_refuses_inputs_the_model_was_not_trained_for(tiny_raw, tmp_path,
     fast = yaml.safe_load((tiny_raw / "dataset.yaml").read_text())
     fast["rate_hz"] = 100
     (tmp_path / "fast.yaml").write_text(yaml.safe_dump(fast))
-    assert "the dataset is at 100 Hz, the model was trained at 50.0 Hz" in online(metadata=tmp_path / "fast.yaml")
+    assert "the dataset is at 100 Hz, the model reads windows at 50.0 Hz" in online(metadata=tmp_path / "fast.yaml")
     torch.save(
         {"model": HapticLSTM().state_dict(), "params": {"encoder_hidden": 128, "hidden": 15}, "n_channels": 30},
         tmp_path / "old.pt",

@@ -10,11 +10,11 @@ sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also wit
 
 from xmodal.config import check_config, check_config_size, check_data_source, check_finite_config, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
-from xmodal.core.sources import package_sources  # noqa: E402
+from xmodal.core.sources import package_sources, visible_files  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
 from xmodal.learn.experiments import resolve  # noqa: E402
 from xmodal.raw.objects import parse_objects  # noqa: E402
-from xmodal.sharing import manifest_problems  # noqa: E402
+from xmodal.sharing import code_digests, manifest_problems  # noqa: E402
 
 
 with open(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml") as handle:
@@ -95,8 +95,7 @@ def shard_files(kind):
             getattr(checkpoints, f"simulate_{kind}").get(split=w.split, object=w.object)
         elif SOURCE == "dvc":
             checkpoints.pull_dataset.get()
-        folder = Path(RAW) / kind / w.split / w.object
-        return sorted(str(p) for p in folder.rglob("*") if p.is_file() and p.name != ".snakemake_timestamp")
+        return visible_files(Path(RAW) / kind / w.split / w.object)
 
     return files
 

@@ -51,6 +51,8 @@ rule write_manifest:
     input:
         code=code("write_manifest"),
         pointers=rules.publish_artifacts.output,
+        # what the manifest describes: editing any of it makes the published manifest stale
+        described=sorted(code_digests(workflow.basedir)) + [config["data"]["objects_file"]],
     output:
         MANIFEST,
     params:

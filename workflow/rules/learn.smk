@@ -66,7 +66,7 @@ rule train_haptic:
     params:
         settings=lambda w: {**EXPERIMENTS[w.experiment]["phase2"], "seed": int(w.seed), "threads": config["learning"]["threads"]},
         splits=SEQUENCE_SPLITS,
-        window=lambda w: EXPERIMENTS[w.experiment]["windows"],
+        window=lambda w: {**EXPERIMENTS[w.experiment]["windows"], "rate_hz": SIM["rate_hz"]},
         checkpoint=lambda w: f"{RESULTS}/{w.experiment}/phase2/{w.strategy}/seed{w.seed}/resume.pt",
     log:
         f"{LOGS}/train_haptic/{{experiment}}/{{strategy}}/seed{{seed}}.log",

@@ -25,7 +25,7 @@ def load_tensors(path: Path | str, what: str) -> dict:
         raise InputError(
             path,
             f"is not a {what} that holds only tensors and plain values "
-            f"({type(err).__name__}: {str(err).splitlines()[0][:200]})",
+            f"({type(err).__name__}: {(str(err).splitlines() or [''])[0][:200]})",
         ) from err
     if not isinstance(saved, dict):
         raise InputError(path, f"is not a {what} (holds a {type(saved).__name__}, not a mapping)")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -15,7 +16,7 @@ OBJECT_ID = re.compile(r"^[A-Za-z0-9_]+$")
 
 def check_name(value: object, what: str, where: Path | str, pattern: re.Pattern = NAME) -> str:
     """`value` as a name that is safe as one path component; an InputError naming `where` otherwise."""
-    if not isinstance(value, str) or not pattern.match(value):
+    if not isinstance(value, str) or not pattern.fullmatch(value):
         raise InputError(
             where,
             f"{what} {value!r} may hold only letters, digits and '_'"
@@ -25,8 +26,9 @@ def check_name(value: object, what: str, where: Path | str, pattern: re.Pattern 
 
 
 def inside(root: Path | str, path: Path | str, where: Path | str) -> Path:
-    """`path`, once it is sure to lie inside `root` (after resolving '..' and links)."""
-    root, resolved = Path(root).resolve(), Path(path).resolve()
-    if resolved != root and root not in resolved.parents:
+    """`path`, once its name puts it inside `root` ('..' resolved; links inside are the data's own)."""
+    root_name = Path(os.path.normpath(os.path.abspath(root)))
+    name = Path(os.path.normpath(os.path.abspath(path)))
+    if name != root_name and root_name not in name.parents:
         raise InputError(where, f"{path} would lie outside {root}")
     return Path(path)

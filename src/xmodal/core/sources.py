@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import ast
 import functools
+import os
 from pathlib import Path
 
 import grimp
@@ -41,11 +42,13 @@ def module_closure(modules: set[str]) -> set[str]:
     unknown = sorted(modules - graph.modules)
     if unknown:
         raise ModuleNotFoundError(f"no such module(s) in {PACKAGE}: {unknown}")
-    closure = set(modules)
-    for module in modules:
-        closure |= graph.find_upstream_modules(module)
-    parents = {".".join(m.split(".")[:i]) for m in closure for i in range(1, m.count(".") + 1)}
-    return closure | parents
+    closure, todo = set(), set(modules)
+    while todo:  # importing a module also runs its packages' __init__, and what those import
+        module = todo.pop()
+        closure.add(module)
+        parents = {".".join(module.split(".")[:i]) for i in range(1, module.count(".") + 1)}
+        todo |= (graph.find_upstream_modules(module) | parents) - closure
+    return closure
 
 
 def module_files(modules: set[str], src: Path | str) -> list[str]:
@@ -68,3 +71,18 @@ def module_files(modules: set[str], src: Path | str) -> list[str]:
 def package_sources(script: Path | str, src: Path | str = "src") -> list[str]:
     """Every package file that running `script` may execute or read, as paths under `src`."""
     return module_files(module_closure(imported_modules(script)), src)
+
+
+def visible_files(folder: Path | str) -> list[str]:
+    """Every file under `folder`, through links, without hidden ones (Snakemake's timestamp, .DS_Store) and
+    without walking a link loop twice (the recording check reports it)."""
+    found, seen = [], set()
+    for dirpath, dirnames, filenames in os.walk(folder, followlinks=True):
+        real = os.path.realpath(dirpath)
+        if real in seen:
+            dirnames[:] = []
+            continue
+        seen.add(real)
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
+        found += [os.path.join(dirpath, f) for f in filenames if not f.startswith(".")]
+    return sorted(found)

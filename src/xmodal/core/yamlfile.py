@@ -37,7 +37,11 @@ def read_yaml(path: Path | str, what: str, loader: type[yaml.SafeLoader] = Limit
         data = yaml.load(path.read_text(), Loader=loader)
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
         raise InputError(path, f"cannot read the {what} ({err})") from err
-    if expanded_size(data, MAX_VALUES) > MAX_VALUES:  # shared nodes are cheap to load, not to walk
+    try:
+        size = expanded_size(data, MAX_VALUES)
+    except RecursionError as err:  # an alias that contains itself
+        raise InputError(path, f"{what} refers to itself through a YAML alias") from err
+    if size > MAX_VALUES:  # shared nodes are cheap to load, not to walk
         raise InputError(path, f"{what} expands to more than {MAX_VALUES} values (YAML aliases?)")
     return data
 

@@ -18,6 +18,7 @@ log = logging.getLogger("xmodal.label.labelling")
 LABEL_COLUMNS = ["x_mm", "y_mm", "theta_deg", "sin2t", "cos2t", "shape_label"]
 # blob area / footprint: 0.78-1.07 on the twin (perspective, shading); far outside is not this object
 AREA_RATIO = (0.5, 1.6)
+MAX_GAP_FRAMES = 3  # unlabelled frames in a row that interpolation may bridge (0.3 s at 10 Hz)
 MAX_UNLABELLED_SHARE = 0.2  # an occluded or blurred frame now and then; more means a wrong set-up
 
 
@@ -103,6 +104,22 @@ def _check_unlabelled(failed: list, total: int) -> None:
         log.warning("%s: no label (%s); the frame is left out", path, reason)
 
 
+def _check_gaps(kept: list[int], files: list[str], rec: Path) -> None:
+    """Windows interpolate targets between labelled frames and reach one frame period past the ends:
+    more than MAX_GAP_FRAMES missing in a row inside, or more than one at either end, leaves windows
+    without a trustworthy target."""
+    bounds = [-1, *kept, len(files)]
+    for before, after in zip(bounds, bounds[1:]):
+        missing = after - before - 1
+        at_end = before == -1 or after == len(files)
+        if missing > (1 if at_end else MAX_GAP_FRAMES):
+            raise InputError(
+                rec,
+                f"frames {files[before + 1]} to {files[after - 1]} ({missing} in a row) have no label: "
+                "windows there would have no trustworthy target",
+            )
+
+
 def label_frames(
     shard: Path | str, meta: DatasetMetadata, object_id: str, params: dict, out_path: Path | str
 ) -> pd.DataFrame:
@@ -115,6 +132,7 @@ def label_frames(
         index = pd.read_csv(rec / "frames.csv")
         kept, rows, failed = _label_files([rec / f for f in index["file"]], obj, camera, params)
         _check_unlabelled(failed, len(index))
+        _check_gaps(kept, list(index["file"]), rec)
         table = pd.DataFrame(rows)
         table.insert(0, "time_s", index["time_s"].to_numpy()[kept])
         table.insert(0, "file", index["file"].to_numpy()[kept])

@@ -42,7 +42,7 @@ class HapticModelInfo:
             strategy,
             int(window["length"]),
             int(window["stride"]),
-            float(meta.rate_hz),
+            float(window.get("rate_hz", meta.rate_hz)),  # the rate the windows were cut at (ingestion resamples)
             tuple(map(str, channels)),
             tuple(map(str, targets)),
             dict(meta.shape_classes),
@@ -64,14 +64,12 @@ class HapticModelInfo:
     def check_inputs(self, meta: DatasetMetadata, scalers: dict, scalers_path: Path | str, where: Path | str) -> None:
         """Refuse a dataset or scalers other than the model was trained for, naming every difference."""
         problems = []
-        if list(self.channels) != meta.channel_names:
-            missing = [c for c in self.channels if c not in meta.channel_names]
-            problems.append(
-                f"the dataset's channels differ from the model's {len(self.channels)}"
-                + (f" (missing {missing})" if missing else " (order or extra channels)")
-            )
+        if set(self.channels) != set(meta.channel_names):  # ingestion puts channels in the model's order
+            missing = sorted(set(self.channels) - set(meta.channel_names))
+            extra = sorted(set(meta.channel_names) - set(self.channels))
+            problems.append(f"the dataset's channels differ from the model's (missing {missing}, extra {extra})")
         if float(meta.rate_hz) != self.rate_hz:
-            problems.append(f"the dataset is at {meta.rate_hz} Hz, the model was trained at {self.rate_hz} Hz")
+            problems.append(f"the dataset is at {meta.rate_hz} Hz, the model reads windows at {self.rate_hz} Hz")
         if dict(meta.shape_classes) != self.shape_classes:
             problems.append(f"shape classes {meta.shape_classes} differ from the model's {self.shape_classes}")
         if tuple(meta.box_inner_mm) != self.box_inner_mm:
