@@ -88,8 +88,7 @@ def check_config_size(config: dict) -> None:
 
 def check_finite_config(config: dict) -> None:
     """NaN and infinity are never meant: JSON schema lets them through as numbers, so refuse them here."""
-    for key, value in config.items():
-        check_finite(value, key, "config")
+    check_finite(config, "config")
 
 
 def _types(schema: dict) -> set[str]:

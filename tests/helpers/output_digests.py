@@ -53,6 +53,7 @@ def _weights(path: Path) -> bytes:
     import torch
 
     digest = hashlib.sha256()
+    # only outputs of the runs being compared are read here; the old layout pickled numpy arrays into .pt
     for name, data in _tensors(torch.load(path, map_location="cpu", weights_only=False)):
         digest.update(name.encode())
         digest.update(data)

@@ -12,13 +12,14 @@ class InputError(Exception):
         super().__init__(f"{self.where}: {problem}")
 
 
-def check_finite(value: object, key: str, where: object) -> None:
-    """NaN and infinity are never meant as values (YAML and JSON schema let them through): refuse them."""
+def check_finite(value: object, where: object, key: str = "") -> None:
+    """NaN and infinity are never meant as values (YAML and JSON schema let them through): refuse them,
+    naming `where` (a file or "config") and the dotted key."""
     if isinstance(value, dict):
         for k, v in value.items():
-            check_finite(v, f"{key}.{k}", where)
+            check_finite(v, where, f"{key}.{k}" if key else str(k))
     elif isinstance(value, list):
         for i, v in enumerate(value):
-            check_finite(v, f"{key}[{i}]", where)
+            check_finite(v, where, f"{key}[{i}]")
     elif isinstance(value, float) and not math.isfinite(value):
         raise InputError(where, f"{key}: {value} is not a finite number")

@@ -3,6 +3,7 @@ paper-style tracking and snapshot figures."""
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import matplotlib
@@ -162,7 +163,7 @@ def evaluate_online(
     steps: int = 150,
 ) -> pd.DataFrame:
     model, scalers, info = checked_model(model_path, scalers_path, meta)
-    recogniser = lambda: Recognizer(model, scalers, meta, info.window_length, float(meta.rate_hz))  # noqa: E731
+    recogniser = functools.partial(Recognizer, model, scalers, meta, info.window_length, float(meta.rate_hz))
     tracks = track_recordings(recogniser, shards, label_paths, meta)
     tracks.to_parquet(tracks_out, index=False)
     table = error_table(errors(tracks, meta.label_values))

@@ -136,9 +136,10 @@ def audit(
     table.to_csv(table_csv, index=False)
     Path(table_md).write_text(table.to_markdown(index=False, floatfmt=".2f") + "\n")
     summary = overall(errors)
+    left_out = unlabelled(seq_labels, seq_shards, snap_labels, snap_shards)
     for kind, key in (("sequence frame", "frames"), ("snapshot", "snapshots")):
         if kind in summary:
-            summary[kind]["unlabelled"] = unlabelled(seq_labels, seq_shards, snap_labels, snap_shards)[key]
+            summary[kind]["unlabelled"] = left_out[key]
     Path(summary_json).write_text(json.dumps(summary, indent=2))
     plot(errors, figure_stem)
     return summary

@@ -156,8 +156,7 @@ def _check(path: Path, meta: object) -> dict:
     if error is not None:
         where = ".".join(str(p) for p in error.absolute_path) or "dataset.yaml"
         raise InputError(path, f"{where}: {error.message}")
-    for key, value in meta.items():
-        check_finite(value, key, path)
+    check_finite(meta, path)
     return meta
 
 
