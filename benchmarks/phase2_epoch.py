@@ -1,7 +1,9 @@
-"""One phase-2 training epoch at paper scale: xmodal's recurrence against a plain PyTorch loop.
+"""One phase-2 training epoch at paper scale: xmodal's recurrence against a plain PyTorch loop,
+and per model when K models train as one stack.
 
 Same model, data, batch size and optimiser; only the implementation of the forward/backward pass
-differs (`HapticLSTM.forward` with its hand-written BPTT vs `HapticLSTM.forward_reference`).
+differs (`HapticLSTM.forward` with its hand-written BPTT vs `HapticLSTM.forward_reference`), and
+`StackedHapticLSTM` runs --stack models per batch (each with its own batch, as in training).
 Also reports the achieved FLOP rate as a fraction of this machine's measured matmul ceiling.
 Writes benchmarks/results/phase2_epoch.json. Run: python benchmarks/phase2_epoch.py
 """
@@ -16,7 +18,7 @@ from pathlib import Path
 
 import torch
 
-from xmodal.learn.models.haptic import HapticLSTM, prediction_error
+from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM, prediction_error
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -51,6 +53,26 @@ def time_epoch(model, forward, x, y, batch_size, repeats) -> float:
     return min(times[1:])
 
 
+def time_stacked_epoch(k: int, x, y, batch_size, repeats) -> float:
+    """Seconds per epoch of K models, each drawing its own shuffled batches."""
+    models = [HapticLSTM() for _ in range(k)]
+    for model in models:
+        model.set_input_scaling(x)
+    stack = StackedHapticLSTM([m.state_dict() for m in models])
+    optimizer = torch.optim.Adam(stack.parameters(), lr=1e-3)
+    times = []
+    for _ in range(repeats + 1):
+        order = torch.stack([torch.randperm(len(x)) for _ in range(k)])
+        start = time.perf_counter()
+        for batch in order.split(batch_size, dim=1):
+            loss = prediction_error(stack(x[batch])["prediction"], y[batch]).sum()
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+        times.append(time.perf_counter() - start)
+    return min(times[1:])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--windows", type=int, default=1152)
@@ -58,6 +80,7 @@ def main() -> None:
     parser.add_argument("--batch-size", type=int, default=64)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--stack", type=int, default=10, help="models per stack")
     parser.add_argument("--out", default=str(REPO / "benchmarks/results/phase2_epoch.json"))
     args = parser.parse_args()
     torch.manual_seed(0)
@@ -73,6 +96,8 @@ def main() -> None:
         forward = model.forward_reference if name == "reference" else model.forward
         results[name] = time_epoch(model, forward, x, y, args.batch_size, args.repeats)
         print(f"{name:9s} {results[name]:.3f} s/epoch", flush=True)
+    results["stacked"] = time_stacked_epoch(args.stack, x, y, args.batch_size, args.repeats) / args.stack
+    print(f"stacked   {results['stacked']:.3f} s/epoch per model ({args.stack} models)", flush=True)
     flops = epoch_flops(args.windows, args.steps, 30, 128, 15)
     summary = {
         "benchmark": "phase2_epoch",
@@ -89,6 +114,10 @@ def main() -> None:
         "epoch_gflop": flops / 1e9,
         "matmul_ceiling_gflops": ceiling,
         "xmodal_fraction_of_ceiling": flops / results["xmodal"] / 1e9 / ceiling,
+        "stack": args.stack,
+        "stacked_s_per_epoch_per_model": results["stacked"],
+        "stacked_speedup_per_model": results["xmodal"] / results["stacked"],
+        "stacked_fraction_of_ceiling": flops / results["stacked"] / 1e9 / ceiling,
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(summary, indent=2))

@@ -82,7 +82,9 @@ informativeness:
   n_estimators: 200
 
 learning:
-  seeds: [0, 1, 2]             # each (experiment, strategy, seed) is its own job
+  seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]   # the reproduction's seeds. Phase 1: a job per seed; phase 2: a job
+                                          # per (experiment, strategy) trains its seeds as one batched computation
+  ablation_seeds: [0, 1, 2, 3, 4]         # every other experiment's, unless it sets its own
   strategies: [head, none]     # none = baseline; head | distill | init_state = transfer (see paper/)
   threads: 1                   # torch threads per training job (two jobs share the 2 cores)
   phase1:                      # vision VAE on the snapshots
@@ -106,13 +108,13 @@ learning:
 
 experiments:                   # name -> overrides; results/<dataset>/<name>/
   reproduction: {}             # the paper's settings
-  alpha_0: {alpha: 0, strategies: [head], seeds: [0]}
-  alpha_1: {alpha: 1, strategies: [head], seeds: [0]}
-  beta_0: {beta: 0, strategies: [head], seeds: [0]}
-  beta_1: {beta: 1, strategies: [head], seeds: [0]}
-  window_100: {window_length: 100, seeds: [0]}
-  window_400: {window_length: 400, seeds: [0]}
-  strategies: {strategies: [distill, init_state], seeds: [0]}
+  alpha_0: {alpha: 0, strategies: [head]}
+  alpha_1: {alpha: 1, strategies: [head]}
+  beta_0: {beta: 0, strategies: [head]}
+  beta_1: {beta: 1, strategies: [head]}
+  window_100: {window_length: 100}
+  window_400: {window_length: 400}
+  strategies: {strategies: [distill, init_state]}
 
 reproduce: reproduction        # the experiment that `snakemake` (rule all) runs and paper/ reports
 paper_dir: paper

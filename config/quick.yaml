@@ -16,11 +16,12 @@ informativeness:
   n_estimators: 20
 learning:
   seeds: [0]
+  ablation_seeds: [0]
   strategies: [head, none, distill, init_state]
   phase1: {epochs: 3, batch_size: 8}
   phase2: {epochs: 3, batch_size: 16}
 experiments:
-  window_short: {window_length: 50, seeds: [0]}
+  window_short: {window_length: 50}
 paper_dir: results/twin-quick/paper
 ablations:
   alpha: [alpha_0, reproduction]

@@ -23,7 +23,7 @@ jobs: 60
 # Outputs are written on compute nodes and read here over the shared filesystem (NFS may lag).
 latency-wait: 60
 # One retry, with twice the wall time and memory (see `attempt` below). A training job killed at its
-# time limit resumes from resume.pt beside its outputs, so the retry continues instead of restarting.
+# time limit resumes from its checkpoint (docs/methods.md), so the retry continues instead of restarting.
 retries: 1
 show-failed-logs: true
 # Jobs of this workflow last seconds to minutes: ask SLURM for their state after 20 s, not 40 s.

@@ -12,7 +12,7 @@ from xmodal.core.errors import InputError
 from xmodal.learn.experiments import check_experiments, resolve
 from xmodal.learn.haptic import build_model, train_haptic
 from xmodal.learn.loop import Interrupted
-from xmodal.learn.models.haptic import HapticLSTM, SigmoidLSTMRecurrence
+from xmodal.learn.models.haptic import EncoderGates, HapticLSTM, SigmoidLSTMRecurrence
 from xmodal.learn.models.vision import VisionVAE, vae_loss
 from xmodal.learn.transfer import MATCHING_LAYERS, check_strategy
 from xmodal.learn.vision import load_vision, train_vision
@@ -40,7 +40,6 @@ P2 = {
     "hidden": 15,
     "val_sequences_per_object": 1,
     "distill_weight": 1.0,
-    "seed": 0,
     "threads": 1,
 }
 
@@ -114,9 +113,31 @@ def fake_transfer(tiny, tmp_path):
     return path, vision
 
 
-def phase2(tiny, out_dir, strategy="none", transfer=None, **over):
+def phase2(tiny, out_dir, strategy="none", transfer=None, seeds=(0,), **over):
+    """Train phase 2 for `seeds` in one batched run; the metrics of the first seed, or all if several."""
+    metrics = phase2_seeds(tiny, out_dir, strategy, transfer, seeds, **over)
+    return metrics[0] if len(seeds) == 1 else metrics
+
+
+def phase2_seeds(tiny, out_dir, strategy, transfer, seeds, stop_after=None, **over):
     windows = {s: str(tiny / f"win_{s}.npz") for s in ("train", "test")}
-    return train_haptic(windows, transfer, strategy, META, {**P2, **over}, outputs(out_dir, P2_OUT), **described(tiny))
+    outs = (
+        [outputs(out_dir / f"seed{seed}", P2_OUT[:-1]) for seed in seeds]
+        if len(seeds) > 1
+        else [outputs(out_dir, P2_OUT[:-1])]
+    )
+    return train_haptic(
+        windows,
+        [transfer] * len(seeds),
+        strategy,
+        META,
+        {**P2, **over},
+        list(seeds),
+        outs,
+        checkpoint=out_dir / "checkpoint",
+        stop_after=stop_after,
+        **described(tiny),
+    )
 
 
 def described(tiny) -> dict:
@@ -134,16 +155,20 @@ def test_vision_vae_shapes_and_loss():
     assert torch.isclose(losses["loss"], 0.25 * losses["kl"] + 0.5 * losses["reconstruction"] + losses["prediction"])
 
 
-def test_fast_recurrence_matches_autograd_and_the_plain_loop():
+def test_fast_recurrence_and_encoder_match_autograd_and_the_plain_loop():
     torch.manual_seed(0)
-    args = (
-        torch.randn(6, 3, 8, dtype=torch.double, requires_grad=True),
-        torch.randn(8, 2, dtype=torch.double, requires_grad=True),
-        torch.rand(3, 2, dtype=torch.double, requires_grad=True),
-        torch.zeros(3, 2, dtype=torch.double, requires_grad=True),
-    )
-    assert torch.autograd.gradcheck(SigmoidLSTMRecurrence.apply, args)
+    k, steps, n, hid = 2, 6, 3, 2
+
+    def leaf(*shape):
+        return torch.randn(*shape, dtype=torch.double, requires_grad=True)
+
+    recurrence = (leaf(k, steps, n, 4 * hid), leaf(k, 4 * hid, hid), leaf(k, n, hid), leaf(k, n, hid))
+    assert torch.autograd.gradcheck(SigmoidLSTMRecurrence.apply, recurrence)
+    x = torch.randn(k, 300, 3, dtype=torch.double)  # more rows than one chunk
+    encoder = (x, leaf(k, 4, 3), leaf(k, 4), leaf(k, hid, 4), leaf(k, hid), leaf(k, 4 * hid, hid), leaf(k, 4 * hid))
+    assert torch.autograd.gradcheck(EncoderGates.apply, encoder, fast_mode=True)
     model = HapticLSTM().double()
+    model.set_input_scaling(torch.rand(4, 12, 30, dtype=torch.double))
     x = torch.rand(4, 12, 30, dtype=torch.double)
     fast, plain = model(x)["prediction"], model.forward_reference(x)["prediction"]
     assert torch.allclose(fast, plain)
@@ -219,11 +244,9 @@ def test_transfer_strategies_use_the_visual_latents(tiny, tmp_path):
 
 def test_resume_after_a_kill_gives_the_same_result(tiny, tmp_path):
     reference = phase2(tiny, tmp_path / "straight")
-    out = outputs(tmp_path / "killed", P2_OUT)
-    windows = {s: str(tiny / f"win_{s}.npz") for s in ("train", "test")}
     with pytest.raises(Interrupted):
-        train_haptic(windows, None, "none", META, P2, out, stop_after=3, **described(tiny))
-    resumed = train_haptic(windows, None, "none", META, P2, out, **described(tiny))
+        phase2(tiny, tmp_path / "killed", stop_after=3)
+    resumed = phase2(tiny, tmp_path / "killed")
     assert resumed.pop("resumed_at") == 3 and reference.pop("resumed_at") is None
     assert resumed == reference
     assert not (tmp_path / "killed/checkpoint").exists()  # a finished job leaves no checkpoint behind
@@ -261,3 +284,60 @@ def test_experiments_share_phase1_when_only_phase2_changes(config):
     base, short, kl0 = (resolve(cfg, n) for n in ("base", "short", "kl0"))
     assert base["phase1_key"] == short["phase1_key"] != kl0["phase1_key"]
     assert short["windows_key"] == "L100_S50"
+
+
+def model_tensors(path):
+    return torch.load(path, weights_only=True)["model"]
+
+
+# Stacking K models changes where a tensor's vectorised loops end, so a few elementwise results
+# (sigmoid, Adam's lerp) differ in the last bit between K = 1 and K > 1; the runs must agree on
+# every epoch count and to this relative tolerance on every number.
+BATCHED_RTOL = 1e-4
+
+
+def assert_same_numbers(ours, theirs, rtol=BATCHED_RTOL):
+    if isinstance(ours, dict):
+        assert ours.keys() == theirs.keys()
+        for key in ours:
+            assert_same_numbers(ours[key], theirs[key], rtol)
+    elif isinstance(ours, float):
+        assert ours == pytest.approx(theirs, rel=rtol, abs=1e-9)
+    else:
+        assert ours == theirs
+
+
+@pytest.mark.parametrize("strategy", ["none", "distill", "init_state"])
+def test_seeds_trained_together_equal_each_seed_trained_alone(tiny, tmp_path, strategy):
+    import pandas as pd
+
+    transfer = None if strategy == "none" else fake_transfer(tiny, tmp_path)[0]
+    over = {"epochs": 10, "patience": 2}  # early stops at different epochs leave the stack one by one
+    together = phase2(tiny, tmp_path / "together", strategy, transfer, seeds=(0, 1, 2), **over)
+    alone = [phase2(tiny, tmp_path / f"alone{seed}", strategy, transfer, seeds=(seed,), **over) for seed in (0, 1, 2)]
+    assert len({m["epochs_run"] for m in together}) > 1, "the test should see models stop at different epochs"
+    for seed, ours, theirs in zip((0, 1, 2), together, alone):
+        assert_same_numbers(ours, theirs)
+        folder, single = tmp_path / f"together/seed{seed}", tmp_path / f"alone{seed}"
+        for name, value in model_tensors(folder / "model").items():
+            torch.testing.assert_close(value, model_tensors(single / "model")[name], rtol=0, atol=1e-4)
+        pd.testing.assert_frame_equal(
+            pd.read_csv(folder / "history").drop(columns="seconds"),
+            pd.read_csv(single / "history").drop(columns="seconds"),
+            rtol=BATCHED_RTOL,
+        )
+
+
+def test_a_batched_run_killed_midway_resumes_to_the_same_result(tiny, tmp_path):
+    over = {"epochs": 10, "patience": 2}
+    reference = phase2(tiny, tmp_path / "straight", seeds=(0, 1, 2), **over)
+    stops = sorted(m["epochs_run"] for m in reference)
+    kill_at = stops[0] + 1  # after the first model has left the stack, before the last
+    assert kill_at < stops[-1]
+    with pytest.raises(Interrupted):
+        phase2(tiny, tmp_path / "killed", seeds=(0, 1, 2), stop_after=kill_at, **over)
+    resumed = phase2(tiny, tmp_path / "killed", seeds=(0, 1, 2), **over)
+    for ours, theirs in zip(resumed, reference):
+        resumed_at, _ = ours.pop("resumed_at"), theirs.pop("resumed_at")
+        assert resumed_at in (None, kill_at) and (resumed_at is None) == (ours["epochs_run"] < kill_at)
+    assert resumed == reference

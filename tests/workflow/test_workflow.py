@@ -53,7 +53,7 @@ def test_dry_run_lists_the_whole_data_dag(workdir):
     assert jobs["simulate_sequences"] == 26
     assert jobs["simulate_snapshots"] == 18
     assert jobs["make_windows"] == 3
-    assert jobs["train_vision"] == 3 and jobs["train_haptic"] == 6  # 3 seeds; head and none
+    assert jobs["train_vision"] == 10 and jobs["train_haptic"] == 2  # 10 seeds; head and none, their seeds batched
 
 
 @pytest.mark.parametrize(

@@ -128,12 +128,12 @@ def data_products():
     ]
 
 
-def transfer_input(w):
-    """The transfer artifact a phase-2 job starts from; the baseline needs none."""
+def transfer_inputs(w):
+    """The transfer artifact each seed of a phase-2 job starts from; the baseline needs none."""
     if w.strategy == "none":
         return []
     exp = EXPERIMENTS[w.experiment]
-    return f"{RESULTS}/transfer/{exp['phase1_key']}/{exp['windows_key']}/seed{w.seed}/transfer.pt"
+    return [f"{RESULTS}/transfer/{exp['phase1_key']}/{exp['windows_key']}/seed{seed}/transfer.pt" for seed in exp["seeds"]]
 
 
 def experiment_runs(w):
@@ -141,7 +141,13 @@ def experiment_runs(w):
     return [(s, seed) for s in exp["strategies"] for seed in exp["seeds"]]
 
 
+def phase2_folders(w):
+    """The folders of an experiment's phase-2 jobs, one per strategy (rule train_haptic)."""
+    return [f"{RESULTS}/{w.experiment}/phase2/{s}" for s in EXPERIMENTS[w.experiment]["strategies"]]
+
+
 def phase2_files(w, name):
+    """One file per (strategy, seed) inside those folders, in experiment_runs order."""
     return [f"{RESULTS}/{w.experiment}/phase2/{s}/seed{seed}/{name}" for s, seed in experiment_runs(w)]
 
 
@@ -170,10 +176,10 @@ PUBLISHED = (
 
 
 def published_models():
-    """The trained models of the published experiments: with their upstream, everything DVC shares."""
+    """The trained models (phase-2 folders) of the published experiments: with their upstream, everything DVC shares."""
     models = []
     for name in PUBLISHED_EXPERIMENTS:
         exp = EXPERIMENTS[name]
         models += [f"{RESULTS}/phase1/{exp['phase1_key']}/seed{seed}/model.pt" for seed in exp["seeds"]]
-        models += [f"{RESULTS}/{name}/phase2/{s}/seed{seed}/model.pt" for s in exp["strategies"] for seed in exp["seeds"]]
+        models += [f"{RESULTS}/{name}/phase2/{s}" for s in exp["strategies"]]
     return sorted(set(models))

@@ -5,8 +5,7 @@ rule evaluate_experiment:
     input:
         code=code("evaluate_experiment"),
         latents=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/latents.npz", seed=EXPERIMENTS[w.experiment]["seeds"]),
-        predictions=lambda w: phase2_files(w, "predictions.parquet"),
-        histories=lambda w: phase2_files(w, "history.csv"),
+        haptic=phase2_folders,
         metadata=f"{RAW}/dataset.yaml",
     output:
         reproduction=f"{RESULTS}/{{experiment}}/evaluation/reproduction.csv",
@@ -24,6 +23,8 @@ rule evaluate_experiment:
     params:
         seeds=lambda w: EXPERIMENTS[w.experiment]["seeds"],
         runs=experiment_runs,
+        predictions=lambda w: phase2_files(w, "predictions.parquet"),
+        histories=lambda w: phase2_files(w, "history.csv"),
         out_dir=lambda w, output: str(Path(output.summary).parent),
         figure_dir=lambda w, output: str(Path(output.latent_pca).parent),
     log:
@@ -42,7 +43,7 @@ ONLINE_SPLITS = [s for s in SEQUENCE_SPLITS if s != "train"]
 rule evaluate_online:
     input:
         code=code("evaluate_online"),
-        model=lambda w: f"{RESULTS}/{w.experiment}/phase2/{ONLINE_STRATEGY}/seed{EXPERIMENTS[w.experiment]['seeds'][0]}/model.pt",
+        haptic=lambda w: f"{RESULTS}/{w.experiment}/phase2/{ONLINE_STRATEGY}",
         scalers=f"{PROCESSED}/scalers.json",
         metadata=f"{RAW}/dataset.yaml",
         shards=sequence_folders(ONLINE_SPLITS),
@@ -58,6 +59,7 @@ rule evaluate_online:
         snapshots=report(f"{RESULTS}/{{experiment}}/figures/online_snapshots.png", caption="../report/online_snapshots.rst",
                          category="{experiment}", subcategory="Online recognition"),
     params:
+        model=lambda w, input: f"{input.haptic}/seed{EXPERIMENTS[w.experiment]['seeds'][0]}/model.pt",
         sequences=lambda w, input: str(Path(input.shards[0]).parents[1]),
         stems=lambda w, output: {k: str(Path(output[k]).with_suffix("")) for k in ("trained", "untrained", "snapshots")},
     log:

@@ -52,26 +52,26 @@ rule transfer_latent:
 
 
 rule train_haptic:
+    # one job per (experiment, strategy): its seeds train as one batched computation (xmodal.learn.haptic)
+    # and each seed gets its own files in the folder, seed<N>/{model.pt, history.csv, metrics.json, predictions.parquet}
     input:
         code=code("train_haptic"),
         windows=lambda w: expand(f"{PROCESSED}/windows/{EXPERIMENTS[w.experiment]['windows_key']}/{{split}}.npz", split=SEQUENCE_SPLITS),
-        transfer=transfer_input,
+        transfers=transfer_inputs,
         metadata=f"{RAW}/dataset.yaml",
         scalers=f"{PROCESSED}/scalers.json",
     output:
-        model=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/model.pt",
-        history=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/history.csv",
-        metrics=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/metrics.json",
-        predictions=f"{RESULTS}/{{experiment}}/phase2/{{strategy}}/seed{{seed}}/predictions.parquet",
+        directory(f"{RESULTS}/{{experiment}}/phase2/{{strategy}}"),
     params:
-        settings=lambda w: {**EXPERIMENTS[w.experiment]["phase2"], "seed": int(w.seed), "threads": config["learning"]["threads"]},
+        settings=lambda w: {**EXPERIMENTS[w.experiment]["phase2"], "threads": config["learning"]["threads"]},
+        seeds=lambda w: EXPERIMENTS[w.experiment]["seeds"],
         splits=SEQUENCE_SPLITS,
         window=lambda w: {**EXPERIMENTS[w.experiment]["windows"], "rate_hz": SIM["rate_hz"]},
-        checkpoint=lambda w: f"{RESULTS}/{w.experiment}/phase2/{w.strategy}/seed{w.seed}/resume.pt",
+        checkpoint=lambda w: f"{RESULTS}/{w.experiment}/resume/phase2-{w.strategy}.pt",
     log:
-        f"{LOGS}/train_haptic/{{experiment}}/{{strategy}}/seed{{seed}}.log",
+        f"{LOGS}/train_haptic/{{experiment}}/{{strategy}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/train_haptic/{{experiment}}/{{strategy}}/seed{{seed}}.tsv"
+        f"{RESULTS}/benchmarks/train_haptic/{{experiment}}/{{strategy}}.tsv"
     threads: config["learning"]["threads"]
     resources:
         mem_mb=4000,
@@ -85,11 +85,12 @@ rule summarise_experiment:
     input:
         code=code("summarise_experiment"),
         vision=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/metrics.json", seed=EXPERIMENTS[w.experiment]["seeds"]),
-        haptic=lambda w: expand(f"{RESULTS}/{w.experiment}/phase2/{{strategy}}/seed{{seed}}/metrics.json",
-                                strategy=EXPERIMENTS[w.experiment]["strategies"], seed=EXPERIMENTS[w.experiment]["seeds"]),
+        haptic=phase2_folders,
     output:
         table=f"{RESULTS}/{{experiment}}/summary.csv",
         markdown=f"{RESULTS}/{{experiment}}/summary.md",
+    params:
+        haptic=lambda w: phase2_files(w, "metrics.json"),
     log:
         f"{LOGS}/summarise_experiment/{{experiment}}.log",
     conda:

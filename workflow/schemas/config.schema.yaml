@@ -181,9 +181,10 @@ properties:
   learning:
     type: object
     additionalProperties: false
-    required: [seeds, strategies, threads, phase1, phase2]
+    required: [seeds, ablation_seeds, strategies, threads, phase1, phase2]
     properties:
       seeds: {$ref: "#/$defs/seeds"}
+      ablation_seeds: {$ref: "#/$defs/seeds"}
       strategies: {$ref: "#/$defs/strategies"}
       threads: {$ref: "#/$defs/count"}
       phase1:

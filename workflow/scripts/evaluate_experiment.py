@@ -7,7 +7,7 @@ sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, p = sm.input, sm.params
 runs = [
     {"strategy": s, "seed": seed, "predictions": pred, "history": hist}
-    for (s, seed), pred, hist in zip(p.runs, i.predictions, i.histories)
+    for (s, seed), pred, hist in zip(p.runs, p.predictions, p.histories)
 ]
 stems = {name: f"{p.figure_dir}/{name}" for name in FIGURES}
 run_step(sm.log[0], lambda: evaluate_experiment(i.latents, p.seeds, runs, read_metadata(i.metadata), p.out_dir, stems))

@@ -7,7 +7,7 @@ i, o, p = sm.input, sm.output, sm.params
 run_step(
     sm.log[0],
     lambda: evaluate_online(
-        i.model,
+        p.model,
         i.scalers,
         read_metadata(i.metadata),
         i.shards,

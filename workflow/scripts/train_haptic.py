@@ -1,25 +1,21 @@
 from xmodal.core.logs import run_step
-from xmodal.learn.haptic import train_haptic
+from xmodal.learn.haptic import seed_outputs, train_haptic
 from xmodal.raw.metadata import read_metadata
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-o, p = sm.output, sm.params
+p = sm.params
 run_step(
     sm.log[0],
     lambda: train_haptic(
         dict(zip(p.splits, sm.input.windows)),
-        sm.input.transfer or None,
+        list(sm.input.transfers) or [None] * len(p.seeds),
         sm.wildcards.strategy,
         read_metadata(sm.input.metadata),
         p.settings,
-        {
-            "model": o.model,
-            "history": o.history,
-            "metrics": o.metrics,
-            "predictions": o.predictions,
-            "checkpoint": p.checkpoint,
-        },
+        list(p.seeds),
+        [seed_outputs(sm.output[0], seed) for seed in p.seeds],
         window=p.window,
         scalers=sm.input.scalers,
+        checkpoint=p.checkpoint,
     ),
 )

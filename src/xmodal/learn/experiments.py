@@ -17,7 +17,10 @@ PHASE2_OVERRIDES = {"hidden": "hidden", "phase2_epochs": "epochs"}
 
 
 def resolve(config: dict, name: str) -> dict:
-    """The full settings of one experiment: phase1, phase2, windows, strategies, seeds, phase1_key."""
+    """The full settings of one experiment: phase1, phase2, windows, strategies, seeds, phase1_key.
+
+    Seeds: the experiment's own, else learning.seeds for the reproduction and learning.ablation_seeds
+    for every other experiment."""
     over = config["experiments"][name] or {}
     learning = config["learning"]
     phase1 = copy.deepcopy(learning["phase1"])
@@ -41,7 +44,7 @@ def resolve(config: dict, name: str) -> dict:
         "windows": windows,
         "windows_key": f"L{windows['length']}_S{windows['stride']}",
         "strategies": list(over.get("strategies", learning["strategies"])),
-        "seeds": list(over.get("seeds", learning["seeds"])),
+        "seeds": list(over.get("seeds", learning["seeds" if name == config["reproduce"] else "ablation_seeds"])),
         "phase1_key": phase1_key(phase1),
     }
 

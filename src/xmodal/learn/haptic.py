@@ -16,7 +16,7 @@ from xmodal.core.errors import InputError
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.learn.model_file import HapticModelInfo, read_haptic, save_haptic
-from xmodal.learn.models.haptic import HapticLSTM, prediction_error
+from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM, prediction_error
 from xmodal.learn.transfer import MATCHING_LAYERS, check_strategy
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -61,121 +61,231 @@ def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | N
     return model
 
 
+PREDICT_CHUNK = 128  # windows per model per forward pass in evaluation: bounds the memory of K models
+
+
+def predict(stack: StackedHapticLSTM, x: torch.Tensor, h0: torch.Tensor | None = None) -> dict:
+    """The stack's outputs for windows x (A, N, T, C), or (N, T, C) shared by all A models; h0 (A, N, H)."""
+    n = x.shape[-3]
+    parts = []
+    for start in range(0, n, PREDICT_CHUNK):
+        rows = slice(start, start + PREDICT_CHUNK)
+        xs = x[:, rows] if x.dim() == 4 else x[rows].expand(len(stack), -1, -1, -1)
+        parts.append(stack(xs, None if h0 is None else h0[:, rows]))
+    return {name: torch.cat([part[name] for part in parts], dim=1) for name in parts[0]}
+
+
+def _per_model(values: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
+    """values (A, N, ...) taken at each model's own positions idx (A, B) -> (A, B, ...)."""
+    return values[torch.arange(len(idx))[:, None], idx]
+
+
+SEED_FILES = {
+    "model": "model.pt",
+    "history": "history.csv",
+    "metrics": "metrics.json",
+    "predictions": "predictions.parquet",
+}
+
+
+def seed_outputs(folder: Path | str, seed: int) -> dict:
+    """The files one seed of a phase-2 job writes: <folder>/seed<N>/{model.pt, history.csv, ...}."""
+    return {key: str(Path(folder) / f"seed{seed}" / name) for key, name in SEED_FILES.items()}
+
+
 def train_haptic(
     windows: dict,
-    transfer_path,
+    transfers: list,
     strategy: str,
     meta: DatasetMetadata,
     params: dict,
-    out: dict,
+    seeds: list[int],
+    outs: list[dict],
     *,
     window: dict,
     scalers: Path | str,
+    checkpoint: Path | str,
     stop_after: int | None = None,
-) -> dict:
-    """windows: {'train', 'test', optional 'untrained'} npz paths. params: epochs, patience, batch_size, lr,
-    encoder_hidden, hidden, val_sequences_per_object, distill_weight, seed, threads. window (length, stride)
-    and the scalers file the windows were cut with are recorded in the model file (learn.model_file)."""
+) -> list[dict]:
+    """Train one phase-2 model per seed under one strategy, the seeds as one batched computation.
+
+    windows: {'train', 'test', optional 'untrained'} npz paths. transfers: the transfer artifact of
+    each seed (None for the baseline). params: epochs, patience, batch_size, lr, encoder_hidden,
+    hidden, val_sequences_per_object, distill_weight, threads. outs: each seed's model, history,
+    metrics and predictions paths. window (length, stride) and the scalers file the windows were
+    cut with are recorded in the model files (learn.model_file). Seeds whose validation split
+    leaves the same number of training windows train together; other counts train as own groups.
+    """
     check_strategy(strategy)
-    device = configure_torch(params["seed"], params["threads"])
-    inner = meta.box_inner_mm
-    transfer = load_tensors(transfer_path, "transfer artifact") if transfer_path else None
+    device = configure_torch(seeds[0], params["threads"])
     sets = {split: np.load(path) for split, path in windows.items()}
     train = sets["train"]
-    val_mask = validation_sequences(
-        train["recording"], train["object"], params["val_sequences_per_object"], params["seed"]
+    masks = [
+        validation_sequences(train["recording"], train["object"], params["val_sequences_per_object"], seed)
+        for seed in seeds
+    ]
+    groups: dict[int, list[int]] = {}
+    for k, mask in enumerate(masks):
+        groups.setdefault(int((~mask).sum()), []).append(k)
+    inputs = {
+        "x": {s: torch.from_numpy(d["X"]).to(device) for s, d in sets.items()},
+        "y": {s: torch.from_numpy(tg.to_model(d["y"], meta.box_inner_mm)).to(device) for s, d in sets.items()},
+    }
+    metrics = [None] * len(seeds)
+    for number, members in enumerate(groups.values()):
+        group_checkpoint = Path(checkpoint) if len(groups) == 1 else Path(f"{checkpoint}.group{number}")
+        results = _train_group(
+            list(windows.values()),
+            sets,
+            inputs,
+            [masks[k] for k in members],
+            [transfers[k] for k in members],
+            strategy,
+            meta,
+            params,
+            [seeds[k] for k in members],
+            [outs[k] for k in members],
+            window=window,
+            scalers=scalers,
+            checkpoint=group_checkpoint,
+            stop_after=stop_after,
+            device=device,
+        )
+        for k, result in zip(members, results):
+            metrics[k] = result
+    return metrics
+
+
+def _train_group(
+    window_files,
+    sets,
+    inputs,
+    masks,
+    transfer_paths,
+    strategy,
+    meta,
+    params,
+    seeds,
+    outs,
+    *,
+    window,
+    scalers,
+    checkpoint,
+    stop_after,
+    device,
+) -> list[dict]:
+    x, y = inputs["x"], inputs["y"]
+    transfers = [load_tensors(path, "transfer artifact") if path else None for path in transfer_paths]
+    fit_idx = torch.stack([torch.from_numpy(np.flatnonzero(~m)) for m in masks]).to(device)
+    val_idx = torch.stack([torch.from_numpy(np.flatnonzero(m)) for m in masks]).to(device)
+    h0 = (
+        {s: torch.stack([t["latent_start"][s] for t in transfers]).to(device) for s in sets}
+        if strategy == "init_state"
+        else {}
     )
-    x = {s: torch.from_numpy(d["X"]).to(device) for s, d in sets.items()}
-    y = {s: torch.from_numpy(tg.to_model(d["y"], inner)).to(device) for s, d in sets.items()}
-    h0 = {s: transfer["latent_start"][s].to(device) for s in sets} if strategy == "init_state" else {}
-    aim = transfer["latent_end"]["train"].to(device) if strategy == "distill" else None
-    fit_idx = torch.from_numpy(np.flatnonzero(~val_mask))
-    val_idx = torch.from_numpy(np.flatnonzero(val_mask))
+    aim = torch.stack([t["latent_end"]["train"] for t in transfers]).to(device) if strategy == "distill" else None
 
-    torch.manual_seed(params["seed"])
-    model = build_model(train["X"].shape[2], params, strategy, transfer).to(device)
-    model.set_input_scaling(x["train"][fit_idx])
-    optimizer = torch.optim.Adam(model.parameters(), lr=params["lr"])
+    def initial_state(k: int) -> dict:
+        torch.manual_seed(seeds[k])  # each model starts as it would alone
+        model = build_model(sets["train"]["X"].shape[2], params, strategy, transfers[k])
+        model.set_input_scaling(x["train"][fit_idx[k]])
+        return model.state_dict()
 
-    def run(split, idx=None):
-        xs = x[split] if idx is None else x[split][idx]
-        start = h0.get(split)
-        return model(xs, None if start is None else (start if idx is None else start[idx]))
+    stack = StackedHapticLSTM([initial_state(k) for k in range(len(seeds))]).to(device)
 
-    def step(batch):
-        idx = fit_idx[batch]
-        out = run("train", idx)
+    def step(batch, models):
+        idx = _per_model(fit_idx[models], batch)
+        start = _per_model(h0["train"][models], idx) if h0 else None
+        out = stack(x["train"][idx], start)
         pred_err = prediction_error(out["prediction"], y["train"][idx])
-        loss = pred_err
-        result = {"prediction": pred_err.detach()}
+        result = {"loss": pred_err, "prediction": pred_err}
         if aim is not None:
-            align = ((out["hidden"] - aim[idx]) ** 2).sum(1).mean()
-            loss = loss + params["distill_weight"] * align
-            result["distill"] = align.detach()
-        optimizer.zero_grad()
-        loss.backward()
-        optimizer.step()
+            align = ((out["hidden"] - _per_model(aim[models], idx)) ** 2).sum(-1).mean(-1)
+            result["loss"] = pred_err + params["distill_weight"] * align
+            result["distill"] = align
         return result
 
-    def evaluate():
-        val = prediction_error(run("train", val_idx)["prediction"], y["train"][val_idx])
-        test = prediction_error(run("test")["prediction"], y["test"])
-        return {"val_score": float(val), "val_prediction": float(val), "test_prediction": float(test)}
+    def evaluate(models):
+        idx = val_idx[models]
+        val_start = _per_model(h0["train"][models], idx) if h0 else None
+        val = prediction_error(predict(stack, x["train"][idx], val_start)["prediction"], y["train"][idx])
+        test_start = h0["test"][models] if h0 else None
+        test = prediction_error(predict(stack, x["test"], test_start)["prediction"], y["test"])
+        return {"val_score": val, "val_prediction": val, "test_prediction": test}
 
-    state = fit(
-        model,
-        optimizer,
-        len(fit_idx),
+    states = fit(
+        stack,
+        lambda parameters: torch.optim.Adam(parameters, lr=params["lr"]),
+        fit_idx.shape[1],
         params["batch_size"],
         step,
         evaluate,
         params["epochs"],
         params["patience"],
-        params["seed"],
-        out["checkpoint"],
+        seeds,
+        checkpoint,
         {**params, "strategy": strategy},
         stop_after=stop_after,
-        inputs=[*windows.values(), *([transfer_path] if transfer_path else [])],
+        inputs=[*window_files, *(p for p in transfer_paths if p)],
     )
-    metrics = {
-        "strategy": strategy,
-        "seed": params["seed"],
-        "best_epoch": state.best_epoch,
-        "epochs_run": state.epoch,
-        "resumed_at": state.resumed_at,
-        "train_windows": int(len(fit_idx)),
-        "val_windows": int(len(val_idx)),
-    }
-    tables = []
+    best = StackedHapticLSTM([state.best_model for state in states]).to(device).eval()
     with torch.no_grad():
-        for split, data in sets.items():
-            pred = tg.from_model(run(split)["prediction"].cpu().numpy(), inner)
-            metrics[split] = recognition_metrics(data["y"], pred, data["object"], meta)
-            tables.append(
-                pd.DataFrame(
-                    {
-                        "split": split,
-                        "recording": data["recording"],
-                        "object": data["object"],
-                        "end_step": data["end_step"],
-                        **{f"true_{c}": data["y"][:, i] for i, c in enumerate(data["targets"])},
-                        **{f"pred_{c}": pred[:, i] for i, c in enumerate(data["targets"])},
-                    }
-                )
-            )
-    info = HapticModelInfo.describe(strategy, window, meta, train["channels"], train["targets"], scalers)
-    save_haptic(out["model"], model.state_dict(), params, int(train["X"].shape[2]), info)
-    pd.DataFrame(state.history).to_csv(out["history"], index=False)
-    pd.concat(tables, ignore_index=True).to_parquet(out["predictions"], index=False)
-    Path(out["metrics"]).write_text(json.dumps(metrics, indent=2))
-    log.info(
-        "phase 2 (%s, seed %d) done: best epoch %d, test %s",
-        strategy,
-        params["seed"],
-        state.best_epoch,
-        metrics["test"],
+        raw = {split: predict(best, x[split], h0.get(split))["prediction"].cpu().numpy() for split in sets}
+    predictions = {split: [tg.from_model(p, meta.box_inner_mm) for p in raw[split]] for split in sets}
+    info = HapticModelInfo.describe(
+        strategy, window, meta, sets["train"]["channels"], sets["train"]["targets"], scalers
     )
-    return metrics
+    results = []
+    for k, (state, out) in enumerate(zip(states, outs)):
+        Path(out["model"]).parent.mkdir(parents=True, exist_ok=True)
+        metrics = {
+            "strategy": strategy,
+            "seed": state.seed,
+            "best_epoch": state.best_epoch,
+            "epochs_run": state.epoch,
+            "resumed_at": state.resumed_at,
+            "train_windows": int(fit_idx.shape[1]),
+            "val_windows": int(val_idx.shape[1]),
+            **{
+                split: recognition_metrics(d["y"], predictions[split][k], d["object"], meta)
+                for split, d in sets.items()
+            },
+        }
+        save_haptic(
+            out["model"], state.best_model, {**params, "seed": state.seed}, int(sets["train"]["X"].shape[2]), info
+        )
+        pd.DataFrame(state.history).to_csv(out["history"], index=False)
+        prediction_table(sets, predictions, k).to_parquet(out["predictions"], index=False)
+        Path(out["metrics"]).write_text(json.dumps(metrics, indent=2))
+        log.info(
+            "phase 2 (%s, seed %d) done: best epoch %d, test %s",
+            strategy,
+            state.seed,
+            state.best_epoch,
+            metrics["test"],
+        )
+        results.append(metrics)
+    return results
+
+
+def prediction_table(sets: dict, predictions: dict, k: int) -> pd.DataFrame:
+    """Model k's predictions with the truth, one row per window of every split."""
+    tables = []
+    for split, data in sets.items():
+        pred = predictions[split][k]
+        tables.append(
+            pd.DataFrame(
+                {
+                    "split": split,
+                    "recording": data["recording"],
+                    "object": data["object"],
+                    "end_step": data["end_step"],
+                    **{f"true_{c}": data["y"][:, i] for i, c in enumerate(data["targets"])},
+                    **{f"pred_{c}": pred[:, i] for i, c in enumerate(data["targets"])},
+                }
+            )
+        )
+    return pd.concat(tables, ignore_index=True)
 
 
 def load_haptic(path) -> tuple[HapticLSTM, HapticModelInfo]:

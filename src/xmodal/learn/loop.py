@@ -1,9 +1,9 @@
-"""A small, deterministic epoch loop: shuffled mini-batches, per-epoch evaluation, best-epoch
-selection on a validation split, early stopping, and resumable checkpoints."""
+"""A small, deterministic epoch loop for K models trained as one computation: per-model shuffled
+mini-batches, per-epoch evaluation, best-epoch selection on a validation split, early stopping
+(a stopped model leaves the stack and stops costing), and resumable checkpoints."""
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import logging
 import math
@@ -18,6 +18,7 @@ import torch
 
 from xmodal.core.artifacts import load_tensors
 from xmodal.core.digests import digest, file_digest
+from xmodal.learn.models.stack import Stack
 
 log = logging.getLogger("xmodal.training")
 
@@ -39,12 +40,16 @@ def configure_torch(seed: int, threads: int) -> torch.device:
 
 @dataclass
 class FitState:
+    """One model's progress."""
+
+    seed: int = 0
     epoch: int = 0
     history: list = field(default_factory=list)
     best_score: float = math.inf
     best_epoch: int = 0
     best_model: dict | None = None
     resumed_at: int | None = None
+    stopped: bool = False
 
 
 def _save(path: Path, payload: dict) -> None:
@@ -53,104 +58,152 @@ def _save(path: Path, payload: dict) -> None:
     os.replace(tmp, path)
 
 
+def _narrow(stack: Stack, optimizer, make_optimizer, keep: list[int]):
+    """Drop the models not in `keep` from the stack and from the optimiser's per-parameter state."""
+    old = [optimizer.state.get(p, {}) for p in stack.parameters()]
+    stack.select(keep)
+    narrowed = make_optimizer(stack.parameters())
+    for param, state in zip(stack.parameters(), old):
+        narrowed.state[param] = {
+            name: value[keep].clone() if torch.is_tensor(value) and value.dim() > 0 else value
+            for name, value in state.items()
+        }
+    return narrowed
+
+
 def fit(
-    model: torch.nn.Module,
-    optimizer: torch.optim.Optimizer,
+    stack: Stack,
+    make_optimizer: Callable,
     n_train: int,
     batch_size: int,
-    train_step: Callable[[torch.Tensor], dict],
-    evaluate: Callable[[], dict],
+    train_step: Callable[[torch.Tensor, list[int]], dict],
+    evaluate: Callable[[list[int]], dict],
     epochs: int,
     patience: int | None,
-    seed: int,
+    seeds: list[int],
     checkpoint: Path | str,
     settings: dict,
     checkpoint_every: int = 1,
     stop_after: int | None = None,
     inputs: list | None = None,
     min_batch: int = 1,
-) -> FitState:
-    """Train for up to `epochs`; `evaluate()` must return 'val_score' (lower is better).
+) -> list[FitState]:
+    """Train the K = len(seeds) models of `stack` for up to `epochs`.
 
-    The checkpoint holds model, optimiser, shuffling and sampling RNG states, history and the best
-    model. A job killed mid-training and restarted with the same settings and input files continues
-    from it and ends with the same numbers; a finished job removes it. Batches smaller than
-    `min_batch` are skipped (batch norm cannot train on a single sample).
+    Model k shuffles its n_train samples with a generator seeded by seeds[k]. `train_step(batch,
+    models)` gets batch (A, B): positions into each active model's samples, and models: the indices
+    (into seeds) of the A models still training; it returns per-model values (A,), among them the
+    'loss' to minimise. The models' losses are summed for one backward pass: each model's gradient
+    comes from its own loss alone. `evaluate(models)` returns per-model scores including
+    'val_score' (lower is better).
+
+    The checkpoint holds the stack, the optimiser, shuffling and torch RNG states and each model's
+    progress. A job killed mid-training and restarted with the same settings and input files
+    continues from it and ends with the same numbers; a finished job removes it. Batches smaller
+    than `min_batch` are skipped (batch norm cannot train on a single sample).
     """
     checkpoint = Path(checkpoint)
     checkpoint.parent.mkdir(parents=True, exist_ok=True)
-    shuffle = torch.Generator().manual_seed(seed)
-    state = FitState()
-    key = digest({"settings": settings, "inputs": file_digest(inputs or [])})
+    shuffles = [torch.Generator().manual_seed(seed) for seed in seeds]
+    states = [FitState(seed=seed) for seed in seeds]
+    active = list(range(len(seeds)))
+    optimizer = make_optimizer(stack.parameters())
+    key = digest({"settings": settings, "seeds": list(seeds), "inputs": file_digest(inputs or [])})
     if checkpoint.exists():
         saved = load_tensors(checkpoint, "training checkpoint")
         if saved["settings_digest"] == key:
-            model.load_state_dict(saved["model"])
+            active = saved["active"]
+            stack.select(active)
+            stack.load_state_dict(saved["stack"])
+            optimizer = make_optimizer(stack.parameters())
             optimizer.load_state_dict(saved["optimizer"])
-            shuffle.set_state(saved["shuffle"])
+            for gen, state in zip(shuffles, saved["shuffle"]):
+                gen.set_state(state)
             torch.set_rng_state(saved["torch_rng"])
-            state = FitState(**saved["state"])
-            log.info("resumed from %s at epoch %d", checkpoint, state.epoch)
-            state.resumed_at = state.epoch
+            states = [FitState(**s) for s in saved["states"]]
+            for state in states:
+                state.resumed_at = None if state.stopped else state.epoch
+            log.info("resumed from %s at epoch %d", checkpoint, states[active[0]].epoch)
         else:
             log.info("ignoring %s: it was written with other settings", checkpoint)
-    while state.epoch < epochs:
+    epoch = states[active[0]].epoch
+    while active and epoch < epochs:
         start = time.perf_counter()
-        model.train()
-        order = torch.randperm(n_train, generator=shuffle)
-        sums: dict[str, float] = {}
+        stack.train()
+        order = torch.stack([torch.randperm(n_train, generator=shuffles[k]) for k in active])
+        sums: dict[str, torch.Tensor] = {}
         batches = 0
-        for batch in order.split(batch_size):
-            if len(batch) < min_batch:
+        for batch in order.split(batch_size, dim=1):
+            if batch.shape[1] < min_batch:
                 continue
             batches += 1
-            for name, value in train_step(batch).items():
-                sums[name] = sums.get(name, 0.0) + float(value) * len(batch)
-        model.eval()
-        with torch.no_grad():
-            scores = evaluate()
-        state.epoch += 1
-        seconds = time.perf_counter() - start
-        row = {
-            "epoch": state.epoch,
-            **{f"train_{k}": v / n_train for k, v in sums.items()},
-            **scores,
-            "seconds": seconds,
-        }
-        state.history.append(row)
+            values = train_step(batch, active)
+            optimizer.zero_grad()
+            values["loss"].sum().backward()
+            optimizer.step()
+            for name, value in values.items():
+                sums[name] = sums.get(name, 0.0) + value.detach().double() * batch.shape[1]
         if batches == 0:
             raise RuntimeError("no training batch: too few training samples for the batch size")
-        if scores["val_score"] < state.best_score:
-            state.best_score, state.best_epoch = scores["val_score"], state.epoch
-            state.best_model = copy.deepcopy(model.state_dict())
+        stack.eval()
+        with torch.no_grad():
+            scores = {name: torch.as_tensor(value).double() for name, value in evaluate(active).items()}
+        epoch += 1
+        seconds = time.perf_counter() - start
+        for j, k in enumerate(active):
+            state = states[k]
+            state.epoch = epoch
+            row = {
+                "epoch": epoch,
+                **{f"train_{name}": float(total[j]) / n_train for name, total in sums.items()},
+                **{name: float(value[j]) for name, value in scores.items()},
+                "seconds": seconds / len(active),  # this model's share of the epoch
+            }
+            state.history.append(row)
+            if row["val_score"] < state.best_score:
+                state.best_score, state.best_epoch = row["val_score"], epoch
+                state.best_model = stack.model_state(j)
+            state.stopped = patience is not None and epoch - state.best_epoch >= patience
+            if state.stopped:
+                log.info(
+                    "seed %d: early stop, no better validation score for %d epochs (best epoch %d)",
+                    state.seed,
+                    patience,
+                    state.best_epoch,
+                )
         log.info(
-            "epoch %d/%d %s (%.2f s, %.0f samples/s)",
-            state.epoch,
+            "epoch %d/%d, %d model(s) (%.2f s, %.0f samples/s): val_score %s",
+            epoch,
             epochs,
-            " ".join(f"{k}={v:.4f}" for k, v in row.items() if k not in ("epoch", "seconds")),
+            len(active),
             seconds,
-            n_train / seconds,
+            n_train * len(active) / seconds,
+            " ".join(f"{float(v):.4f}" for v in scores["val_score"]),
         )
-        stopping = patience is not None and state.epoch - state.best_epoch >= patience
-        if state.epoch % checkpoint_every == 0 or stopping or state.epoch == epochs:
+        keep = [j for j, k in enumerate(active) if not states[k].stopped]
+        if not keep:
+            break
+        some_stopped = len(keep) < len(active)
+        if some_stopped:
+            optimizer = _narrow(stack, optimizer, make_optimizer, keep)
+            active = [active[j] for j in keep]
+        if epoch % checkpoint_every == 0 or some_stopped or epoch == epochs:
             _save(
                 checkpoint,
                 {
                     "settings_digest": key,
-                    "model": model.state_dict(),
+                    "active": active,
+                    "stack": stack.state_dict(),
                     "optimizer": optimizer.state_dict(),
-                    "shuffle": shuffle.get_state(),
+                    "shuffle": [gen.get_state() for gen in shuffles],
                     "torch_rng": torch.get_rng_state(),
-                    "state": dataclasses.asdict(state),  # plain values: read back with weights_only
+                    "states": [dataclasses.asdict(s) for s in states],  # plain values: read back with weights_only
                 },
             )
-        if stopping:
-            log.info("early stop: no better validation score for %d epochs (best epoch %d)", patience, state.best_epoch)
-            break
-        if stop_after is not None and state.epoch >= stop_after:
-            raise Interrupted(f"stopped after epoch {state.epoch}")
-    if state.best_model is None:
-        raise RuntimeError("no epoch produced a finite validation score")
-    model.load_state_dict(state.best_model)
+        if stop_after is not None and epoch >= stop_after:
+            raise Interrupted(f"stopped after epoch {epoch}")
+    for state in states:
+        if state.best_model is None:
+            raise RuntimeError(f"seed {state.seed}: no epoch produced a finite validation score")
     checkpoint.unlink(missing_ok=True)
-    return state
+    return states

@@ -15,6 +15,7 @@ from xmodal.core import targets as tg
 from xmodal.core.artifacts import load_tensors
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
+from xmodal.learn.models.stack import SingleModel
 from xmodal.learn.models.vision import VisionVAE, vae_loss
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -53,38 +54,35 @@ def train_vision(
     fit_idx_t, val_idx_t = torch.from_numpy(fit_idx), torch.from_numpy(val_idx)
 
     model = VisionVAE(image_size=train["images"].shape[1], latent_dim=params["latent_dim"]).to(device)
-    optimizer = torch.optim.Adam(model.parameters(), lr=params["lr"])
+    single = SingleModel(model)
 
-    def step(batch):
-        idx = fit_idx_t[batch]
+    def step(batch, models):
+        idx = fit_idx_t[batch[0]]
         losses = vae_loss(model(x_all[idx]), x_all[idx], y_all[idx], params["alpha"], params["beta"])
-        optimizer.zero_grad()
-        losses["loss"].backward()
-        optimizer.step()
-        return {k: v.detach() for k, v in losses.items()}
+        return {k: v[None] for k, v in losses.items()}
 
-    def evaluate():
+    def evaluate(models):
         val = vae_loss(
             model(x_all[val_idx_t], sample=False), x_all[val_idx_t], y_all[val_idx_t], params["alpha"], params["beta"]
         )
         test_out = model(x_test, sample=False)
         test_pred = ((test_out["prediction"] - y_test) ** 2).sum(1).mean()
         return {
-            "val_score": float(val["loss"]),
-            "val_prediction": float(val["prediction"]),
-            "test_prediction": float(test_pred),
+            "val_score": val["loss"][None],
+            "val_prediction": val["prediction"][None],
+            "test_prediction": test_pred[None],
         }
 
-    state = fit(
-        model,
-        optimizer,
+    (state,) = fit(
+        single,
+        lambda parameters: torch.optim.Adam(parameters, lr=params["lr"]),
         len(fit_idx),
         params["batch_size"],
         step,
         evaluate,
         params["epochs"],
         params["patience"],
-        params["seed"],
+        [params["seed"]],
         out["checkpoint"],
         params,
         checkpoint_every=params.get("checkpoint_every", 10),
@@ -92,6 +90,7 @@ def train_vision(
         inputs=[train_npz, test_npz],
         min_batch=2,
     )
+    model.load_state_dict(state.best_model)
     model.eval()
     with torch.no_grad():
         test_out = model(x_test, sample=False)
