@@ -23,7 +23,6 @@ import platform
 import subprocess
 import sys
 import tempfile
-import textwrap
 import time
 from pathlib import Path
 
@@ -47,6 +46,7 @@ PHASE2 = {
     "lr": 0.003,
     "val_sequences_per_object": 1,
     "distill_weight": 1.0,
+    "curve_every": 4,
     "threads": 1,
 }
 PHASE1 = {
@@ -102,11 +102,11 @@ BEFORE_JOB = """
 import json, sys, time
 from xmodal.learn.haptic import train_haptic
 from xmodal.raw.metadata import read_metadata
-params, out = json.loads(sys.argv[1]), sys.argv[2]
-files = {k: f"{out}/{k}" for k in ("model", "history", "metrics", "predictions", "checkpoint")}
+job = json.loads(sys.argv[1])
+files = {name: f"{job['out']}/{name}" for name in ("model", "history", "metrics", "predictions", "checkpoint")}
 start = time.perf_counter()
-train_haptic({windows!r}, None, "none", read_metadata({metadata!r}), params, files,
-             window={{"length": 250, "stride": 50, "rate_hz": 50}}, scalers={scalers!r})
+train_haptic(job["windows"], None, "none", read_metadata(job["metadata"]), job["params"], files,
+             window={"length": 250, "stride": 50, "rate_hz": 50}, scalers=job["scalers"])
 print(time.perf_counter() - start)
 """
 
@@ -118,11 +118,16 @@ def time_before(ref: str, epochs: int, tmp: Path) -> float:
         ["git", "-C", str(REPO), "worktree", "add", "--detach", str(tree), ref], check=True, capture_output=True
     )
     try:
-        script = BEFORE_JOB.format(windows=windows(), metadata=str(METADATA), scalers=str(SCALERS))
-        params = json.dumps({**PHASE2, "epochs": epochs, "seed": 0})
         (tmp / "before_out").mkdir()
+        job = {
+            "windows": windows(),
+            "metadata": str(METADATA),
+            "scalers": str(SCALERS),
+            "params": {**PHASE2, "epochs": epochs, "seed": 0},
+            "out": str(tmp / "before_out"),
+        }
         result = subprocess.run(
-            [sys.executable, "-c", textwrap.dedent(script), params, str(tmp / "before_out")],
+            [sys.executable, "-c", BEFORE_JOB, json.dumps(job)],
             env={"PYTHONPATH": str(tree / "src"), "PATH": "/usr/bin:/bin"},
             capture_output=True,
             text=True,

@@ -105,6 +105,8 @@ learning:
     lr: 0.003
     val_sequences_per_object: 1  # whole training sequences held out for model selection
     distill_weight: 1.0        # only for the distill strategy
+    curve_every: 4             # the per-epoch test curve (history test_prediction) reads every 4th test window of
+                               # each sequence (1 = all); final metrics and predictions always use all windows
 
 experiments:                   # name -> overrides; results/<dataset>/<name>/
   reproduction: {}             # the paper's settings

@@ -40,6 +40,7 @@ P2 = {
     "hidden": 15,
     "val_sequences_per_object": 1,
     "distill_weight": 1.0,
+    "curve_every": 1,
     "threads": 1,
 }
 
@@ -341,3 +342,15 @@ def test_a_batched_run_killed_midway_resumes_to_the_same_result(tiny, tmp_path):
         resumed_at, _ = ours.pop("resumed_at"), theirs.pop("resumed_at")
         assert resumed_at in (None, kill_at) and (resumed_at is None) == (ours["epochs_run"] < kill_at)
     assert resumed == reference
+
+
+def test_the_test_curve_reads_every_nth_window_of_each_sequence_ending_with_the_last():
+    from xmodal.learn.haptic import curve_windows
+
+    windows = {
+        "object": np.array(["a"] * 5 + ["b"] * 3),
+        "recording": np.array(["r0"] * 5 + ["r0"] * 3),  # same name, other object: another sequence
+        "end_step": np.array([49, 99, 149, 199, 249, 99, 49, 149]),
+    }
+    assert curve_windows(windows, 2).tolist() == [0, 2, 4, 6, 7]  # b: ends 149 (row 7) and 49 (row 6)
+    assert curve_windows(windows, 1).tolist() == list(range(8))

@@ -203,7 +203,7 @@ properties:
       phase2:
         type: object
         additionalProperties: false
-        required: [hidden, encoder_hidden, epochs, patience, batch_size, lr, val_sequences_per_object, distill_weight]
+        required: [hidden, encoder_hidden, epochs, patience, batch_size, lr, val_sequences_per_object, distill_weight, curve_every]
         properties:
           hidden: {$ref: "#/$defs/count"}
           encoder_hidden: {$ref: "#/$defs/count"}
@@ -213,6 +213,7 @@ properties:
           lr: {$ref: "#/$defs/positive"}
           val_sequences_per_object: {$ref: "#/$defs/count"}
           distill_weight: {$ref: "#/$defs/nonneg"}
+          curve_every: {$ref: "#/$defs/count"}
   experiments:
     type: object
     minProperties: 1

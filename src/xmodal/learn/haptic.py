@@ -75,6 +75,19 @@ def predict(stack: StackedHapticLSTM, x: torch.Tensor, h0: torch.Tensor | None =
     return {name: torch.cat([part[name] for part in parts], dim=1) for name in parts[0]}
 
 
+def curve_windows(windows, every: int) -> np.ndarray:
+    """Every `every`-th window of each test sequence, its last included: what the per-epoch test curve
+    reads. Neighbouring windows overlap by length - stride steps, so a subset traces the same curve
+    for a fraction of the cost; final metrics use every window."""
+    keys = np.char.add(np.char.add(windows["object"].astype(str), "/"), windows["recording"].astype(str))
+    picked = []
+    for key in np.unique(keys):
+        rows = np.flatnonzero(keys == key)
+        rows = rows[np.argsort(windows["end_step"][rows], kind="stable")]
+        picked.extend(rows[::-1][::every])
+    return np.sort(np.asarray(picked, dtype=np.int64))
+
+
 def _per_model(values: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
     """values (A, N, ...) taken at each model's own positions idx (A, B) -> (A, B, ...)."""
     return values[torch.arange(len(idx))[:, None], idx]
@@ -111,7 +124,7 @@ def train_haptic(
 
     windows: {'train', 'test', optional 'untrained'} npz paths. transfers: the transfer artifact of
     each seed (None for the baseline). params: epochs, patience, batch_size, lr, encoder_hidden,
-    hidden, val_sequences_per_object, distill_weight, threads. outs: each seed's model, history,
+    hidden, val_sequences_per_object, distill_weight, curve_every, threads. outs: each seed's model, history,
     metrics and predictions paths. window (length, stride) and the scalers file the windows were
     cut with are recorded in the model files (learn.model_file). Seeds whose validation split
     leaves the same number of training windows train together; other counts train as own groups.
@@ -178,6 +191,7 @@ def _train_group(
     transfers = [load_tensors(path, "transfer artifact") if path else None for path in transfer_paths]
     fit_idx = torch.stack([torch.from_numpy(np.flatnonzero(~m)) for m in masks]).to(device)
     val_idx = torch.stack([torch.from_numpy(np.flatnonzero(m)) for m in masks]).to(device)
+    curve_idx = torch.from_numpy(curve_windows(sets["test"], params["curve_every"])).to(device)
     h0 = (
         {s: torch.stack([t["latent_start"][s] for t in transfers]).to(device) for s in sets}
         if strategy == "init_state"
@@ -209,13 +223,13 @@ def _train_group(
         idx = val_idx[models]
         val_start = _per_model(h0["train"][models], idx) if h0 else None
         val = prediction_error(predict(stack, x["train"][idx], val_start)["prediction"], y["train"][idx])
-        test_start = h0["test"][models] if h0 else None
-        test = prediction_error(predict(stack, x["test"], test_start)["prediction"], y["test"])
+        test_start = h0["test"][models][:, curve_idx] if h0 else None
+        test = prediction_error(predict(stack, x["test"][curve_idx], test_start)["prediction"], y["test"][curve_idx])
         return {"val_score": val, "val_prediction": val, "test_prediction": test}
 
     states = fit(
         stack,
-        lambda parameters: torch.optim.Adam(parameters, lr=params["lr"]),
+        lambda parameters: torch.optim.Adam(parameters, lr=params["lr"], fused=True),  # one kernel per tensor
         fit_idx.shape[1],
         params["batch_size"],
         step,
