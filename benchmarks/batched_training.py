@@ -26,10 +26,11 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
 from torch import nn
 
-from xmodal.learn.haptic import seed_outputs, train_haptic
+from xmodal.learn.haptic import curve_windows, seed_outputs, train_haptic
 from xmodal.learn.vision import train_vision
 from xmodal.raw.metadata import read_metadata
 
@@ -175,14 +176,15 @@ def time_conv_step(k: int, batch: int = 32, repeats: int = 3) -> float:
     return (time.perf_counter() - start) / repeats
 
 
-def time_vision_step(batch: int = 32, repeats: int = 3) -> tuple[float, float]:
-    """Seconds and GFLOP (counted by torch) of one phase-1 training step on a batch of 96 x 96 images."""
+def time_vision_step(fused: bool, batch: int = 32, repeats: int = 3) -> tuple[float, float]:
+    """Seconds and GFLOP (counted by torch) of one phase-1 training step on a batch of 96 x 96 images,
+    with Adam's fused update (as train_vision) or the unfused one (as before)."""
     from torch.utils.flop_counter import FlopCounterMode
 
     from xmodal.learn.models.vision import VisionVAE, vae_loss
 
     model = VisionVAE()
-    optimizer = torch.optim.Adam(model.parameters())
+    optimizer = torch.optim.Adam(model.parameters(), fused=fused)
     x, y = torch.rand(batch, 3, 96, 96), torch.rand(batch, 5)
 
     def step():
@@ -231,8 +233,9 @@ def main() -> None:
             alone_s += seconds
             alone += metrics
             print(f"phase 2, seed {seed} alone: {seconds:.1f} s", flush=True)
-        fit, evaluated = batched[0]["train_windows"], batched[0]["val_windows"] + batched[0]["test"]["n"]
-        gflop = phase2_epoch_gflop(fit, evaluated) * args.epochs
+        curve = len(curve_windows(np.load(windows()["test"]), PHASE2["curve_every"]))
+        fit, evaluated = batched[0]["train_windows"], batched[0]["val_windows"] + curve
+        gflop = phase2_epoch_gflop(fit, evaluated) * args.epochs  # the final predictions are left out
         differences = [
             abs(b["test"][key] - a["test"][key])
             for b, a in zip(batched, alone)
@@ -269,12 +272,16 @@ def main() -> None:
         phase1_s = time.perf_counter() - start
         print(f"phase 1, one seed: {phase1_s:.1f} s", flush=True)
     one, grouped = time_conv_step(1), time_conv_step(args.seeds)
-    step_s, step_gflop = time_vision_step()
+    step_s, step_gflop = time_vision_step(fused=True)
+    before_step_s, _ = time_vision_step(fused=False)
     summary["phase1"] = {
         "s_per_seed": phase1_s,
         "epochs": args.phase1_epochs,
         "train_step_s": step_s,
         "train_step_fraction_of_ceiling": step_gflop / step_s / ceiling,
+        "before_train_step_s": before_step_s,
+        "before_train_step_fraction_of_ceiling": step_gflop / before_step_s / ceiling,
+        "train_step_speedup": before_step_s / step_s,
         "conv_step_alone_s": one,
         "conv_step_grouped_s_per_model": grouped / args.seeds,
         "grouped_per_model_speedup": one / (grouped / args.seeds),

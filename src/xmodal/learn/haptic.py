@@ -90,7 +90,8 @@ def curve_windows(windows, every: int) -> np.ndarray:
 
 def _per_model(values: torch.Tensor, idx: torch.Tensor) -> torch.Tensor:
     """values (A, N, ...) taken at each model's own positions idx (A, B) -> (A, B, ...)."""
-    return values[torch.arange(len(idx))[:, None], idx]
+    idx = idx.to(values.device)  # the loop's shuffled positions come from CPU generators
+    return values[torch.arange(len(idx), device=idx.device)[:, None], idx]
 
 
 SEED_FILES = {
