@@ -257,7 +257,11 @@ def main() -> None:
                 before_ref=args.before,
                 before_s_per_seed=before_s,
                 per_seed_speedup_vs_before=before_s / (batched_s / args.seeds),
-                before_fraction_of_ceiling=gflop / before_s / ceiling,
+                # the old job evaluated every test window each epoch
+                before_fraction_of_ceiling=phase2_epoch_gflop(fit, batched[0]["val_windows"] + batched[0]["test"]["n"])
+                * args.epochs
+                / before_s
+                / ceiling,
             )
         summary["phase2"] = phase2
         start = time.perf_counter()

@@ -65,12 +65,12 @@ set-resources:
   # GPU: `gpu: 1` becomes `sbatch --gpus=1` (and `srun --gpus=1` inside the job). torch picks CUDA
   # when it sees it, which needs a CUDA build of torch 2.13.0 on the nodes (pyproject pins the CPU
   # wheel) and gives different numbers than the CPU. On a CPU-only cluster drop the `gpu` lines.
-  train_vision:               # phase 1 VAE: max_rss 974 MB; 170-236 s for 100 epochs (~2.4 s/epoch, CPU)
+  train_vision:               # phase 1 VAE: max_rss 946 MB; 200-225 s for 100 epochs (~2.1 s/epoch, CPU)
     mem_mb: 4000 * attempt    # the rule's 4000 MB: worst RSS x 3, and room for a CUDA context on a GPU
     runtime: 60 * attempt     # 100 epochs: ~4 min. config/paper-budget.yaml (5000 epochs): ~3.3 h on
     gpu: 1                    # the CPU, so override runtime (docs/cluster.md) or rely on the GPU
-  train_haptic:               # phase 2 encoder + LSTM: max_rss 1262 MB; 53-165 s for <= 100 epochs
-    mem_mb: 4000 * attempt    # (1.5-3.3 s/epoch; window_400 is the slowest)
+  train_haptic:               # phase 2, all seeds of a strategy batched: max_rss 969 MB, 301-363 s for
+    mem_mb: 4000 * attempt    # 10 seeds and <= 100 epochs (window_400 is the slowest window)
     runtime: 60 * attempt     # paper-budget (20000 epochs): up to ~18 h on the CPU
     gpu: 1
   transfer_latent:            # max_rss 703 MB, 10.7-20.1 s. No GPU on purpose: xmodal.learn.transfer runs the
