@@ -354,3 +354,16 @@ def test_the_test_curve_reads_every_nth_window_of_each_sequence_ending_with_the_
     }
     assert curve_windows(windows, 2).tolist() == [0, 2, 4, 6, 7]  # b: ends 149 (row 7) and 49 (row 6)
     assert curve_windows(windows, 1).tolist() == list(range(8))
+
+
+def test_a_constant_channel_adds_nothing_to_the_model_input():
+    """Its standardised value stays at rounding level (its mean is a float32 sum), whatever its weights."""
+    torch.manual_seed(0)
+    x = torch.rand(6, 20, 30)
+    x[..., 3] = 0.2  # an absent sensor fed a constant
+    model = HapticLSTM().eval()
+    model.set_input_scaling(x)
+    before = model(x)["prediction"]
+    with torch.no_grad():
+        model.encoder[0].weight[:, 3] *= 1000
+    torch.testing.assert_close(model(x)["prediction"], before, rtol=0, atol=1e-5)

@@ -243,7 +243,8 @@ def _train_group(
         stop_after=stop_after,
         inputs=[*window_files, *(p for p in transfer_paths if p)],
     )
-    best = StackedHapticLSTM([state.best_model for state in states]).to(device).eval()
+    # a resumed run's earlier best states were read back on the CPU
+    best = StackedHapticLSTM([{k: v.to(device) for k, v in state.best_model.items()} for state in states]).eval()
     with torch.no_grad():
         raw = {split: predict(best, x[split], h0.get(split))["prediction"].cpu().numpy() for split in sets}
     predictions = {split: [tg.from_model(p, meta.box_inner_mm) for p in raw[split]] for split in sets}

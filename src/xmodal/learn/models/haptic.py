@@ -134,13 +134,18 @@ def stacked_forward(p: dict, x: torch.Tensor, h0: torch.Tensor | None = None) ->
     p holds each parameter and buffer of `HapticLSTM` with a leading model axis; h0 (K, N, H)."""
     k, n, steps, channels = x.shape
     hid = p["w_hh"].shape[-1]
-    # the input standardisation is folded into the first layer: W (x - m) / s + b = (W / s) x + b - (W / s) m
-    w1 = p["encoder.0.weight"] / p["input_std"].unsqueeze(1)
-    b1 = p["encoder.0.bias"] - torch.bmm(w1, p["input_mean"].unsqueeze(2)).squeeze(2)
-    rows = x.transpose(1, 2).reshape(k, steps * n, channels)  # ordered (t, n): a step's rows are contiguous
-    gates_x = EncoderGates.apply(rows, w1, b1, p["encoder.2.weight"], p["encoder.2.bias"], p["w_ih"], p["bias"]).view(
-        k, steps, n, 4 * hid
-    )
+    # standardised explicitly, not folded into the first layer (W/s x - W/s m cancels badly in float32)
+    scaled = (x - p["input_mean"][:, None, None]) / p["input_std"][:, None, None]
+    rows = scaled.transpose(1, 2).reshape(k, steps * n, channels)  # ordered (t, n): a step's rows are contiguous
+    gates_x = EncoderGates.apply(
+        rows,
+        p["encoder.0.weight"],
+        p["encoder.0.bias"],
+        p["encoder.2.weight"],
+        p["encoder.2.bias"],
+        p["w_ih"],
+        p["bias"],
+    ).view(k, steps, n, 4 * hid)
     zeros = x.new_zeros(k, n, hid)
     h = SigmoidLSTMRecurrence.apply(gates_x, p["w_hh"], zeros if h0 is None else h0, zeros)
     return {"hidden": h, "prediction": torch.sigmoid(_linear(h, p["head.weight"], p["head.bias"]))}
@@ -234,7 +239,9 @@ def input_scaling(windows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     [0.2, 0.8] scaling; inside that range the signals vary little, and without this step neither
     this LSTM nor torch's nn.LSTM learned shape at all (measured, see paper/)."""
     flat = windows.reshape(-1, windows.shape[-1])
-    return flat.mean(0), flat.std(0).clamp_min(1e-6)
+    spread = flat.std(0)
+    # a (near-)constant channel keeps spread 1: dividing by ~0 would magnify its rounding noise
+    return flat.mean(0), torch.where(spread > 1e-6, spread, torch.ones_like(spread))
 
 
 def prediction_error(prediction: torch.Tensor, targets: torch.Tensor) -> torch.Tensor:
