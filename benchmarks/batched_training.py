@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from phase2_epoch import epoch_flops, matmul_ceiling_gflops  # the sibling benchmark (same folder)
 from torch import nn
 
 from xmodal.learn.haptic import curve_windows, seed_outputs, train_haptic
@@ -62,19 +63,9 @@ PHASE1 = {
 }
 
 
-def matmul_ceiling_gflops(n: int = 2048, repeats: int = 5) -> float:
-    a, b = torch.rand(n, n), torch.rand(n, n)
-    a @ b
-    start = time.perf_counter()
-    for _ in range(repeats):
-        a @ b
-    return 2 * n**3 * repeats / (time.perf_counter() - start) / 1e9
-
-
 def phase2_epoch_gflop(fit: int, evaluated: int, steps: int = 250, channels: int = 30) -> float:
-    """Matmul GFLOP of one model's epoch: training windows forward + backward (x 3), evaluated forward."""
-    per_step = 2 * (channels * 128 + 128 * 15 + 15 * 60 * 2)
-    return (3 * fit + evaluated) * steps * per_step / 1e9
+    """Matmul GFLOP of one model's epoch: training windows forward + backward, evaluated ones forward."""
+    return (epoch_flops(fit, steps, channels, 128, 15) + epoch_flops(evaluated, steps, channels, 128, 15) / 3) / 1e9
 
 
 def windows() -> dict:
@@ -212,7 +203,7 @@ def main() -> None:
         sys.exit(f"{WINDOWS} is missing: run the default workflow's data stage first (see this file's docstring)")
     torch.set_num_threads(1)
     torch.set_flush_denormal(True)
-    ceiling = matmul_ceiling_gflops()
+    ceiling = matmul_ceiling_gflops(threads=1)
     seeds = list(range(args.seeds))
     summary: dict = {
         "benchmark": "batched_training",

@@ -23,10 +23,15 @@ from xmodal.raw.metadata import DatasetMetadata
 log = logging.getLogger("xmodal.phase2")
 
 
+def sequence_keys(objects: np.ndarray, recordings: np.ndarray) -> np.ndarray:
+    """One key per window naming its sequence: recording names are only unique per object."""
+    return np.char.add(np.char.add(objects.astype(str), "/"), recordings.astype(str))
+
+
 def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object: int, seed: int) -> np.ndarray:
     """Mask of the windows whose whole sequence is held out for validation (per_object per object)."""
     rng = np.random.default_rng(seed)
-    keys = np.char.add(np.char.add(objects.astype(str), "/"), recordings.astype(str))  # names are per object
+    keys = sequence_keys(objects, recordings)
     held = set()
     for obj in np.unique(objects):
         recs = np.unique(keys[objects == obj])
@@ -79,7 +84,7 @@ def curve_windows(windows, every: int) -> np.ndarray:
     """Every `every`-th window of each test sequence, its last included: what the per-epoch test curve
     reads. Neighbouring windows overlap by length - stride steps, so a subset traces the same curve
     for a fraction of the cost; final metrics use every window."""
-    keys = np.char.add(np.char.add(windows["object"].astype(str), "/"), windows["recording"].astype(str))
+    keys = sequence_keys(windows["object"], windows["recording"])
     picked = []
     for key in np.unique(keys):
         rows = np.flatnonzero(keys == key)
