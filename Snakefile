@@ -19,7 +19,7 @@ wildcard_constraints:
     length="[0-9]+",
     stride="[0-9]+",
     seed="[0-9]+",
-    strategy="none|head|distill|init_state",
+    strategy="none|head|distill|init_state|gru_none|gru_head|gru_distill|trees",
     windows="L[0-9]+_S[0-9]+",
     experiment="[A-Za-z0-9_-]+",
     phase1="a[^/]+",

@@ -85,7 +85,9 @@ learning:
   seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]   # the reproduction's seeds. Phase 1: a job per seed; phase 2: a job
                                           # per (experiment, strategy) trains its seeds as one batched computation
   ablation_seeds: [0, 1, 2, 3, 4]         # every other experiment's, unless it sets its own
-  strategies: [head, none]     # none = baseline; head | distill | init_state = transfer (see paper/)
+  strategies: [head, none, gru_none, gru_head, trees]
+                               # the paper's model: none = baseline; head | distill | init_state = transfer;
+                               # references: gru_none | gru_head | gru_distill (GRU, class loss), trees (ExtraTrees)
   threads: 1                   # torch threads per training job (two jobs share the 2 cores)
   phase1:                      # vision VAE on the snapshots
     alpha: 0.25                # weight of the KL term
@@ -107,6 +109,17 @@ learning:
     distill_weight: 1.0        # only for the distill strategy
     curve_every: 4             # the per-epoch test curve (history test_prediction) reads every 4th test window of
                                # each sequence (1 = all); final metrics and predictions always use all windows
+    shape_loss: regression     # the paper's: shape as one regressed label; class: cross-entropy over the classes
+  references:                  # beside the paper's model, on the same windows, validation splits and seeds;
+                               # sizes chosen on the validation split (docs/methods.md)
+    gru:                       # GRU -> sigmoid layer of the latent's size -> head; class loss for shape
+      units: 64
+      epochs: 60
+      patience: 15
+      batch_size: 64
+      lr: 0.003
+    trees:                     # ExtraTrees on window summary features
+      n_estimators: 200
 
 experiments:                   # name -> overrides; results/<dataset>/<name>/
   reproduction: {}             # the paper's settings
@@ -116,7 +129,8 @@ experiments:                   # name -> overrides; results/<dataset>/<name>/
   beta_1: {beta: 1, strategies: [head]}
   window_100: {window_length: 100}
   window_400: {window_length: 400}
-  strategies: {strategies: [distill, init_state]}
+  strategies: {strategies: [distill, init_state, gru_distill]}
+  class_loss: {shape_loss: class, strategies: [head, none], seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}
 
 reproduce: reproduction        # the experiment that `snakemake` (rule all) runs and paper/ reports
 paper_dir: paper
@@ -125,4 +139,5 @@ ablations:                     # axis -> experiments; `snakemake --cores 2 ablat
   beta: [beta_0, reproduction, beta_1]
   window: [window_100, reproduction, window_400]
   strategy: [reproduction, strategies]
+  shape_loss: [reproduction, class_loss]
 include_ablations_in_paper: false   # true once the ablations have run

@@ -1,7 +1,8 @@
 # Small configuration for CI and smoke tests: the whole DAG in a few minutes.
 # Use with: snakemake --cores 2 --configfile config/quick.yaml  (merged over config/config.yaml)
-# It runs: the reproduction (4 strategies, seed 0) and the ablation axes alpha [alpha_0, reproduction],
-# window [window_short, reproduction] and strategy; the β axis of config.yaml is switched off ([]).
+# It runs: the reproduction (every run: 4 strategies and the references, seed 0) and the ablation axes
+# alpha [alpha_0, reproduction], window [window_short, reproduction], strategy and shape_loss; the β axis
+# of config.yaml is switched off ([]).
 dataset: twin-quick
 data:
   objects: [prism_wood, cylinder_heavy, sphere_large, sphere_small, u_sphere_medium]
@@ -17,11 +18,15 @@ informativeness:
 learning:
   seeds: [0]
   ablation_seeds: [0]
-  strategies: [head, none, distill, init_state]
+  strategies: [head, none, distill, init_state, gru_none, gru_head, gru_distill, trees]
   phase1: {epochs: 3, batch_size: 8}
   phase2: {epochs: 3, batch_size: 16}
+  references:
+    gru: {units: 8, epochs: 3, batch_size: 16}
+    trees: {n_estimators: 10}
 experiments:
   window_short: {window_length: 50}
+  class_loss: {shape_loss: class, strategies: [head, none], seeds: [0]}
 paper_dir: results/twin-quick/paper
 ablations:
   alpha: [alpha_0, reproduction]

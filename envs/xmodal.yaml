@@ -15,6 +15,7 @@ dependencies:
       - pandas==3.1.1
       - pyarrow==26.0.1
       - scipy==1.17.1
+      - statsmodels==0.15.0
       - scikit-learn==1.9.1
       - seaborn==0.13.2
       - matplotlib==3.11.2

@@ -66,8 +66,26 @@ def difference_markdown(diff: pd.DataFrame) -> str:
     return "\n".join(rows) + "\n"
 
 
+def models_markdown(overall: pd.DataFrame) -> str:
+    """Every model of the experiment on the test set, per sequence and per window (mean and 95 % CI)."""
+    test = overall[(overall["split"] == "test") & (overall["unit"].isin(["sequence", "window", "image"]))]
+    rows = [
+        "| model | unit | position [mm] (95 % CI) | orientation [deg] (95 % CI) | shape accuracy (95 % CI) "
+        "| seeds × n |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in test.sort_values(["unit", "model"]).itertuples():
+        cells = []
+        for m in METRIC_NAMES:
+            mean, low, high = getattr(r, m), getattr(r, f"{m}_ci_low"), getattr(r, f"{m}_ci_high")
+            cells.append(f"{_fmt(mean, m)} ({_fmt(low, m)} – {_fmt(high, m)})")
+        rows.append(f"| {r.model} | {r.unit} | " + " | ".join(cells) + f" | {r.seeds} × {r.n_per_seed} |")
+    return "\n".join(rows) + "\n"
+
+
 def write_paper(
     evaluation_dir,
+    claims_md,
     figure_dir,
     audit_png,
     audit_json,
@@ -115,6 +133,22 @@ def write_paper(
         "positive accuracy means transfer helps):",
         "",
         difference_markdown(diff),
+        "## Every model, references included",
+        "",
+        "The paper's model beside two references trained on the same windows, validation splits and seeds: "
+        "a GRU with a class loss for shape and ExtraTrees on window summary features (methods.md). "
+        "Per sequence: one answer per test sequence (its last window); per window: every window.",
+        "",
+        models_markdown(overall),
+        "## The paper's claims on the twin",
+        "",
+        "Each transfer run against the same model trained from scratch, paired by seed. Verdicts: *supported* "
+        "when a paired t-test rejects no difference at 5 % after Holm's correction over every row, with the "
+        "claimed sign; *not supported* when it rejects it with the opposite sign; *inconclusive* otherwise. "
+        'd_z: mean over standard deviation of the per-seed differences. "starts training lower": the test '
+        "prediction error after the first epoch. Test sequences, one answer each.",
+        "",
+        Path(claims_md).read_text(),
         "## Figures",
         "",
     ]

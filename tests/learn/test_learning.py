@@ -14,10 +14,12 @@ from xmodal.learn.haptic import build_model, train_haptic
 from xmodal.learn.loop import Interrupted
 from xmodal.learn.models.haptic import EncoderGates, HapticLSTM, SigmoidLSTMRecurrence
 from xmodal.learn.models.vision import VisionVAE, vae_loss
-from xmodal.learn.transfer import MATCHING_LAYERS, check_strategy
+from xmodal.learn.runs import parse_run
+from xmodal.learn.transfer import MATCHING_LAYERS
 from xmodal.learn.vision import load_vision, train_vision
 
 META = small_metadata({"a": "box", "b": "sphere"})
+SHAPE_VALUES = sorted(META.shape_values)
 P1 = {
     "alpha": 0.25,
     "beta": 0.5,
@@ -32,6 +34,8 @@ P1 = {
     "checkpoint_every": 1,
 }
 P2 = {
+    "model": "lstm",
+    "shape_loss": "regression",
     "epochs": 6,
     "patience": None,
     "batch_size": 8,
@@ -217,9 +221,9 @@ def test_head_transfer_copies_the_intended_tensors(tiny, tmp_path):
     transfer, vision = fake_transfer(tiny, tmp_path)
     artifact = torch.load(transfer, weights_only=True)
     torch.manual_seed(0)
-    proposed = build_model(30, P2, "head", artifact)
+    proposed = build_model(30, P2, "head", artifact, SHAPE_VALUES)
     torch.manual_seed(0)
-    baseline = build_model(30, P2, "none", artifact)
+    baseline = build_model(30, P2, "none", artifact, SHAPE_VALUES)
     source = vision.state_dict()
     for dst, src in MATCHING_LAYERS.items():
         assert torch.equal(proposed.state_dict()[dst], source[src]), dst
@@ -264,8 +268,8 @@ def test_vision_resume_after_a_kill(tiny, tmp_path):
 
 
 def test_invalid_learning_settings_fail_before_training(config):
-    with pytest.raises(InputError, match="unknown transfer strategy 'warm'"):
-        check_strategy("warm")
+    with pytest.raises(InputError, match="unknown run 'warm'"):
+        parse_run("warm")
     bad = json.loads(json.dumps(config))
     bad["experiments"] = {"small_latent": {"latent_dim": 10, "hidden": 15}}
     bad["reproduce"], bad["ablations"] = "small_latent", {}
@@ -367,3 +371,94 @@ def test_a_constant_channel_adds_nothing_to_the_model_input():
     with torch.no_grad():
         model.encoder[0].weight[:, 3] *= 1000
     torch.testing.assert_close(model(x)["prediction"], before, rtol=0, atol=1e-5)
+
+
+# --- the references and the class loss (issue: decide the paper's claims) ---
+
+GRU = {**P2, "model": "gru", "shape_loss": "class", "units": 16}
+CLASS_LSTM = {**P2, "shape_loss": "class"}
+
+
+@pytest.mark.parametrize(
+    "strategy, params",
+    [("none", CLASS_LSTM), ("head", CLASS_LSTM), ("gru_none", GRU), ("gru_head", GRU), ("gru_distill", GRU)],
+)
+def test_each_new_model_and_strategy_trains_and_its_loss_decreases(tiny, tmp_path, strategy, params):
+    import pandas as pd
+
+    transfer = None if strategy.endswith("none") else fake_transfer(tiny, tmp_path)[0]
+    metrics = phase2(tiny, tmp_path / "run", strategy, transfer, **{**params, "epochs": 8})
+    history = pd.read_csv(tmp_path / "run/history")
+    assert history["train_loss"].iloc[-1] < history["train_loss"].iloc[0]
+    assert metrics["strategy"] == strategy and metrics["test"]["n"] == 8
+    # the class head answers with one of the label values, so evaluation reads it like the regression
+    predicted = pd.read_parquet(tmp_path / "run/predictions")["pred_shape_label"]
+    assert set(np.round(predicted, 6)) <= set(np.round(SHAPE_VALUES, 6))
+
+
+@pytest.mark.parametrize("params", [CLASS_LSTM, GRU], ids=["class-loss LSTM", "GRU"])
+def test_head_transfer_into_a_class_head_copies_position_and_orientation_rows(tiny, tmp_path, params):
+    transfer, vision = fake_transfer(tiny, tmp_path)
+    artifact = torch.load(transfer, weights_only=True)
+    torch.manual_seed(0)
+    proposed = build_model(30, params, "head", artifact, SHAPE_VALUES).state_dict()
+    torch.manual_seed(0)
+    baseline = build_model(30, params, "none", artifact, SHAPE_VALUES).state_dict()
+    source = vision.state_dict()
+    assert proposed["head.weight"].shape == (4 + len(SHAPE_VALUES), 15)
+    for name in ("head.weight", "head.bias"):
+        assert torch.equal(proposed[name][:4], source[name][:4])
+        assert torch.equal(proposed[name][4:], baseline[name][4:])  # the shape logits start fresh
+    copied = {"encoder.2.weight", "encoder.2.bias"} if params["model"] == "lstm" else set()
+    for name, value in baseline.items():
+        if name.startswith("head."):
+            continue
+        if name in copied:
+            assert torch.equal(proposed[name], source[MATCHING_LAYERS[name]]), name
+        else:
+            assert torch.equal(proposed[name], value), name
+
+
+def test_gru_seeds_trained_together_equal_each_seed_trained_alone(tiny, tmp_path):
+    over = {**GRU, "epochs": 8, "patience": 2}
+    together = phase2(tiny, tmp_path / "together", "gru_none", None, seeds=(0, 1), **over)
+    alone = [phase2(tiny, tmp_path / f"alone{seed}", "gru_none", None, seeds=(seed,), **over) for seed in (0, 1)]
+    for ours, theirs in zip(together, alone):
+        assert_same_numbers(ours, theirs)
+
+
+def test_a_saved_reference_and_class_model_load_for_use(tiny, tmp_path):
+    from xmodal.learn.haptic import load_haptic
+
+    x = torch.from_numpy(np.load(tiny / "win_test.npz")["X"])
+    for name, strategy, params in (("gru", "gru_none", GRU), ("class", "none", CLASS_LSTM)):
+        phase2(tiny, tmp_path / name, strategy, None, **{**params, "epochs": 2})
+        model, info = load_haptic(tmp_path / name / "model")
+        assert info.strategy == strategy
+        saved = pd_read(tmp_path / name / "predictions")
+        test = saved[saved["split"] == "test"]
+        with torch.no_grad():
+            ours = model(x)["prediction"].numpy()[:, 4]
+        np.testing.assert_allclose(ours, test["pred_shape_label"].to_numpy(), rtol=0, atol=1e-6)
+
+
+def pd_read(path):
+    import pandas as pd
+
+    return pd.read_parquet(path)
+
+
+def test_the_trees_reference_uses_the_same_split_and_learns_an_easy_shape(tiny, tmp_path):
+    from xmodal.learn.trees import train_trees
+
+    windows = {s: str(tiny / f"win_{s}.npz") for s in ("train", "test")}
+    params = {"n_estimators": 20, "val_sequences_per_object": 1}
+    outs = [outputs(tmp_path / f"seed{seed}", ["metrics", "predictions"]) for seed in (0, 1)]
+    first = train_trees(windows, META, params, [0, 1], outs)
+    assert [m["seed"] for m in first] == [0, 1]
+    # shape is set by channel 0's offset here (chance: 0.5); the trees find it
+    assert all(m["test"]["shape_accuracy"] >= 0.75 for m in first), [m["test"] for m in first]
+    phase2_split = phase2(tiny, tmp_path / "lstm", epochs=1)
+    assert first[0]["train_windows"] == phase2_split["train_windows"]
+    again = train_trees(windows, META, params, [0, 1], outs)
+    assert again == first

@@ -53,7 +53,8 @@ def test_dry_run_lists_the_whole_data_dag(workdir):
     assert jobs["simulate_sequences"] == 26
     assert jobs["simulate_snapshots"] == 18
     assert jobs["make_windows"] == 3
-    assert jobs["train_vision"] == 10 and jobs["train_haptic"] == 2  # 10 seeds; head and none, their seeds batched
+    # 10 seeds; head, none and the references gru_none, gru_head, trees, each run's seeds batched
+    assert jobs["train_vision"] == 10 and jobs["train_haptic"] == 5
 
 
 @pytest.mark.parametrize(
@@ -152,12 +153,13 @@ def planned_after(workdir, tmp_path, override: dict) -> dict[str, int]:
 def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path):
     workdir = quick_run[0]
     jobs = planned_after(workdir, tmp_path, {"learning": {"phase1": {"alpha": 0.5}}})
-    # quick ablations: alpha [alpha_0, reproduction], window [window_short, reproduction] (no beta axis).
-    # New phase-1 model: reproduction's, shared with window_short; alpha_0 sets its own alpha.
-    # Transfers: those two experiments. Phase 2: their transfer strategies (3 + 3); baselines (none) do
-    # not depend on phase 1.
+    # quick ablations: alpha [alpha_0, reproduction], window [window_short, reproduction], shape_loss
+    # [reproduction, class_loss] (no beta axis). New phase-1 model: reproduction's, shared with
+    # window_short and class_loss; alpha_0 sets its own alpha. Transfers: two windows (class_loss shares
+    # reproduction's). Phase 2: the transfer runs (head, distill, init_state, gru_head, gru_distill) of
+    # reproduction and window_short, and class_loss's head; runs from scratch do not depend on phase 1.
     assert jobs["train_vision"] == 1 and jobs["transfer_latent"] == 2
-    assert jobs["train_haptic"] == 6
+    assert jobs["train_haptic"] == 11
     assert not DATA_JOBS & set(jobs) and "make_windows" not in jobs
 
 
@@ -165,8 +167,9 @@ def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path)
 def test_changing_the_window_reruns_windows_and_phase2_only(quick_run, tmp_path):
     workdir = quick_run[0]
     jobs = planned_after(workdir, tmp_path, {"windows": {"length": 150, "stride": 50}})
-    # reproduction (4 strategies) and alpha_0 (head) use the default window; window_short keeps its own
-    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 5 and jobs["transfer_latent"] == 2
+    # reproduction (8 runs), alpha_0 (head) and class_loss (head, none) use the default window;
+    # window_short keeps its own
+    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 11 and jobs["transfer_latent"] == 2
     assert "train_vision" not in jobs and not DATA_JOBS & set(jobs)
 
 
@@ -187,8 +190,8 @@ def test_path_source_reads_an_existing_folder_without_the_twin(quick_run, tmp_pa
     lab = {"dataset": "lab", "data": {"source": "path", "path": str(workdir / "data/raw/twin-quick")}}
     jobs = planned_after(workdir, tmp_path, lab)
     assert (
-        jobs["ingest_sequences"] == 9 and jobs["train_haptic"] == 4
-    )  # quick: 4 train + 4 test + 1 untrained; 4 strategies
+        jobs["ingest_sequences"] == 9 and jobs["train_haptic"] == 8
+    )  # quick: 4 train + 4 test + 1 untrained; 4 strategies and 4 reference runs
     assert not {"simulate_sequences", "describe_dataset", "audit_labels", "check_twin_physics", "write_paper"} & set(
         jobs
     )

@@ -13,6 +13,7 @@ from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources, visible_files  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
 from xmodal.learn.experiments import resolve  # noqa: E402
+from xmodal.learn.runs import parse_run  # noqa: E402
 from xmodal.raw.objects import parse_objects  # noqa: E402
 from xmodal.sharing import code_digests, manifest_problems  # noqa: E402
 
@@ -106,7 +107,10 @@ def code(rule):
 
 
 REPRODUCTION = config["reproduce"]
-ONLINE_STRATEGY = "head" if "head" in EXPERIMENTS[REPRODUCTION]["strategies"] else EXPERIMENTS[REPRODUCTION]["strategies"][0]
+# online recognition runs the proposed model, else the first run that has a model file
+ONLINE_STRATEGY = "head" if "head" in EXPERIMENTS[REPRODUCTION]["strategies"] else next(
+    s for s in EXPERIMENTS[REPRODUCTION]["strategies"] + ["none"] if parse_run(s)[0] != "trees"
+)
 PAPER = config["paper_dir"]
 
 
@@ -130,7 +134,7 @@ def data_products():
 
 def transfer_inputs(w):
     """The transfer artifact each seed of a phase-2 job starts from; the baseline needs none."""
-    if w.strategy == "none":
+    if parse_run(w.strategy)[1] == "none":
         return []
     exp = EXPERIMENTS[w.experiment]
     return [f"{RESULTS}/transfer/{exp['phase1_key']}/{exp['windows_key']}/seed{seed}/transfer.pt" for seed in exp["seeds"]]
@@ -147,8 +151,12 @@ def phase2_folders(w):
 
 
 def phase2_files(w, name):
-    """One file per (strategy, seed) inside those folders, in experiment_runs order."""
-    return [f"{RESULTS}/{w.experiment}/phase2/{s}/seed{seed}/{name}" for s, seed in experiment_runs(w)]
+    """One file per (strategy, seed) inside those folders, in experiment_runs order; None where a run
+    writes no such file (the trees reference has no history and no model file)."""
+    return [
+        None if parse_run(s)[0] == "trees" and name in ("history.csv", "model.pt") else f"{RESULTS}/{w.experiment}/phase2/{s}/seed{seed}/{name}"
+        for s, seed in experiment_runs(w)
+    ]
 
 
 FIGURES, ONLINE_FIGURES = list(FIGURES), list(ONLINE_FIGURES)  # xmodal.evaluate.figures

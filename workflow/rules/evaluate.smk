@@ -11,6 +11,7 @@ rule evaluate_experiment:
         reproduction=f"{RESULTS}/{{experiment}}/evaluation/reproduction.csv",
         overall=f"{RESULTS}/{{experiment}}/evaluation/overall.csv",
         summary=f"{RESULTS}/{{experiment}}/evaluation/summary.json",
+        claims=f"{RESULTS}/{{experiment}}/evaluation/claims.md",
         **{
             name: report(
                 f"{RESULTS}/{{experiment}}/figures/{name}.png",

@@ -53,7 +53,8 @@ rule transfer_latent:
 
 rule train_haptic:
     # one job per (experiment, strategy): its seeds train as one batched computation (xmodal.learn.haptic)
-    # and each seed gets its own files in the folder, seed<N>/{model.pt, history.csv, metrics.json, predictions.parquet}
+    # and each seed gets its own files in the folder, seed<N>/{model.pt, history.csv, metrics.json, predictions.parquet};
+    # the trees reference (xmodal.learn.trees) writes only metrics.json and predictions.parquet
     input:
         code=code("train_haptic"),
         windows=lambda w: expand(f"{PROCESSED}/windows/{EXPERIMENTS[w.experiment]['windows_key']}/{{split}}.npz", split=SEQUENCE_SPLITS),
@@ -63,7 +64,7 @@ rule train_haptic:
     output:
         directory(f"{RESULTS}/{{experiment}}/phase2/{{strategy}}"),
     params:
-        settings=lambda w: {**EXPERIMENTS[w.experiment]["phase2"], "threads": config["learning"]["threads"]},
+        settings=lambda w: {**EXPERIMENTS[w.experiment]["runs"][w.strategy], "threads": config["learning"]["threads"]},
         seeds=lambda w: EXPERIMENTS[w.experiment]["seeds"],
         splits=SEQUENCE_SPLITS,
         window=lambda w: {**EXPERIMENTS[w.experiment]["windows"], "rate_hz": SIM["rate_hz"]},

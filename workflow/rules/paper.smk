@@ -35,6 +35,7 @@ rule write_paper:
     input:
         code=code("write_paper"),
         evaluation=f"{RESULTS}/{REPRODUCTION}/evaluation/summary.json",
+        claims=f"{RESULTS}/{REPRODUCTION}/evaluation/claims.md",
         figures=expand(f"{RESULTS}/{REPRODUCTION}/figures/{{name}}.png", name=FIGURES),
         audit_png=f"{RESULTS}/label_audit/label_audit.png",
         audit=f"{RESULTS}/label_audit/summary.json",

@@ -7,7 +7,7 @@ $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonneg: {type: number, minimum: 0}
   count: {type: integer, minimum: 1}
-  strategy: {enum: [none, head, distill, init_state]}
+  strategy: {enum: [none, head, distill, init_state, gru_none, gru_head, gru_distill, trees]}
   strategies:
     type: array
     items: {$ref: "#/$defs/strategy"}
@@ -181,7 +181,7 @@ properties:
   learning:
     type: object
     additionalProperties: false
-    required: [seeds, ablation_seeds, strategies, threads, phase1, phase2]
+    required: [seeds, ablation_seeds, strategies, threads, phase1, phase2, references]
     properties:
       seeds: {$ref: "#/$defs/seeds"}
       ablation_seeds: {$ref: "#/$defs/seeds"}
@@ -203,8 +203,9 @@ properties:
       phase2:
         type: object
         additionalProperties: false
-        required: [hidden, encoder_hidden, epochs, patience, batch_size, lr, val_sequences_per_object, distill_weight, curve_every]
+        required: [hidden, encoder_hidden, epochs, patience, batch_size, lr, val_sequences_per_object, distill_weight, curve_every, shape_loss]
         properties:
+          shape_loss: {enum: [regression, class]}
           hidden: {$ref: "#/$defs/count"}
           encoder_hidden: {$ref: "#/$defs/count"}
           epochs: {$ref: "#/$defs/epochs"}
@@ -214,6 +215,27 @@ properties:
           val_sequences_per_object: {$ref: "#/$defs/count"}
           distill_weight: {$ref: "#/$defs/nonneg"}
           curve_every: {$ref: "#/$defs/count"}
+      references:
+        type: object
+        additionalProperties: false
+        required: [gru, trees]
+        properties:
+          gru:
+            type: object
+            additionalProperties: false
+            required: [units, epochs, patience, batch_size, lr]
+            properties:
+              units: {$ref: "#/$defs/count"}
+              epochs: {$ref: "#/$defs/epochs"}
+              patience: {$ref: "#/$defs/patience"}
+              batch_size: {$ref: "#/$defs/count"}
+              lr: {$ref: "#/$defs/positive"}
+          trees:
+            type: object
+            additionalProperties: false
+            required: [n_estimators]
+            properties:
+              n_estimators: {$ref: "#/$defs/count"}
   experiments:
     type: object
     minProperties: 1
@@ -233,6 +255,7 @@ properties:
         seeds: {$ref: "#/$defs/seeds"}
         phase1_epochs: {$ref: "#/$defs/epochs"}
         phase2_epochs: {$ref: "#/$defs/epochs"}
+        shape_loss: {enum: [regression, class]}
   reproduce: {type: string}
   paper_dir: {type: string}
   ablations:                     # an empty list leaves the axis out of this configuration
@@ -240,5 +263,5 @@ properties:
     additionalProperties:
       type: array
       items: {type: string}
-    propertyNames: {enum: [alpha, beta, window, strategy]}
+    propertyNames: {enum: [alpha, beta, window, strategy, shape_loss]}
   include_ablations_in_paper: {type: boolean}

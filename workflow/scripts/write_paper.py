@@ -7,6 +7,7 @@ run_step(
     sm.log[0],
     lambda: write_paper(
         p.evaluation_dir,
+        i.claims,
         p.figure_dir,
         i.audit_png,
         i.audit,

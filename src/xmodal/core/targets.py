@@ -60,6 +60,7 @@ def shape_names(shape_classes: dict[str, float]) -> list[str]:
 
 
 TARGETS = ["x_mm", "y_mm", "sin2t", "cos2t", "shape_label"]
+SHAPE = TARGETS.index("shape_label")
 
 
 def target_errors(y_true: np.ndarray, y_pred: np.ndarray, is_sphere: np.ndarray, label_values: list[float]) -> dict:

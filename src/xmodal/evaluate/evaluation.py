@@ -12,6 +12,7 @@ from scipy import stats
 
 from xmodal.core import targets as tg
 from xmodal.evaluate import figures
+from xmodal.evaluate.claims import claims_markdown, claims_table, first_epoch_errors
 from xmodal.evaluate.models import MODEL_NAMES, VISION
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -152,12 +153,21 @@ def to_markdown(frame: pd.DataFrame) -> str:
     return frame.to_markdown(index=False, floatfmt=".3f") + "\n"
 
 
-def evaluate(vision_errors_df: pd.DataFrame, haptic_errors_df: pd.DataFrame, out_dir: Path | str) -> dict:
+def evaluate(
+    vision_errors_df: pd.DataFrame,
+    haptic_errors_df: pd.DataFrame,
+    out_dir: Path | str,
+    starts: pd.DataFrame | None = None,
+) -> dict:
+    """The experiment's tables. starts: each (model, seed)'s first-epoch test error (claims.first_epoch_errors)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     errors = pd.concat([vision_errors_df, haptic_errors_df], ignore_index=True)
     errors.to_parquet(out / "errors.parquet", index=False)
     seeds = per_seed(errors, ["model", "split", "unit"])
+    if starts is not None and not starts.empty:
+        seeds = seeds.merge(starts, on=["model", "seed"], how="left")
+    claims = claims_table(seeds)
     overall = with_ci(seeds, ["model", "split", "unit"])
     by_object = with_ci(per_seed(errors, ["model", "split", "unit", "object"]), ["model", "split", "unit", "object"])
     diff = paired_difference(seeds, "proposed (head)", "baseline (none)", ["split", "unit"])
@@ -171,7 +181,13 @@ def evaluate(vision_errors_df: pd.DataFrame, haptic_errors_df: pd.DataFrame, out
     ):
         frame.to_csv(out / f"{name}.csv", index=False)
         (out / f"{name}.md").write_text(to_markdown(frame))
-    summary = {"reproduction": repro.to_dict(orient="records"), "paired_difference": diff.to_dict(orient="records")}
+    claims.to_csv(out / "claims.csv", index=False)
+    (out / "claims.md").write_text(claims_markdown(claims))
+    summary = {
+        "reproduction": repro.to_dict(orient="records"),
+        "paired_difference": diff.to_dict(orient="records"),
+        "claims": claims.to_dict(orient="records"),
+    }
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
     return summary
 
@@ -185,13 +201,14 @@ def evaluate_experiment(
     hap = haptic_errors(
         [r["predictions"] for r in runs], [r["strategy"] for r in runs], [r["seed"] for r in runs], meta
     )
-    summary = evaluate(vis, hap, out_dir)
+    summary = evaluate(vis, hap, out_dir, first_epoch_errors(runs))
     errors = pd.concat([vis, hap], ignore_index=True)
     order = [VISION] + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
     figures.latent_pca(vision_latents[0], meta.shape_classes, figure_stems["latent_pca"])
     histories: dict[str, list] = {}
     for r in runs:
-        histories.setdefault(MODEL_NAMES[r["strategy"]], []).append(r["history"])
+        if r["history"] is not None:  # the trees reference has no epochs
+            histories.setdefault(MODEL_NAMES[r["strategy"]], []).append(r["history"])
     figures.training_curves(histories, figure_stems["training_curves"])
     figures.error_boxplots(errors, order, figure_stems["error_boxplots"])
     tables = figures.confusion_tables(errors, order, shape_names, figure_stems["shape_confusion"])

@@ -8,6 +8,10 @@ MODEL_NAMES = {
     "none": "baseline (none)",
     "distill": "distill",
     "init_state": "init_state (oracle)",
+    "gru_none": "GRU reference (none)",
+    "gru_head": "GRU reference (head)",
+    "gru_distill": "GRU reference (distill)",
+    "trees": "ExtraTrees reference",
 }
 # seaborn's "deep" palette, one fixed entry per model, so a model looks the same in every plot
 MODEL_COLOURS = {
@@ -16,6 +20,10 @@ MODEL_COLOURS = {
     MODEL_NAMES["none"]: "#dd8452",
     MODEL_NAMES["distill"]: "#8172b3",
     MODEL_NAMES["init_state"]: "#937860",
+    MODEL_NAMES["gru_none"]: "#c44e52",
+    MODEL_NAMES["gru_head"]: "#da8bc3",
+    MODEL_NAMES["gru_distill"]: "#8c8c8c",
+    MODEL_NAMES["trees"]: "#ccb974",
 }
 
 

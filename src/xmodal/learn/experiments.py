@@ -10,14 +10,18 @@ import copy
 
 from xmodal.core.digests import digest
 from xmodal.core.errors import InputError
+from xmodal.learn.runs import parse_run
 
 TRANSFER_STRATEGIES = ("head", "distill", "init_state")
 PHASE1_OVERRIDES = {"alpha": "alpha", "beta": "beta", "latent_dim": "latent_dim", "phase1_epochs": "epochs"}
-PHASE2_OVERRIDES = {"hidden": "hidden", "phase2_epochs": "epochs"}
+PHASE2_OVERRIDES = {"hidden": "hidden", "phase2_epochs": "epochs", "shape_loss": "shape_loss"}
+# phase-2 settings the references share with the paper's model: same split, curve and latent size
+SHARED_WITH_REFERENCES = ("val_sequences_per_object", "curve_every", "distill_weight", "hidden")
 
 
 def resolve(config: dict, name: str) -> dict:
-    """The full settings of one experiment: phase1, phase2, windows, strategies, seeds, phase1_key.
+    """The full settings of one experiment: phase1, phase2, references, windows, strategies, seeds,
+    phase1_key, and runs: the training settings of each strategy (run_settings).
 
     Seeds: the experiment's own, else learning.seeds for the reproduction and learning.ablation_seeds
     for every other experiment."""
@@ -37,16 +41,32 @@ def resolve(config: dict, name: str) -> dict:
         "length": over.get("window_length", config["windows"]["length"]),
         "stride": over.get("stride", config["windows"]["stride"]),
     }
+    strategies = list(over.get("strategies", learning["strategies"]))
+    references = copy.deepcopy(learning["references"])
     return {
         "name": name,
         "phase1": phase1,
         "phase2": phase2,
+        "references": references,
+        "runs": {run: run_settings(run, phase2, references) for run in strategies},
         "windows": windows,
         "windows_key": f"L{windows['length']}_S{windows['stride']}",
-        "strategies": list(over.get("strategies", learning["strategies"])),
+        "strategies": strategies,
         "seeds": list(over.get("seeds", learning["seeds" if name == config["reproduce"] else "ablation_seeds"])),
         "phase1_key": phase1_key(phase1),
     }
+
+
+def run_settings(run: str, phase2: dict, references: dict) -> dict:
+    """What one run trains with (the params of its job, so that only what changed reruns): the paper's
+    model takes learning.phase2; a reference takes its own section plus the settings it shares."""
+    model, _ = parse_run(run)
+    if model == "lstm":
+        return {"model": model, **phase2}
+    shared = {key: phase2[key] for key in SHARED_WITH_REFERENCES}
+    if model == "trees":
+        return {"model": model, "val_sequences_per_object": shared["val_sequences_per_object"], **references[model]}
+    return {"model": model, **shared, **references[model], "shape_loss": "class"}
 
 
 def phase1_key(phase1: dict) -> str:
@@ -71,7 +91,7 @@ def check_experiments(config: dict) -> None:
                 f"{where}.window_length",
                 f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})",
             )
-        uses_transfer = any(s in TRANSFER_STRATEGIES for s in exp["strategies"])
+        uses_transfer = any(parse_run(run)[1] in TRANSFER_STRATEGIES for run in exp["strategies"])
         if uses_transfer and exp["phase2"]["hidden"] != exp["phase1"]["latent_dim"]:
             raise InputError(
                 f"{where}",

@@ -1,4 +1,5 @@
-"""Phase 2 and its baseline: the haptic-audio LSTM on sensor windows, under a transfer strategy."""
+"""Phase 2 and its baseline: the haptic-audio LSTM on sensor windows, under a transfer strategy;
+and the GRU reference, trained by the same code on the same windows, splits and seeds."""
 
 from __future__ import annotations
 
@@ -16,8 +17,11 @@ from xmodal.core.errors import InputError
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.learn.model_file import HapticModelInfo, read_haptic, save_haptic
-from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM, prediction_error
-from xmodal.learn.transfer import MATCHING_LAYERS, check_strategy
+from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM
+from xmodal.learn.models.outputs import prediction_error, recognition_loss
+from xmodal.learn.models.reference import FunctionalStack, GRUReference
+from xmodal.learn.runs import parse_run
+from xmodal.learn.transfer import MATCHING_LAYERS, transferred_state
 from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.phase2")
@@ -43,8 +47,18 @@ def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object
     return np.isin(keys, list(held))
 
 
-def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | None) -> HapticLSTM:
-    model = HapticLSTM(n_channels, params["encoder_hidden"], params["hidden"])
+def new_model(n_channels: int, params: dict, shape_values: list[float]) -> torch.nn.Module:
+    """An untrained model of params['model']: the paper's LSTM (its shape loss from params) or the GRU."""
+    if params["model"] == "gru":
+        return GRUReference(n_channels, params["units"], params["hidden"], shape_values)
+    values = shape_values if params["shape_loss"] == "class" else None
+    return HapticLSTM(n_channels, params["encoder_hidden"], params["hidden"], values)
+
+
+def build_model(
+    n_channels: int, params: dict, strategy: str, transfer: dict | None, shape_values: list[float]
+) -> torch.nn.Module:
+    model = new_model(n_channels, params, shape_values)
     if strategy == "none":
         return model
     if transfer is None:
@@ -53,23 +67,30 @@ def build_model(n_channels: int, params: dict, strategy: str, transfer: dict | N
         raise InputError(
             "config: learning.phase2.hidden",
             f"phase-1 latent size {transfer['latent_dim']} does not fit the "
-            f"phase-2 LSTM ({params['hidden']} hidden units)",
+            f"phase-2 model ({params['hidden']} latent units)",
         )
+    # the GRU has no layer of the phase-1 encoder's shape: only the head transfers
+    layers = MATCHING_LAYERS if params["model"] == "lstm" else {k: v for k, v in MATCHING_LAYERS.items() if "head" in k}
     own = model.state_dict()
-    copied = {
-        dst: transfer["state"][src]
-        for dst, src in MATCHING_LAYERS.items()
-        if src in transfer["state"] and transfer["state"][src].shape == own[dst].shape
-    }
-    model.load_state_dict({**own, **copied})
-    log.info("%s: initialised %s from phase 1", strategy, sorted(copied))
+    state = transferred_state(own, transfer["state"], layers)
+    model.load_state_dict(state)
+    log.info("%s: initialised %s from phase 1", strategy, sorted(k for k in own if state[k] is not own[k]))
     return model
+
+
+def new_stack(params: dict, states: list[dict]) -> torch.nn.Module:
+    """K models of one architecture as one trainable stack."""
+    if params["model"] == "gru":
+        return FunctionalStack(
+            new_model(len(states[0]["input_mean"]), params, states[0]["shape_values"].tolist()), states
+        )
+    return StackedHapticLSTM(states)
 
 
 PREDICT_CHUNK = 128  # windows per model per forward pass in evaluation: bounds the memory of K models
 
 
-def predict(stack: StackedHapticLSTM, x: torch.Tensor, h0: torch.Tensor | None = None) -> dict:
+def predict(stack: torch.nn.Module, x: torch.Tensor, h0: torch.Tensor | None = None) -> dict:
     """The stack's outputs for windows x (A, N, T, C), or (N, T, C) shared by all A models; h0 (A, N, H)."""
     n = x.shape[-3]
     parts = []
@@ -126,8 +147,10 @@ def train_haptic(
     checkpoint: Path | str,
     stop_after: int | None = None,
 ) -> list[dict]:
-    """Train one phase-2 model per seed under one strategy, the seeds as one batched computation.
+    """Train one phase-2 model per seed under one run (strategy), the seeds as one batched computation.
 
+    strategy: a run name of learn.transfer.RUNS other than 'trees': the paper's LSTM under a transfer
+    strategy, or the GRU reference (params['model'] says which, with its own settings).
     windows: {'train', 'test', optional 'untrained'} npz paths. transfers: the transfer artifact of
     each seed (None for the baseline). params: epochs, patience, batch_size, lr, encoder_hidden,
     hidden, val_sequences_per_object, distill_weight, curve_every, threads. outs: each seed's model, history,
@@ -135,7 +158,11 @@ def train_haptic(
     cut with are recorded in the model files (learn.model_file). Seeds whose validation split
     leaves the same number of training windows train together; other counts train as own groups.
     """
-    check_strategy(strategy)
+    model, transfer_strategy = parse_run(strategy)
+    if model != params["model"]:
+        raise InputError(
+            f"config: learning.strategies: {strategy}", f"is a {model} run, its settings are for {params['model']}"
+        )
     device = configure_torch(seeds[0], params["threads"])
     sets = {split: np.load(path) for split, path in windows.items()}
     train = sets["train"]
@@ -149,6 +176,9 @@ def train_haptic(
     inputs = {
         "x": {s: torch.from_numpy(d["X"]).to(device) for s, d in sets.items()},
         "y": {s: torch.from_numpy(tg.to_model(d["y"], meta.box_inner_mm)).to(device) for s, d in sets.items()},
+        "class": {
+            s: torch.from_numpy(tg.shape_class(d["y"][:, 4], meta.shape_values)).to(device) for s, d in sets.items()
+        },
     }
     metrics = [None] * len(seeds)
     for number, members in enumerate(groups.values()):
@@ -160,6 +190,7 @@ def train_haptic(
             [masks[k] for k in members],
             [transfers[k] for k in members],
             strategy,
+            transfer_strategy,
             meta,
             params,
             [seeds[k] for k in members],
@@ -181,6 +212,7 @@ def _train_group(
     inputs,
     masks,
     transfer_paths,
+    run,
     strategy,
     meta,
     params,
@@ -193,7 +225,7 @@ def _train_group(
     stop_after,
     device,
 ) -> list[dict]:
-    x, y = inputs["x"], inputs["y"]
+    x, y, cls = inputs["x"], inputs["y"], inputs["class"]
     transfers = [load_tensors(path, "transfer artifact") if path else None for path in transfer_paths]
     fit_idx = torch.stack([torch.from_numpy(np.flatnonzero(~m)) for m in masks]).to(device)
     val_idx = torch.stack([torch.from_numpy(np.flatnonzero(m)) for m in masks]).to(device)
@@ -207,31 +239,37 @@ def _train_group(
 
     def initial_state(k: int) -> dict:
         torch.manual_seed(seeds[k])  # each model starts as it would alone
-        model = build_model(sets["train"]["X"].shape[2], params, strategy, transfers[k])
+        # class k of shape_class() is the k-th smallest label value
+        model = build_model(sets["train"]["X"].shape[2], params, strategy, transfers[k], sorted(meta.shape_values))
         model.set_input_scaling(x["train"][fit_idx[k]])
         return model.state_dict()
 
-    stack = StackedHapticLSTM([initial_state(k) for k in range(len(seeds))]).to(device)
+    stack = new_stack(params, [initial_state(k) for k in range(len(seeds))]).to(device)
 
     def step(batch, models):
         idx = _per_model(fit_idx[models], batch)
         start = _per_model(h0["train"][models], idx) if h0 else None
         out = stack(x["train"][idx], start)
-        pred_err = prediction_error(out["prediction"], y["train"][idx])
-        result = {"loss": pred_err, "prediction": pred_err}
+        loss = recognition_loss(out, y["train"][idx], cls["train"][idx])
+        # 'prediction': the paper's error of the five outputs, comparable across shape losses
+        result = {"loss": loss, "prediction": prediction_error(out["prediction"], y["train"][idx])}
         if aim is not None:
             align = ((out["hidden"] - _per_model(aim[models], idx)) ** 2).sum(-1).mean(-1)
-            result["loss"] = pred_err + params["distill_weight"] * align
+            result["loss"] = loss + params["distill_weight"] * align
             result["distill"] = align
         return result
 
     def evaluate(models):
         idx = val_idx[models]
         val_start = _per_model(h0["train"][models], idx) if h0 else None
-        val = prediction_error(predict(stack, x["train"][idx], val_start)["prediction"], y["train"][idx])
+        val = predict(stack, x["train"][idx], val_start)
         test_start = h0["test"][models][:, curve_idx] if h0 else None
-        test = prediction_error(predict(stack, x["test"][curve_idx], test_start)["prediction"], y["test"][curve_idx])
-        return {"val_score": val, "val_prediction": val, "test_prediction": test}
+        test = predict(stack, x["test"][curve_idx], test_start)["prediction"]
+        return {
+            "val_score": recognition_loss(val, y["train"][idx], cls["train"][idx]),
+            "val_prediction": prediction_error(val["prediction"], y["train"][idx]),
+            "test_prediction": prediction_error(test, y["test"][curve_idx]),
+        }
 
     states = fit(
         stack,
@@ -244,23 +282,21 @@ def _train_group(
         params["patience"],
         seeds,
         checkpoint,
-        {**params, "strategy": strategy},
+        {**params, "strategy": run},
         stop_after=stop_after,
         inputs=[*window_files, *(p for p in transfer_paths if p)],
     )
     # a resumed run's earlier best states were read back on the CPU
-    best = StackedHapticLSTM([{k: v.to(device) for k, v in state.best_model.items()} for state in states]).eval()
+    best = new_stack(params, [{k: v.to(device) for k, v in state.best_model.items()} for state in states]).eval()
     with torch.no_grad():
         raw = {split: predict(best, x[split], h0.get(split))["prediction"].cpu().numpy() for split in sets}
     predictions = {split: [tg.from_model(p, meta.box_inner_mm) for p in raw[split]] for split in sets}
-    info = HapticModelInfo.describe(
-        strategy, window, meta, sets["train"]["channels"], sets["train"]["targets"], scalers
-    )
+    info = HapticModelInfo.describe(run, window, meta, sets["train"]["channels"], sets["train"]["targets"], scalers)
     results = []
     for k, (state, out) in enumerate(zip(states, outs)):
         Path(out["model"]).parent.mkdir(parents=True, exist_ok=True)
         metrics = {
-            "strategy": strategy,
+            "strategy": run,
             "seed": state.seed,
             "best_epoch": state.best_epoch,
             "epochs_run": state.epoch,
@@ -280,7 +316,7 @@ def _train_group(
         Path(out["metrics"]).write_text(json.dumps(metrics, indent=2))
         log.info(
             "phase 2 (%s, seed %d) done: best epoch %d, test %s",
-            strategy,
+            run,
             state.seed,
             state.best_epoch,
             metrics["test"],
@@ -309,10 +345,15 @@ def prediction_table(sets: dict, predictions: dict, k: int) -> pd.DataFrame:
     return pd.concat(tables, ignore_index=True)
 
 
-def load_haptic(path) -> tuple[HapticLSTM, HapticModelInfo]:
-    """A trained phase-2 model from its model.pt, with what it needs to be used."""
+def load_haptic(path) -> tuple[torch.nn.Module, HapticModelInfo]:
+    """A trained phase-2 model (the paper's LSTM or the GRU reference) from its model.pt, with what it
+    needs to be used."""
     saved = read_haptic(path)
-    params = saved["params"]
-    model = HapticLSTM(saved["n_channels"], params["encoder_hidden"], params["hidden"])
-    model.load_state_dict(saved["model"])
+    params = {"model": "lstm", "shape_loss": "regression", **saved["params"]}  # files from before references
+    values = saved["model"].get("shape_values")
+    try:
+        model = new_model(saved["n_channels"], params, [] if values is None else values.tolist())
+        model.load_state_dict(saved["model"])
+    except (KeyError, RuntimeError) as err:
+        raise InputError(path, f"its weights do not fit the model it describes ({err})") from err
     return model.eval(), saved["info"]

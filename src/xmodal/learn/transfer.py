@@ -8,6 +8,11 @@ Strategies (config: learning.strategies):
               the camera frame at the window's end (frames are used in training only).
   init_state  head, plus the LSTM starts from the phase-1 latent of the window's first frame.
               It needs the camera at inference: an oracle, not a deployable method.
+
+Reference runs, listed in the same config list (learn.models.reference, learn.trees):
+  gru_none, gru_head, gru_distill  the GRU reference from scratch, with its head initialised from
+              phase 1, or with head and distillation into the latent-sized layer.
+  trees       ExtraTrees on window summary features: no transfer.
 """
 
 from __future__ import annotations
@@ -20,12 +25,12 @@ import pandas as pd
 import torch
 
 from xmodal.core.errors import InputError
+from xmodal.learn.models.outputs import N_REGRESSED
 from xmodal.learn.models.vision import VisionVAE
 from xmodal.learn.vision import images_tensor, load_vision
 from xmodal.raw.format import read_image
 
 log = logging.getLogger("xmodal.learn.transfer")
-STRATEGIES = ("none", "head", "distill", "init_state")
 # phase-2 parameter <- phase-1 parameter, copied where the shapes match
 MATCHING_LAYERS = {
     "head.weight": "head.weight",
@@ -35,11 +40,21 @@ MATCHING_LAYERS = {
 }
 
 
-def check_strategy(strategy: str) -> None:
-    if strategy not in STRATEGIES:
-        raise InputError(
-            "config: learning.strategies", f"unknown transfer strategy {strategy!r}; choose from {list(STRATEGIES)}"
-        )
+def transferred_state(own: dict, source: dict, layers: dict) -> dict:
+    """own's state with each phase-2 layer in `layers` (phase-2 name -> phase-1 name) copied from the
+    phase-1 state, where the shapes match. A class-loss head has more outputs than phase 1's: its
+    position and orientation rows are copied, its shape logits keep their initialisation."""
+    state = dict(own)
+    for dst, src in layers.items():
+        if src not in source or dst not in own:
+            continue
+        value = source[src]
+        if value.shape == own[dst].shape:
+            state[dst] = value.clone()
+        elif dst.startswith("head.") and value.shape[1:] == own[dst].shape[1:]:
+            state[dst] = own[dst].clone()
+            state[dst][:N_REGRESSED] = value[:N_REGRESSED]
+    return state
 
 
 def frames_at(

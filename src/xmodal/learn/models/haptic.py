@@ -18,8 +18,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from xmodal.learn.models.outputs import head_outputs, readout
 from xmodal.learn.models.stack import Stack
-from xmodal.learn.models.vision import N_TARGETS
 
 
 class SigmoidLSTMRecurrence(torch.autograd.Function):
@@ -129,7 +129,7 @@ def _linear(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor) -> torch.
 
 
 def stacked_forward(p: dict, x: torch.Tensor, h0: torch.Tensor | None = None) -> dict:
-    """K models on windows x (K, N, T, C): {'hidden': (K, N, H), 'prediction': (K, N, 5)}.
+    """K models on windows x (K, N, T, C): {'hidden': (K, N, H), 'prediction': (K, N, 5)[, 'shape_logits']}.
 
     p holds each parameter and buffer of `HapticLSTM` with a leading model axis; h0 (K, N, H)."""
     k, n, steps, channels = x.shape
@@ -148,10 +148,11 @@ def stacked_forward(p: dict, x: torch.Tensor, h0: torch.Tensor | None = None) ->
     ).view(k, steps, n, 4 * hid)
     zeros = x.new_zeros(k, n, hid)
     h = SigmoidLSTMRecurrence.apply(gates_x, p["w_hh"], zeros if h0 is None else h0, zeros)
-    return {"hidden": h, "prediction": torch.sigmoid(_linear(h, p["head.weight"], p["head.bias"]))}
+    shape_values = p["shape_values"][:, None] if "shape_values" in p else None
+    return {"hidden": h, **readout(_linear(h, p["head.weight"], p["head.bias"]), shape_values)}
 
 
-BUFFERS = ("input_mean", "input_std")
+BUFFERS = ("input_mean", "input_std", "shape_values")  # shape_values: only under the class loss
 
 
 class StackedHapticLSTM(Stack):
@@ -160,10 +161,11 @@ class StackedHapticLSTM(Stack):
     def __init__(self, states: list[dict[str, torch.Tensor]]):
         super().__init__()
         self.names = [name for name in states[0] if name not in BUFFERS]
+        self.buffer_names = [name for name in BUFFERS if name in states[0]]
         self.stacked = nn.ParameterDict(
             {name.replace(".", "_"): nn.Parameter(torch.stack([s[name] for s in states])) for name in self.names}
         )
-        for name in BUFFERS:
+        for name in self.buffer_names:
             self.register_buffer(name, torch.stack([s[name] for s in states]))
 
     def __len__(self) -> int:
@@ -172,7 +174,7 @@ class StackedHapticLSTM(Stack):
     def tensors(self) -> dict[str, torch.Tensor]:
         return {
             **{name: self.stacked[name.replace(".", "_")] for name in self.names},
-            **{name: getattr(self, name) for name in BUFFERS},
+            **{name: getattr(self, name) for name in self.buffer_names},
         }
 
     def forward(self, x: torch.Tensor, h0: torch.Tensor | None = None) -> dict:
@@ -186,19 +188,29 @@ class StackedHapticLSTM(Stack):
         with torch.no_grad():
             for name, param in list(self.stacked.items()):
                 self.stacked[name] = nn.Parameter(param[keep].clone())
-            for name in BUFFERS:
+            for name in self.buffer_names:
                 setattr(self, name, getattr(self, name)[keep].clone())
 
 
 class HapticLSTM(nn.Module):
     """One phase-2 model: the layout of a model file, and what online recognition runs."""
 
-    def __init__(self, n_channels: int = 30, encoder_hidden: int = 128, latent_dim: int = 15):
+    def __init__(
+        self,
+        n_channels: int = 30,
+        encoder_hidden: int = 128,
+        latent_dim: int = 15,
+        shape_values: list[float] | None = None,
+    ):
+        """shape_values: None for the paper's regressed shape label, else the class label values
+        (the class loss, learn.models.outputs)."""
         super().__init__()
         self.latent_dim = latent_dim
         # fixed per-channel standardisation, fitted on the training windows (see input_scaling)
         self.register_buffer("input_mean", torch.zeros(n_channels))
         self.register_buffer("input_std", torch.ones(n_channels))
+        if shape_values is not None:
+            self.register_buffer("shape_values", torch.tensor(shape_values, dtype=torch.float32))
         self.encoder = nn.Sequential(
             nn.Linear(n_channels, encoder_hidden), nn.ReLU(), nn.Linear(encoder_hidden, latent_dim), nn.Sigmoid()
         )
@@ -208,7 +220,8 @@ class HapticLSTM(nn.Module):
         bound = latent_dim**-0.5
         nn.init.uniform_(self.w_ih, -bound, bound)
         nn.init.uniform_(self.w_hh, -bound, bound)
-        self.head = nn.Linear(latent_dim, N_TARGETS)
+        shape_loss = "regression" if shape_values is None else "class"
+        self.head = nn.Linear(latent_dim, head_outputs(shape_loss, len(shape_values or [])))
 
     def set_input_scaling(self, windows: torch.Tensor) -> None:
         mean, std = input_scaling(windows)
@@ -231,7 +244,7 @@ class HapticLSTM(nn.Module):
             i, f, g, o = gates.chunk(4, 1)
             c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
             h = torch.sigmoid(o) * torch.sigmoid(c)
-        return {"hidden": h, "prediction": torch.sigmoid(self.head(h))}
+        return {"hidden": h, **readout(self.head(h), getattr(self, "shape_values", None))}
 
 
 def input_scaling(windows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -242,9 +255,3 @@ def input_scaling(windows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     spread = flat.std(0)
     # a (near-)constant channel keeps spread 1: dividing by ~0 would magnify its rounding noise
     return flat.mean(0), torch.where(spread > 1e-6, spread, torch.ones_like(spread))
-
-
-def prediction_error(prediction: torch.Tensor, targets: torch.Tensor) -> torch.Tensor:
-    """The paper's phase-2 loss per model: squared error summed over the five outputs, mean over
-    windows. prediction, targets: (..., N, 5) -> (...)."""
-    return ((prediction - targets) ** 2).sum(-1).mean(-1)

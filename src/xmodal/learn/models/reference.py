@@ -1,0 +1,87 @@
+"""The learned reference beside the paper's phase-2 model: a GRU sized for the task, with a class
+loss for shape.
+
+The paper's model regresses shape as one label through a 15-unit LSTM and barely learns it on the
+twin; this reference asks how much a plain sequence model extracts from the same windows. Its last
+hidden state is projected into a sigmoid layer the size of the visual latent, which the phase-1
+head reads (transfer strategy gru_head) or which is pulled towards the visual latent (gru_distill).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.func import functional_call
+
+from xmodal.learn.models.haptic import input_scaling
+from xmodal.learn.models.outputs import head_outputs, readout
+from xmodal.learn.models.stack import Stack
+
+
+class GRUReference(nn.Module):
+    def __init__(self, n_channels: int, units: int, latent_dim: int, shape_values: list[float]):
+        super().__init__()
+        self.register_buffer("input_mean", torch.zeros(n_channels))
+        self.register_buffer("input_std", torch.ones(n_channels))
+        self.register_buffer("shape_values", torch.tensor(shape_values, dtype=torch.float32))
+        self.gru = nn.GRU(n_channels, units, batch_first=True)
+        self.project = nn.Linear(units, latent_dim)  # into a sigmoid layer: the visual latent's range
+        self.head = nn.Linear(latent_dim, head_outputs("class", len(shape_values)))
+
+    def set_input_scaling(self, windows: torch.Tensor) -> None:
+        mean, std = input_scaling(windows)
+        self.input_mean.copy_(mean)
+        self.input_std.copy_(std)
+
+    def forward(self, x: torch.Tensor, h0: torch.Tensor | None = None) -> dict:
+        """x (N, T, C) -> {'hidden': the latent-sized layer (N, latent), 'prediction' (N, 5), 'shape_logits'}."""
+        if h0 is not None:
+            raise ValueError("the GRU reference has no initial-state transfer")
+        _, last = self.gru((x - self.input_mean) / self.input_std)
+        hidden = torch.sigmoid(self.project(last[0]))
+        return {"hidden": hidden, **readout(self.head(hidden), self.shape_values)}
+
+
+class FunctionalStack(Stack):
+    """K models of one architecture with stacked parameters, run one after the other through
+    `torch.func.functional_call`: the layout the training loop narrows when a model stops, for
+    models whose layers (here torch's fused GRU) have no batched-over-models form."""
+
+    def __init__(self, template: nn.Module, states: list[dict[str, torch.Tensor]]):
+        super().__init__()
+        self._template = (template,)  # a tuple: its own parameters are not the stack's
+        self.param_names = [name for name, _ in template.named_parameters()]
+        self.buffer_names = [name for name, _ in template.named_buffers()]
+        self.stacked = nn.ParameterDict(
+            {n.replace(".", "_"): nn.Parameter(torch.stack([s[n] for s in states])) for n in self.param_names}
+        )
+        for name in self.buffer_names:
+            self.register_buffer(f"buffer_{name.replace('.', '_')}", torch.stack([s[name] for s in states]))
+
+    def __len__(self) -> int:
+        return next(iter(self.stacked.values())).shape[0]
+
+    def tensors(self, j: int) -> dict[str, torch.Tensor]:
+        return {
+            **{n: self.stacked[n.replace(".", "_")][j] for n in self.param_names},
+            **{n: getattr(self, f"buffer_{n.replace('.', '_')}")[j] for n in self.buffer_names},
+        }
+
+    def forward(self, x: torch.Tensor, h0: torch.Tensor | None = None) -> dict:
+        """x (K, N, T, C) -> each output with a leading model axis."""
+        outs = [
+            functional_call(self._template[0], self.tensors(j), (x[j], None if h0 is None else h0[j]))
+            for j in range(len(self))
+        ]
+        return {name: torch.stack([out[name] for out in outs]) for name in outs[0]}
+
+    def model_state(self, j: int) -> dict[str, torch.Tensor]:
+        return {name: value.detach().clone() for name, value in self.tensors(j).items()}
+
+    def select(self, keep: list[int]) -> None:
+        with torch.no_grad():
+            for name, param in list(self.stacked.items()):
+                self.stacked[name] = nn.Parameter(param[keep].clone())
+            for name in self.buffer_names:
+                attr = f"buffer_{name.replace('.', '_')}"
+                setattr(self, attr, getattr(self, attr)[keep].clone())
