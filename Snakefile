@@ -14,7 +14,7 @@ include: "workflow/rules/common.smk"
 
 
 wildcard_constraints:
-    split="train|test|untrained",
+    split="train|test|untrained|pool",
     object="[A-Za-z0-9_]+",
     length="[0-9]+",
     stride="[0-9]+",

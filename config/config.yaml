@@ -132,6 +132,12 @@ experiments:                   # name -> overrides; results/<dataset>/<name>/
   strategies: {strategies: [distill, init_state, gru_distill]}
   class_loss: {shape_loss: class, strategies: [head, none], seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}
 
+data_efficiency:               # `snakemake --cores 2 data_efficiency`: recognition against training-set size
+  sizes: [2, 4, 8, 16, 32]     # training sequences per object, one of them held out for validation; beyond the
+                               # train split's 8 the twin simulates more on demand (test and untrained unchanged)
+  strategies: [head, none, gru_none, gru_head, trees]
+  seeds: [0, 1, 2, 3, 4]
+
 reproduce: reproduction        # the experiment that `snakemake` (rule all) runs and paper/ reports
 paper_dir: paper
 ablations:                     # axis -> experiments; `snakemake --cores 2 ablations` runs them

@@ -27,6 +27,10 @@ learning:
 experiments:
   window_short: {window_length: 50}
   class_loss: {shape_loss: class, strategies: [head, none], seeds: [0]}
+data_efficiency:
+  sizes: [2, 3]                # 3 > the 2 simulated train sequences: one more per object from the pool
+  strategies: [head, none, trees]
+  seeds: [0, 1]
 paper_dir: results/twin-quick/paper
 ablations:
   alpha: [alpha_0, reproduction]

@@ -98,3 +98,33 @@ def test_only_pairs_present_are_decided_and_the_table_renders():
     text = claims_markdown(table)
     assert "head lowers position error | **supported**" in text
     assert claims_markdown(claims_table(frame[frame["model"] == MODEL_NAMES["none"]])).startswith("No transfer run")
+
+
+def test_the_data_efficiency_axis_decides_each_size_with_one_correction(tmp_path):
+    from xmodal.evaluate.efficiency import collect_data_efficiency
+
+    win = {
+        "position_error_mm": -3.0,
+        "orientation_error_deg": -8.0,
+        "shape_accuracy": 0.2,
+        "first_epoch_test_error": -0.05,
+    }
+    paths = []
+    for size, shift in ((2, win), (8, {})):
+        frame = per_seed(CONTROL, shift, noise=0.2 if shift else 0.0)
+        if not shift:  # no effect at 8: differences of both signs
+            head = frame["model"] == MODEL_NAMES["head"]
+            frame.loc[head, "position_error_mm"] += np.random.default_rng(2).normal(0, 1, head.sum())
+        paths.append(tmp_path / f"per_seed_{size}.csv")
+        frame.to_csv(paths[-1], index=False)
+    claims = collect_data_efficiency(paths, [2, 8], tmp_path / "out")
+    at = claims.set_index(["train_sequences", "metric"])["verdict"]
+    assert at[(2, "position_error_mm")] == "supported" and at[(8, "position_error_mm")] == "inconclusive"
+    assert len(claims) == 8 and (claims["p_holm"] >= claims["p"]).all()
+    assert (tmp_path / "out/data_efficiency.png").stat().st_size > 0
+    by_size = pd.read_csv(tmp_path / "out/by_size.csv")
+    assert set(by_size["train_sequences"]) == {2, 8} and set(by_size["model"]) == {
+        MODEL_NAMES["head"],
+        MODEL_NAMES["none"],
+    }
+    assert "| 2 | head lowers position error | **supported**" in (tmp_path / "out/claims.md").read_text()

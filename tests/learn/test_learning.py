@@ -462,3 +462,61 @@ def test_the_trees_reference_uses_the_same_split_and_learns_an_easy_shape(tiny, 
     assert first[0]["train_windows"] == phase2_split["train_windows"]
     again = train_trees(windows, META, params, [0, 1], outs)
     assert again == first
+
+
+def window_set(objects, recordings):
+    n = len(objects)
+    return {
+        "X": np.zeros((n, 4, 30), np.float32),
+        "y": np.zeros((n, 5), np.float32),
+        "object": np.array(objects),
+        "recording": np.array(recordings),
+        "end_step": np.arange(n),
+        "channels": np.array(CHANNEL_NAMES),
+        "targets": np.array(["x_mm", "y_mm", "sin2t", "cos2t", "shape_label"]),
+    }
+
+
+def test_train_sequences_takes_each_objects_first_sequences_from_train_then_the_pool():
+    from xmodal.learn.haptic import training_windows
+
+    train = window_set(
+        ["a", "a", "a", "b", "b"], ["train-a-001", "train-a-000", "train-a-001", "train-b-000", "train-b-001"]
+    )
+    pool = window_set(["a", "b", "b"], ["train-a-002", "train-b-002", "train-b-003"])
+    test = window_set(["a"], ["test-a-000"])
+    sets, rows = training_windows({"train": train, "test": test}, 1)
+    assert sets["train"]["recording"].tolist() == ["train-a-000", "train-b-000"] and rows.tolist() == [1, 3]
+    sets, rows = training_windows({"train": train, "test": test, "pool": pool}, 3)
+    assert "pool" not in sets and rows is None  # pool windows have no visual latents
+    assert sorted(set(sets["train"]["recording"])) == [
+        "train-a-000",
+        "train-a-001",
+        "train-a-002",
+        "train-b-000",
+        "train-b-001",
+        "train-b-002",
+    ]
+    assert sets["test"]["recording"].tolist() == ["test-a-000"]  # test and untrained sets never change
+    sets, rows = training_windows({"train": train, "test": test}, None)
+    assert len(sets["train"]["y"]) == 5 and rows.tolist() == [0, 1, 2, 3, 4]
+    with pytest.raises(InputError, match=r"train_sequences.*a has 2 training sequences; train_sequences asks for 3"):
+        training_windows({"train": train, "test": test}, 3)
+
+
+def test_the_data_efficiency_axis_is_generated_and_checked(config):
+    cfg = json.loads(json.dumps(config))
+    cfg["data_efficiency"] = {"sizes": [2, 16], "strategies": ["head", "none"], "seeds": [0, 1]}
+    check_experiments(cfg)
+    big = resolve(cfg, "train_seq_16")
+    assert big["phase2"]["train_sequences"] == 16 and big["seeds"] == [0, 1] and big["strategies"] == ["head", "none"]
+    assert big["runs"]["head"]["train_sequences"] == 16
+    assert resolve(cfg, cfg["reproduce"])["phase2"]["train_sequences"] is None
+    cfg["data_efficiency"]["strategies"] = ["distill", "none"]  # 16 > the 8 simulated: no latents for the pool
+    with pytest.raises(InputError, match=r"train_seq_16\.strategies.*\['distill'\].*visual latent"):
+        check_experiments(cfg)
+    cfg["data_efficiency"]["sizes"] = [2, 8]
+    check_experiments(cfg)
+    cfg["experiments"]["train_seq_2"] = {}
+    with pytest.raises(InputError, match="data-efficiency axis's own names"):
+        check_experiments(cfg)

@@ -12,6 +12,7 @@ rule evaluate_experiment:
         overall=f"{RESULTS}/{{experiment}}/evaluation/overall.csv",
         summary=f"{RESULTS}/{{experiment}}/evaluation/summary.json",
         claims=f"{RESULTS}/{{experiment}}/evaluation/claims.md",
+        per_seed=f"{RESULTS}/{{experiment}}/evaluation/per_seed.csv",
         **{
             name: report(
                 f"{RESULTS}/{{experiment}}/figures/{name}.png",

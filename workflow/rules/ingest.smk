@@ -12,7 +12,7 @@ rule ingest_sequences:
     params:
         rate_hz=SIM["rate_hz"],
         # the twin records a known number per shard; a lab's folder is read as it is
-        expected=lambda w: SIM["sequences_per_object"][w.split] if SOURCE == "simulate" else None,
+        expected=lambda w: sequences_in(w.split) if SOURCE == "simulate" else None,
     log:
         f"{LOGS}/ingest_sequences/{{split}}/{{object}}.log",
     benchmark:

@@ -57,7 +57,10 @@ rule train_haptic:
     # the trees reference (xmodal.learn.trees) writes only metrics.json and predictions.parquet
     input:
         code=code("train_haptic"),
-        windows=lambda w: expand(f"{PROCESSED}/windows/{EXPERIMENTS[w.experiment]['windows_key']}/{{split}}.npz", split=SEQUENCE_SPLITS),
+        windows=lambda w: expand(
+            f"{PROCESSED}/windows/{EXPERIMENTS[w.experiment]['windows_key']}/{{split}}.npz",
+            split=experiment_splits(w.experiment),
+        ),
         transfers=transfer_inputs,
         metadata=f"{RAW}/dataset.yaml",
         scalers=f"{PROCESSED}/scalers.json",
@@ -66,7 +69,7 @@ rule train_haptic:
     params:
         settings=lambda w: {**EXPERIMENTS[w.experiment]["runs"][w.strategy], "threads": config["learning"]["threads"]},
         seeds=lambda w: EXPERIMENTS[w.experiment]["seeds"],
-        splits=SEQUENCE_SPLITS,
+        splits=lambda w: experiment_splits(w.experiment),
         window=lambda w: {**EXPERIMENTS[w.experiment]["windows"], "rate_hz": SIM["rate_hz"]},
         checkpoint=lambda w: f"{RESULTS}/{w.experiment}/resume/phase2-{w.strategy}.pt",
     log:

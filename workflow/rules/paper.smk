@@ -31,6 +31,34 @@ rule ablations:
         rules.collect_ablations.output,
 
 
+rule collect_data_efficiency:
+    input:
+        code=code("collect_data_efficiency"),
+        per_seed=expand(f"{RESULTS}/{{experiment}}/evaluation/per_seed.csv", experiment=DATA_EFFICIENCY),
+    output:
+        claims=f"{RESULTS}/data_efficiency/claims.md",
+        table=f"{RESULTS}/data_efficiency/by_size.csv",
+        figure=report(
+            f"{RESULTS}/data_efficiency/data_efficiency.png",
+            caption="../report/data_efficiency.rst",
+            category="Data efficiency",
+        ),
+    params:
+        sizes=[EXPERIMENTS[name]["phase2"]["train_sequences"] for name in DATA_EFFICIENCY],
+        out_dir=lambda w, output: str(Path(output.claims).parent),
+    log:
+        f"{LOGS}/collect_data_efficiency.log",
+    conda:
+        ENV
+    script:
+        "../scripts/collect_data_efficiency.py"
+
+
+rule data_efficiency:
+    input:
+        rules.collect_data_efficiency.output,
+
+
 rule write_paper:
     input:
         code=code("write_paper"),

@@ -29,7 +29,10 @@ checkpoint simulate_sequences:
         directory(f"{RAW}/sequences/{{split}}/{{object}}"),
     params:
         sim=SIM_RECORDING,
-        recordings=lambda w: SIM["sequences_per_object"][w.split],
+        # the pool holds training sequences beyond the train split's, numbered on from them
+        split=lambda w: "train" if w.split == "pool" else w.split,
+        recordings=lambda w: sequences_in(w.split),
+        first=lambda w: SIM["sequences_per_object"]["train"] if w.split == "pool" else 0,
     log:
         f"{LOGS}/simulate_sequences/{{split}}/{{object}}.log",
     benchmark:

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: xmodal workflow configuration. Unknown keys are errors, so typos fail before any job runs.
 type: object
 additionalProperties: false
-required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, experiments, reproduce, paper_dir, ablations, include_ablations_in_paper]
+required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, experiments, reproduce, paper_dir, ablations, include_ablations_in_paper, data_efficiency]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonneg: {type: number, minimum: 0}
@@ -256,6 +256,19 @@ properties:
         phase1_epochs: {$ref: "#/$defs/epochs"}
         phase2_epochs: {$ref: "#/$defs/epochs"}
         shape_loss: {enum: [regression, class]}
+        train_sequences: {type: integer, minimum: 2}
+  data_efficiency:
+    type: object
+    additionalProperties: false
+    required: [sizes, strategies, seeds]
+    properties:
+      sizes:
+        type: array
+        items: {type: integer, minimum: 2}   # one sequence per object is held out for validation
+        minItems: 1
+        uniqueItems: true
+      strategies: {$ref: "#/$defs/strategies"}
+      seeds: {$ref: "#/$defs/seeds"}
   reproduce: {type: string}
   paper_dir: {type: string}
   ablations:                     # an empty list leaves the axis out of this configuration

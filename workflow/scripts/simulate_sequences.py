@@ -9,7 +9,8 @@ run_step(
         sm.output[0],
         load_objects(sm.input.objects).get(sm.wildcards.object),
         sm.params.sim,
-        sm.wildcards.split,
+        sm.params.split,
         sm.params.recordings,
+        sm.params.first,
     ),
 )

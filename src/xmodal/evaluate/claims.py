@@ -79,16 +79,36 @@ def verdict(mean: float, p_adjusted: float, direction: int) -> str:
     return "supported" if np.sign(mean) == direction else "not supported"
 
 
-def claims_table(per_seed: pd.DataFrame, split: str = "test", unit: str = "sequence") -> pd.DataFrame:
+def claims_table(
+    per_seed: pd.DataFrame, split: str = "test", unit: str = "sequence", by: list[str] | None = None
+) -> pd.DataFrame:
     """Every claim for every pair present in per_seed (columns model, split, unit, seed and the
-    metrics; first_epoch_test_error where runs have a history), Holm-corrected over all rows."""
-    rows = []
+    metrics; first_epoch_test_error where runs have a history), one set per value of the `by`
+    columns (say, the training-set size), Holm-corrected over all rows together."""
     chosen = per_seed[(per_seed["split"] == split) & (per_seed["unit"] == unit)]
+    groups = chosen.groupby(by) if by else [((), chosen)]
+    rows = []
+    for key, group in groups:
+        where = dict(zip(by or [], key if isinstance(key, tuple) else (key,)))
+        rows += [{**where, **row, "split": split, "unit": unit} for row in _pair_claims(group)]
+    table = pd.DataFrame(rows)
+    if table.empty:
+        return table
+    tested = table["p"].notna()
+    table["p_holm"] = np.nan
+    if tested.any():
+        table.loc[tested, "p_holm"] = multipletests(table.loc[tested, "p"], alpha=ALPHA, method="holm")[1]
+    table["verdict"] = [verdict(r.mean, r.p_holm, r.direction) for r in table.itertuples()]
+    return table.drop(columns="direction")
+
+
+def _pair_claims(chosen: pd.DataFrame) -> list[dict]:
+    rows = []
     for treated, control in PAIRS:
         a = chosen[chosen["model"] == MODEL_NAMES[treated]].set_index("seed")
         b = chosen[chosen["model"] == MODEL_NAMES[control]].set_index("seed")
         common = a.index.intersection(b.index)
-        if a.empty or b.empty or len(common) == 0:
+        if len(common) == 0:
             continue
         for claim, (metric, direction) in CLAIMS.items():
             if metric not in chosen or a[metric].isna().all():
@@ -101,8 +121,6 @@ def claims_table(per_seed: pd.DataFrame, split: str = "test", unit: str = "seque
                     "treated": treated,
                     "control": control,
                     "metric": metric,
-                    "split": split,
-                    "unit": unit,
                     **test,
                     "paper_effect": paper,
                     "paper_effect_in_ci": None
@@ -111,15 +129,7 @@ def claims_table(per_seed: pd.DataFrame, split: str = "test", unit: str = "seque
                     "direction": direction,
                 }
             )
-    table = pd.DataFrame(rows)
-    if table.empty:
-        return table
-    tested = table["p"].notna()
-    table["p_holm"] = np.nan
-    if tested.any():
-        table.loc[tested, "p_holm"] = multipletests(table.loc[tested, "p"], alpha=ALPHA, method="holm")[1]
-    table["verdict"] = [verdict(r.mean, r.p_holm, r.direction) for r in table.itertuples()]
-    return table.drop(columns="direction")
+    return rows
 
 
 def first_epoch_errors(runs: list[dict]) -> pd.DataFrame:
@@ -142,11 +152,14 @@ def first_epoch_errors(runs: list[dict]) -> pd.DataFrame:
 def claims_markdown(table: pd.DataFrame) -> str:
     if table.empty:
         return "No transfer run with its from-scratch partner in this experiment: no claim to decide.\n"
+    extra = [c for c in table.columns if c == "train_sequences"]
+    head = "| " + "".join(f"{c} | " for c in extra)
     rows = [
-        "| claim | verdict | treated − control (95 % CI) | d_z | p (Holm) | paper's effect | in CI | seeds |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        head + "claim | verdict | treated − control (95 % CI) | d_z | p (Holm) | paper's effect | in CI | seeds |",
+        "| --- " * (8 + len(extra)) + "|",
     ]
     for r in table.itertuples():
+        lead = "| " + "".join(f"{getattr(r, c)} | " for c in extra)
         scale, fmt = (100, "{:+.1f} pts") if r.metric == "shape_accuracy" else (1, "{:+.3g}")
         cell = fmt.format(r.mean * scale)
         if not np.isnan(r.ci_low):
@@ -159,5 +172,7 @@ def claims_markdown(table: pd.DataFrame) -> str:
         )
         tested = "–" if np.isnan(r.p) else f"{r.p:.3g} ({r.p_holm:.3g})"
         size = "–" if np.isnan(r.effect_size_dz) else f"{r.effect_size_dz:.2f}"
-        rows.append(f"| {r.claim} | **{r.verdict}** | {cell} | {size} | {tested} | {paper} | {inside} | {r.seeds} |")
+        rows.append(
+            f"{lead}{r.claim} | **{r.verdict}** | {cell} | {size} | {tested} | {paper} | {inside} | {r.seeds} |"
+        )
     return "\n".join(rows) + "\n"

@@ -14,9 +14,38 @@ from xmodal.learn.runs import parse_run
 
 TRANSFER_STRATEGIES = ("head", "distill", "init_state")
 PHASE1_OVERRIDES = {"alpha": "alpha", "beta": "beta", "latent_dim": "latent_dim", "phase1_epochs": "epochs"}
-PHASE2_OVERRIDES = {"hidden": "hidden", "phase2_epochs": "epochs", "shape_loss": "shape_loss"}
-# phase-2 settings the references share with the paper's model: same split, curve and latent size
-SHARED_WITH_REFERENCES = ("val_sequences_per_object", "curve_every", "distill_weight", "hidden")
+PHASE2_OVERRIDES = {
+    "hidden": "hidden",
+    "phase2_epochs": "epochs",
+    "shape_loss": "shape_loss",
+    "train_sequences": "train_sequences",
+}
+# phase-2 settings the references share with the paper's model: same data, split, curve and latent size
+SHARED_WITH_REFERENCES = ("train_sequences", "val_sequences_per_object", "curve_every", "distill_weight", "hidden")
+# transfer strategies that read the visual latent of every training window (transfer artifact)
+LATENT_STRATEGIES = ("distill", "init_state")
+DATA_EFFICIENCY_PREFIX = "train_seq_"
+
+
+def experiment_overrides(config: dict) -> dict:
+    """config.experiments plus one experiment per size of the data-efficiency axis (train_seq_<n>)."""
+    axis = config["data_efficiency"]
+    generated = {
+        f"{DATA_EFFICIENCY_PREFIX}{size}": {
+            "train_sequences": size,
+            "strategies": axis["strategies"],
+            "seeds": axis["seeds"],
+        }
+        for size in axis["sizes"]
+    }
+    clash = sorted(set(generated) & set(config["experiments"]))
+    if clash:
+        raise InputError("config: experiments", f"{clash} are the data-efficiency axis's own names: rename them")
+    return {**config["experiments"], **generated}
+
+
+def data_efficiency_experiments(config: dict) -> list[str]:
+    return [f"{DATA_EFFICIENCY_PREFIX}{size}" for size in config["data_efficiency"]["sizes"]]
 
 
 def resolve(config: dict, name: str) -> dict:
@@ -25,10 +54,10 @@ def resolve(config: dict, name: str) -> dict:
 
     Seeds: the experiment's own, else learning.seeds for the reproduction and learning.ablation_seeds
     for every other experiment."""
-    over = config["experiments"][name] or {}
+    over = experiment_overrides(config)[name] or {}
     learning = config["learning"]
     phase1 = copy.deepcopy(learning["phase1"])
-    phase2 = copy.deepcopy(learning["phase2"])
+    phase2 = {**copy.deepcopy(learning["phase2"]), "train_sequences": None}  # None: every training sequence
     for key, target in PHASE1_OVERRIDES.items():
         if key in over:
             phase1[target] = over[key]
@@ -65,7 +94,8 @@ def run_settings(run: str, phase2: dict, references: dict) -> dict:
         return {"model": model, **phase2}
     shared = {key: phase2[key] for key in SHARED_WITH_REFERENCES}
     if model == "trees":
-        return {"model": model, "val_sequences_per_object": shared["val_sequences_per_object"], **references[model]}
+        split = {key: shared[key] for key in ("train_sequences", "val_sequences_per_object")}
+        return {"model": model, **split, **references[model]}
     return {"model": model, **shared, **references[model], "shape_loss": "class"}
 
 
@@ -75,14 +105,18 @@ def phase1_key(phase1: dict) -> str:
 
 def check_experiments(config: dict) -> None:
     steps = config["simulation"]["sequence_steps"]
-    known = set(config["experiments"])
+    known = set(experiment_overrides(config))
     if config["reproduce"] not in known:
         raise InputError("config: reproduce", f"{config['reproduce']!r} is not an entry of experiments")
     for axis, names in config["ablations"].items():
         unknown = sorted(set(names) - known)
         if unknown:
             raise InputError(f"config: ablations.{axis}", f"unknown experiment(s) {unknown}")
-    used = {config["reproduce"]} | {n for names in config["ablations"].values() for n in names}
+    used = (
+        {config["reproduce"]}
+        | {n for names in config["ablations"].values() for n in names}
+        | set(data_efficiency_experiments(config))
+    )
     for name in sorted(used):
         exp = resolve(config, name)
         where = f"config: experiments.{name}"
@@ -92,6 +126,18 @@ def check_experiments(config: dict) -> None:
                 f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})",
             )
         uses_transfer = any(parse_run(run)[1] in TRANSFER_STRATEGIES for run in exp["strategies"])
+        wanted = exp["phase2"]["train_sequences"]
+        simulated = config["simulation"]["sequences_per_object"]["train"]
+        # the twin simulates the sequences beyond its train split on demand (the pool split); a recorded
+        # dataset has the ones it has, which training checks
+        if wanted is not None and wanted > simulated and config["data"]["source"] == "simulate":
+            latent = sorted(r for r in exp["strategies"] if parse_run(r)[1] in LATENT_STRATEGIES)
+            if latent:
+                raise InputError(
+                    f"{where}.strategies",
+                    f"{latent} read the visual latent of every training window, which exists for the "
+                    f"{simulated} sequences of the train split only; use them up to train_sequences: {simulated}",
+                )
         if uses_transfer and exp["phase2"]["hidden"] != exp["phase1"]["latent_dim"]:
             raise InputError(
                 f"{where}",

@@ -32,6 +32,44 @@ def sequence_keys(objects: np.ndarray, recordings: np.ndarray) -> np.ndarray:
     return np.char.add(np.char.add(objects.astype(str), "/"), recordings.astype(str))
 
 
+def first_sequences(windows: dict, per_object: int, where: str) -> np.ndarray:
+    """Mask of the windows whose sequence is among the first per_object of its object, by recording
+    name (the twin numbers them; its pool continues the train split's numbering)."""
+    keep = np.zeros(len(windows["object"]), dtype=bool)
+    for obj in np.unique(windows["object"]):
+        rows = windows["object"] == obj
+        recordings = np.unique(windows["recording"][rows])
+        if len(recordings) < per_object:
+            raise InputError(
+                where, f"{obj} has {len(recordings)} training sequences; train_sequences asks for {per_object}"
+            )
+        keep |= rows & np.isin(windows["recording"], recordings[:per_object])
+    return keep
+
+
+PER_WINDOW = ("X", "y", "recording", "object", "end_step")  # the other fields of a window set name its columns
+
+
+def training_windows(sets: dict, per_object: int | None) -> tuple[dict, np.ndarray | None]:
+    """The window sets with 'train' cut to the first per_object sequences of each object (None: all),
+    drawn from the train split, then from the pool of extra sequences; the pool leaves the sets.
+
+    Also returns which rows of the train split the training windows are (the transfer artifact's
+    latents follow them), or None where some come from the pool, which has no latents."""
+    sets = {split: {key: d[key] for key in d.files} if hasattr(d, "files") else d for split, d in sets.items()}
+    pool = sets.pop("pool", None)
+    train = sets["train"]
+    if per_object is None:
+        return sets, np.arange(len(train["y"]))
+    joined = dict(train)
+    if pool is not None:
+        joined.update({key: np.concatenate([train[key], pool[key]]) for key in PER_WINDOW})
+    keep = first_sequences(joined, per_object, "config: train_sequences")
+    sets["train"] = {**joined, **{key: joined[key][keep] for key in PER_WINDOW}}
+    from_train = not keep[len(train["y"]) :].any()
+    return sets, (np.flatnonzero(keep) if from_train else None)
+
+
 def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object: int, seed: int) -> np.ndarray:
     """Mask of the windows whose whole sequence is held out for validation (per_object per object)."""
     rng = np.random.default_rng(seed)
@@ -164,7 +202,9 @@ def train_haptic(
             f"config: learning.strategies: {strategy}", f"is a {model} run, its settings are for {params['model']}"
         )
     device = configure_torch(seeds[0], params["threads"])
-    sets = {split: np.load(path) for split, path in windows.items()}
+    sets, train_rows = training_windows(
+        {split: np.load(path) for split, path in windows.items()}, params.get("train_sequences")
+    )
     train = sets["train"]
     masks = [
         validation_sequences(train["recording"], train["object"], params["val_sequences_per_object"], seed)
@@ -195,6 +235,7 @@ def train_haptic(
             params,
             [seeds[k] for k in members],
             [outs[k] for k in members],
+            train_rows=train_rows,
             window=window,
             scalers=scalers,
             checkpoint=group_checkpoint,
@@ -219,6 +260,7 @@ def _train_group(
     seeds,
     outs,
     *,
+    train_rows,
     window,
     scalers,
     checkpoint,
@@ -230,12 +272,18 @@ def _train_group(
     fit_idx = torch.stack([torch.from_numpy(np.flatnonzero(~m)) for m in masks]).to(device)
     val_idx = torch.stack([torch.from_numpy(np.flatnonzero(m)) for m in masks]).to(device)
     curve_idx = torch.from_numpy(curve_windows(sets["test"], params["curve_every"])).to(device)
-    h0 = (
-        {s: torch.stack([t["latent_start"][s] for t in transfers]).to(device) for s in sets}
-        if strategy == "init_state"
-        else {}
-    )
-    aim = torch.stack([t["latent_end"]["train"] for t in transfers]).to(device) if strategy == "distill" else None
+    if strategy in ("init_state", "distill") and train_rows is None:
+        raise InputError(
+            "config: train_sequences", f"{strategy} needs visual latents, which the pool's training sequences lack"
+        )
+
+    def latents(key: str, split: str) -> torch.Tensor:
+        """Each model's visual latents of a split's windows, (A, N, latent); train: the rows it trains on."""
+        values = torch.stack([t[key][split] for t in transfers])
+        return (values[:, torch.from_numpy(train_rows)] if split == "train" else values).to(device)
+
+    h0 = {s: latents("latent_start", s) for s in sets} if strategy == "init_state" else {}
+    aim = latents("latent_end", "train") if strategy == "distill" else None
 
     def initial_state(k: int) -> dict:
         torch.manual_seed(seeds[k])  # each model starts as it would alone
@@ -301,6 +349,7 @@ def _train_group(
             "best_epoch": state.best_epoch,
             "epochs_run": state.epoch,
             "resumed_at": state.resumed_at,
+            "train_sequences_per_object": params.get("train_sequences"),
             "train_windows": int(fit_idx.shape[1]),
             "val_windows": int(val_idx.shape[1]),
             **{

@@ -16,7 +16,7 @@ from sklearn.ensemble import ExtraTreesClassifier, ExtraTreesRegressor
 
 from xmodal.core import targets as tg
 from xmodal.datasets.informativeness import summary_features
-from xmodal.learn.haptic import prediction_table, validation_sequences
+from xmodal.learn.haptic import prediction_table, training_windows, validation_sequences
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -27,8 +27,8 @@ TREE_FILES = ("metrics", "predictions")  # of learn.haptic.SEED_FILES
 def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[int], outs: list[dict]) -> list[dict]:
     """One ExtraTrees reference per seed (random_state = seed, its own validation split held out).
 
-    params: n_estimators, val_sequences_per_object."""
-    sets = {split: np.load(path) for split, path in windows.items()}
+    params: n_estimators, val_sequences_per_object, train_sequences (None: all)."""
+    sets, _ = training_windows({split: np.load(path) for split, path in windows.items()}, params.get("train_sequences"))
     features = {split: summary_features(d["X"]) for split, d in sets.items()}
     train = sets["train"]
     values = np.sort(meta.shape_values)
@@ -48,6 +48,7 @@ def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[
                 "seed": seed,
                 "best_epoch": None,
                 "epochs_run": None,
+                "train_sequences_per_object": params.get("train_sequences"),
                 "train_windows": int(fit.sum()),
                 "val_windows": int((~fit).sum()),
                 **{

@@ -16,12 +16,13 @@ from xmodal.sim.twin import Twin
 log = logging.getLogger("xmodal.sim")
 
 
-def simulate_sequences(out_dir: Path | str, obj: ObjectSpec, sim: dict, split: str, count: int) -> None:
-    """Record `count` swinging sequences of one object into out_dir/<recording>/."""
+def simulate_sequences(out_dir: Path | str, obj: ObjectSpec, sim: dict, split: str, count: int, first: int = 0) -> None:
+    """Record `count` swinging sequences of one object into out_dir/<recording>/: recordings first,
+    first + 1, ... of the split (the pool of extra training sequences continues the train split's)."""
     twin = Twin(obj, sim)
     steps = sim["sequence_steps"]
     with atomic_directory(out_dir) as scratch:
-        for k in range(count):
+        for k in range(first, first + count):
             rid = recording_id(split, obj.id, k)
             start = time.perf_counter()
             signals, frames, truth = twin.record_sequence(generator(sim["seed"], "sequence", split, obj.id, k), steps)
@@ -30,7 +31,7 @@ def simulate_sequences(out_dir: Path | str, obj: ObjectSpec, sim: dict, split: s
             log.info(
                 "%s: %d/%d, %.1f s simulated in %.2f s (%.0fx real time)",
                 rid,
-                k + 1,
+                k + 1 - first,
                 count,
                 steps / sim["rate_hz"],
                 elapsed,
