@@ -4,7 +4,8 @@ validation split only (the test numbers are never read), at the paper's data siz
     python benchmarks/choose_reference.py [--epochs 40] [--seeds 0] [--out benchmarks/results/choose_reference.json]
 
 Needs the default run's windows and scalers (data/processed/twin). Writes, per setting, the best
-validation loss and the validation shape accuracy at that epoch.
+validation loss (the training loss on the validation sequences), its epoch, and the paper's
+prediction error on the validation sequences at that epoch.
 """
 
 from __future__ import annotations

@@ -82,12 +82,19 @@ def test_holm_correction_can_turn_a_marginal_win_inconclusive():
     d = np.array([1.0, 0.2, 0.9, -0.1, 0.8, 0.5, -0.3, 0.7, 0.1, 0.6]) - 0.05
     p = paired_test(d)["p"]
     assert 0.01 < p < 0.05
-    frame = per_seed(CONTROL, {}, noise=0.0)
+    frame = per_seed(CONTROL, {}, noise=0.2)  # the other three claims: no effect, but tested
     head = frame["model"] == MODEL_NAMES["head"]
     frame.loc[head, "shape_accuracy"] = frame.loc[~head, "shape_accuracy"].to_numpy() + d / 10
     table = claims_table(frame).set_index("metric")
     assert table.loc["shape_accuracy", "p"] == pytest.approx(p)
-    assert table.loc["shape_accuracy", "verdict"] == "inconclusive"
+    assert table["p"].notna().all() and table.loc["shape_accuracy", "verdict"] == "inconclusive"
+
+
+def test_the_same_difference_on_every_seed_gives_no_verdict():
+    """Two seeds that agree exactly say nothing about the spread: no test, inconclusive."""
+    frame = per_seed(CONTROL, {"position_error_mm": -3.0}, seeds=2, noise=0.0)
+    row = claims_table(frame).set_index("metric").loc["position_error_mm"]
+    assert row["mean"] == pytest.approx(-3.0) and np.isnan(row["p"]) and row["verdict"] == "inconclusive"
 
 
 def test_only_pairs_present_are_decided_and_the_table_renders():
@@ -120,7 +127,8 @@ def test_the_data_efficiency_axis_decides_each_size_with_one_correction(tmp_path
     claims = collect_data_efficiency(paths, [2, 8], tmp_path / "out")
     at = claims.set_index(["train_sequences", "metric"])["verdict"]
     assert at[(2, "position_error_mm")] == "supported" and at[(8, "position_error_mm")] == "inconclusive"
-    assert len(claims) == 8 and (claims["p_holm"] >= claims["p"]).all()
+    tested = claims.dropna(subset=["p"])
+    assert len(claims) == 8 and len(tested) >= 5 and (tested["p_holm"] >= tested["p"]).all()
     assert (tmp_path / "out/data_efficiency.png").stat().st_size > 0
     by_size = pd.read_csv(tmp_path / "out/by_size.csv")
     assert set(by_size["train_sequences"]) == {2, 8} and set(by_size["model"]) == {

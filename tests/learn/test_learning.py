@@ -520,3 +520,27 @@ def test_the_data_efficiency_axis_is_generated_and_checked(config):
     cfg["experiments"]["train_seq_2"] = {}
     with pytest.raises(InputError, match="data-efficiency axis's own names"):
         check_experiments(cfg)
+
+
+@pytest.mark.parametrize("strategy", ["distill", "init_state"])
+def test_fewer_training_sequences_keep_each_window_with_its_own_visual_latent(tiny, tmp_path, strategy):
+    """train_sequences: 2 of the 3 per object equals training on a windows file holding only those
+    sequences, with the transfer artifact's latents cut to the same rows."""
+    from xmodal.learn.haptic import training_windows
+
+    transfer, _ = fake_transfer(tiny, tmp_path)
+    cut = phase2(tiny, tmp_path / "cut", strategy, transfer, train_sequences=2)
+    sets, rows = training_windows({s: np.load(tiny / f"win_{s}.npz") for s in ("train", "test")}, 2)
+    assert 0 < len(rows) < len(np.load(tiny / "win_train.npz")["y"])
+    small = tmp_path / "small"
+    small.mkdir()
+    np.savez(small / "win_train.npz", **sets["train"])
+    np.savez(small / "win_test.npz", **sets["test"])
+    (small / "scalers.json").write_text((tiny / "scalers.json").read_text())
+    artifact = torch.load(transfer, weights_only=True)
+    for key in ("latent_end", "latent_start"):  # fake_transfer shares one dict between the two
+        artifact[key] = {**artifact[key], "train": artifact[key]["train"][torch.from_numpy(rows)]}
+    torch.save(artifact, small / "transfer.pt")
+    whole = phase2(small, tmp_path / "whole", strategy, small / "transfer.pt")
+    assert cut.pop("train_sequences_per_object") == 2 and whole.pop("train_sequences_per_object") is None
+    assert cut == whole

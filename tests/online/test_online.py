@@ -7,6 +7,7 @@ import torch
 from helpers.metadata import small_metadata
 from xmodal.core import targets as tg
 from xmodal.core.channels import CHANNEL_NAMES
+from xmodal.core.errors import InputError
 from xmodal.core.targets import TARGETS
 from xmodal.ingest.scaling import normalise
 from xmodal.learn.model_file import HapticModelInfo, save_haptic
@@ -99,6 +100,36 @@ def test_streaming_equals_batch_over_the_same_windows(setup):
     ends = sorted(emitted)
     batch = batch_predictions(model, scalers, raw, ends, 250)
     assert np.allclose(np.stack([emitted[e] for e in ends]), batch, atol=1e-3)
+
+
+def test_streaming_a_class_loss_model_equals_batch(setup):
+    _, scalers, raw = setup
+    torch.manual_seed(1)
+    model = HapticLSTM(shape_values=sorted(VALUES)).eval()
+    model.set_input_scaling(torch.from_numpy(normalise(raw, scalers)).float()[None])
+    with torch.no_grad():
+        model.head.bias[4:] = torch.tensor([0.0, 0.5, 0.0, 0.0, 0.0]) * 10  # a clear favourite class
+    rec = Recognizer(model, scalers, META, window=250)
+    emitted = {k: p for k, sample in enumerate(raw) if (p := rec.push(k / 50, sample)) is not None}
+    ends = sorted(emitted)
+    batch = batch_predictions(model, scalers, raw, ends, 250)
+    stream = np.stack([[emitted[e].raw[c] for c in ("x_mm", "y_mm", "sin2t", "cos2t", "shape_label")] for e in ends])
+    assert np.allclose(stream, batch, atol=1e-3) and set(stream[:, 4]) <= set(np.float32(sorted(VALUES)))
+
+
+def test_online_recognition_refuses_a_reference_model(tmp_path):
+    from xmodal.learn.models.reference import GRUReference
+    from xmodal.online.recogniser import checked_model
+
+    (tmp_path / "s").write_text("{}")
+    info = HapticModelInfo.describe(
+        "gru_none", {"length": 50, "stride": 5}, META, CHANNEL_NAMES, TARGETS, tmp_path / "s"
+    )
+    gru = GRUReference(30, 8, 15, sorted(VALUES))
+    params = {"model": "gru", "units": 8, "hidden": 15, "shape_loss": "class"}
+    save_haptic(tmp_path / "gru.pt", gru.state_dict(), params, 30, info)
+    with pytest.raises(InputError, match="holds a GRUReference: online recognition runs the paper's LSTM"):
+        checked_model(tmp_path / "gru.pt", tmp_path / "s", META)
 
 
 def test_bad_samples_are_dropped_and_gaps_restart_the_window(setup):

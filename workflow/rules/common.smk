@@ -129,9 +129,9 @@ def code(rule):
 
 
 REPRODUCTION = config["reproduce"]
-# online recognition runs the proposed model, else the first run that has a model file
+# online recognition runs the paper's LSTM: the proposed model, else the first LSTM run
 ONLINE_STRATEGY = "head" if "head" in EXPERIMENTS[REPRODUCTION]["strategies"] else next(
-    s for s in EXPERIMENTS[REPRODUCTION]["strategies"] + ["none"] if parse_run(s)[0] != "trees"
+    s for s in EXPERIMENTS[REPRODUCTION]["strategies"] + ["none"] if parse_run(s)[0] == "lstm"
 )
 PAPER = config["paper_dir"]
 

@@ -5,13 +5,18 @@ seed (same seed, same data and split): the paper's LSTM (head, distill, init_sta
 and the GRU reference (gru_head, gru_distill against gru_none). A claim is
 
   supported      the paired difference has the claimed sign and a paired t-test rejects "no
-                 difference" at the 5 % level after Holm's correction over every row of the table;
+                 difference" at the 5 % level after Holm's correction over every row of the table
+                 (identical differences on every seed give no test: inconclusive);
   not supported  the test rejects it with the opposite sign: transfer does worse;
   inconclusive   otherwise (too few seeds, or an effect inside the seeds' noise).
 
 Beside each verdict: the mean difference with its 95 % t-interval, Cohen's d_z (mean over the
 spread of the per-seed differences), the raw and Holm-adjusted p-values, and whether the paper's own
-effect lies inside the interval.
+effect lies inside the interval (for head against none, the pair the paper reports).
+
+"Starts training lower" reads the first epoch of the per-epoch test curve (every curve_every-th test
+window, learning.phase2.curve_every); the other claims read the final test predictions, one answer
+per test sequence.
 """
 
 from __future__ import annotations
@@ -31,7 +36,8 @@ CLAIMS = {
     "raises shape accuracy": ("shape_accuracy", +1),
     "starts training lower": ("first_epoch_test_error", -1),
 }
-# the paper's effect, proposed minus baseline on its test sequences (Results section)
+# the paper's effect, proposed (head) minus baseline (none) on its test sequences (Results section);
+# compared with the head - none pair only
 PAPER_EFFECTS = {
     "position_error_mm": 23.80 - 42.08,
     "orientation_error_deg": 11.84 - 25.29,
@@ -59,9 +65,8 @@ def paired_test(differences: np.ndarray) -> dict:
     if len(d) < 2:
         return row
     spread = d.std(ddof=1)
-    if spread == 0:  # identical differences: the interval is the point, the test is decided by the sign
-        row.update(ci_low=row["mean"], ci_high=row["mean"], p=1.0 if row["mean"] == 0 else 0.0)
-        row["effect_size_dz"] = 0.0 if row["mean"] == 0 else float(np.sign(row["mean"]) * np.inf)
+    if spread == 0:  # identical differences say nothing about the seeds' spread: no test, no verdict
+        row.update(ci_low=row["mean"], ci_high=row["mean"])
         return row
     low, high = stats.t.interval(0.95, len(d) - 1, loc=row["mean"], scale=spread / np.sqrt(len(d)))
     row.update(
@@ -114,7 +119,7 @@ def _pair_claims(chosen: pd.DataFrame) -> list[dict]:
             if metric not in chosen or a[metric].isna().all():
                 continue
             test = paired_test((a.loc[common, metric] - b.loc[common, metric]).to_numpy())
-            paper = PAPER_EFFECTS[metric]
+            paper = PAPER_EFFECTS[metric] if (treated, control) == ("head", "none") else None
             rows.append(
                 {
                     "claim": f"{treated} {claim}",

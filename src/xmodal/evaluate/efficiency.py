@@ -14,7 +14,7 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 from xmodal.core.plotting import save_figure  # noqa: E402
-from xmodal.evaluate.claims import PAIRS, claims_markdown, claims_table, paired_test  # noqa: E402
+from xmodal.evaluate.claims import claims_markdown, claims_table, paired_test  # noqa: E402
 from xmodal.evaluate.models import MODEL_NAMES, palette  # noqa: E402
 
 METRICS = {
@@ -41,23 +41,16 @@ def size_table(per_seed: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def difference_table(per_seed: pd.DataFrame) -> pd.DataFrame:
-    """Paired transfer − scratch difference per size, for every pair present (claims.PAIRS)."""
-    rows = []
-    test = per_seed[(per_seed["split"] == "test") & (per_seed["unit"] == "sequence")]
-    for size, at_size in test.groupby(SIZE):
-        for treated, control in PAIRS:
-            a = at_size[at_size["model"] == MODEL_NAMES[treated]].set_index("seed")
-            b = at_size[at_size["model"] == MODEL_NAMES[control]].set_index("seed")
-            common = a.index.intersection(b.index)
-            if len(common) == 0:
-                continue
-            row = {"difference": f"{treated} - {control}", "treated": treated, SIZE: size, "seeds": len(common)}
-            for metric in METRICS:
-                t = paired_test((a.loc[common, metric] - b.loc[common, metric]).to_numpy())
-                row.update({metric: t["mean"], f"{metric}_ci_low": t["ci_low"], f"{metric}_ci_high": t["ci_high"]})
-            rows.append(row)
-    return pd.DataFrame(rows)
+def difference_table(claims: pd.DataFrame) -> pd.DataFrame:
+    """The paired transfer − scratch difference per size and pair, from the claims table's rows."""
+    rows = claims[claims["metric"].isin(METRICS)]
+    table = rows.pivot_table(
+        index=["treated", "control", SIZE], columns="metric", values=["mean", "ci_low", "ci_high"], dropna=False
+    )
+    table.columns = [metric if stat == "mean" else f"{metric}_{stat}" for stat, metric in table.columns]
+    table = table.reset_index()
+    table.insert(0, "difference", table["treated"] + " - " + table["control"])
+    return table
 
 
 def efficiency_figure(sizes: pd.DataFrame, differences: pd.DataFrame) -> plt.Figure:
@@ -103,8 +96,8 @@ def collect_data_efficiency(per_seed_paths: list, sizes: list[int], out_dir: Pat
         [pd.read_csv(path).assign(**{SIZE: size}) for path, size in zip(per_seed_paths, sizes)], ignore_index=True
     )
     by_size = size_table(per_seed)
-    differences = difference_table(per_seed)
     claims = claims_table(per_seed, by=[SIZE])
+    differences = difference_table(claims)
     for name, frame in (("by_size", by_size), ("differences", differences), ("claims", claims)):
         frame.to_csv(out / f"{name}.csv", index=False)
     (out / "by_size.md").write_text(by_size.to_markdown(index=False, floatfmt=".3f") + "\n")

@@ -16,6 +16,7 @@ from xmodal.evaluate.claims import claims_markdown, claims_table, first_epoch_er
 from xmodal.evaluate.models import MODEL_NAMES, VISION
 from xmodal.raw.metadata import DatasetMetadata
 
+RUN_OF = {name: run for run, name in MODEL_NAMES.items()}  # display name -> run key
 METRICS = {"position_error_mm": "mean", "orientation_error_deg": "mean", "shape_correct": "mean"}
 # the paper's offline test results (Saito et al., Results section)
 PAPER = {
@@ -216,6 +217,6 @@ def evaluate_experiment(
         frame = pd.DataFrame(
             table, index=[f"true {s}" for s in shape_names], columns=[f"pred {s}" for s in shape_names]
         )
-        frame.to_csv(Path(out_dir) / f"confusion_{model.split()[0]}.csv")
+        frame.to_csv(Path(out_dir) / f"confusion_{RUN_OF.get(model, 'vision')}.csv")  # one file per run
     figures.untrained_results(errors, order[1:], figure_stems["untrained"])
     return summary

@@ -10,9 +10,8 @@ import copy
 
 from xmodal.core.digests import digest
 from xmodal.core.errors import InputError
-from xmodal.learn.runs import parse_run
+from xmodal.learn.runs import TRANSFER_STRATEGIES, parse_run
 
-TRANSFER_STRATEGIES = ("head", "distill", "init_state")
 PHASE1_OVERRIDES = {"alpha": "alpha", "beta": "beta", "latent_dim": "latent_dim", "phase1_epochs": "epochs"}
 PHASE2_OVERRIDES = {
     "hidden": "hidden",

@@ -187,7 +187,7 @@ def train_haptic(
 ) -> list[dict]:
     """Train one phase-2 model per seed under one run (strategy), the seeds as one batched computation.
 
-    strategy: a run name of learn.transfer.RUNS other than 'trees': the paper's LSTM under a transfer
+    strategy: a run name of learn.runs.RUNS other than 'trees': the paper's LSTM under a transfer
     strategy, or the GRU reference (params['model'] says which, with its own settings).
     windows: {'train', 'test', optional 'untrained'} npz paths. transfers: the transfer artifact of
     each seed (None for the baseline). params: epochs, patience, batch_size, lr, encoder_hidden,

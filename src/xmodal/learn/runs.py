@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from xmodal.core.errors import InputError
 
-STRATEGIES = ("none", "head", "distill", "init_state")
+TRANSFER_STRATEGIES = ("head", "distill", "init_state")
+STRATEGIES = ("none", *TRANSFER_STRATEGIES)
 # run name -> (model, transfer strategy); the paper's model runs under the bare strategy name
 RUNS = {
     **{strategy: ("lstm", strategy) for strategy in STRATEGIES},

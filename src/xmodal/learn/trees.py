@@ -21,7 +21,6 @@ from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.trees")
-TREE_FILES = ("metrics", "predictions")  # of learn.haptic.SEED_FILES
 
 
 def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[int], outs: list[dict]) -> list[dict]:
@@ -36,12 +35,15 @@ def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[
     for seed in seeds:
         fit = ~validation_sequences(train["recording"], train["object"], params["val_sequences_per_object"], seed)
         trees = {"n_estimators": params["n_estimators"], "random_state": seed, "n_jobs": 1}
-        regressor = ExtraTreesRegressor(**trees).fit(features["train"][fit], train["y"][fit, : tg.SHAPE])
+        # regressed in the models' [0.2, 0.8] scale, so that millimetres do not outweigh orientation
+        scaled = tg.to_model(train["y"], meta.box_inner_mm)[fit, : tg.SHAPE]
+        regressor = ExtraTreesRegressor(**trees).fit(features["train"][fit], scaled)
         classes = tg.shape_class(train["y"][fit, tg.SHAPE], meta.shape_values)
         classifier = ExtraTreesClassifier(**trees).fit(features["train"][fit], classes)
         for split in sets:
             shape = values[classifier.predict(features[split])]
-            predictions[split].append(np.column_stack([regressor.predict(features[split]), shape]))
+            regressed = np.column_stack([regressor.predict(features[split]), shape])
+            predictions[split].append(tg.from_model(regressed, meta.box_inner_mm))
         results.append(
             {
                 "strategy": "trees",

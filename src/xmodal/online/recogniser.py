@@ -22,10 +22,13 @@ import numpy as np
 
 from xmodal.core import targets as tg
 from xmodal.core.channels import CHANNEL_NAMES
+from xmodal.core.errors import InputError
 from xmodal.ingest.scaling import load_scalers, normalise
 from xmodal.ingest.signals import MAX_GAP_PERIODS
 from xmodal.learn.haptic import load_haptic
 from xmodal.learn.model_file import HapticModelInfo
+from xmodal.learn.models.haptic import HapticLSTM
+from xmodal.learn.models.outputs import N_REGRESSED
 from xmodal.online.filters import LowPass, Tracker
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -57,6 +60,10 @@ def _as_dict(y: np.ndarray, label_values) -> dict:
 def checked_model(model_path, scalers_path, meta: DatasetMetadata) -> tuple[object, dict, HapticModelInfo]:
     """The phase-2 model, the scalers and the model's description, once the model accepts the dataset and scalers."""
     model, info = load_haptic(model_path)
+    if not isinstance(model, HapticLSTM):
+        raise InputError(
+            model_path, f"holds a {type(model).__name__}: online recognition runs the paper's LSTM (phase 2)"
+        )
     scalers = load_scalers(scalers_path)
     info.check_inputs(meta, scalers, scalers_path, model_path)
     return model, scalers, info
@@ -75,6 +82,7 @@ class Recognizer:
         self.w2, self.b2 = state["encoder.2.weight"], state["encoder.2.bias"]
         self.w_ih, self.w_hh, self.bias = state["w_ih"], state["w_hh"], state["bias"]
         self.w_head, self.b_head = state["head.weight"], state["head.bias"]
+        self.shape_values = state.get("shape_values")  # the class-loss head: one logit per shape class
         self.hidden = self.w_hh.shape[1]
         self.scalers, self.inner = scalers, meta.box_inner_mm
         self.label_values = meta.label_values
@@ -132,11 +140,17 @@ class Recognizer:
         if self.count < self.window or self.count % self.every:
             return None
         done = ((self.count - self.window) // self.every) % self.slots  # the window opened `window` samples ago
-        y_model = _sigmoid(self.w_head @ self.h[done] + self.b_head)
-        y = tg.from_model(y_model[None], self.inner)[0]
+        y = tg.from_model(self._readout(self.w_head @ self.h[done] + self.b_head)[None], self.inner)[0]
         return Prediction(
             time_s, _as_dict(y, self.label_values), _as_dict(self.lowpass(y), self.label_values), self.tracker.step(y)
         )
+
+    def _readout(self, raw: np.ndarray) -> np.ndarray:
+        """The head's output as the five targets (learn.models.outputs.readout, for one window)."""
+        if self.shape_values is None:
+            return _sigmoid(raw)
+        shape = self.shape_values[np.argmax(raw[N_REGRESSED:])]
+        return np.append(_sigmoid(raw[:N_REGRESSED]), shape)
 
 
 def prediction_row(p: Prediction) -> dict:
