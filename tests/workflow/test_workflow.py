@@ -57,6 +57,18 @@ def test_dry_run_lists_the_whole_data_dag(workdir):
     assert jobs["train_vision"] == 10 and jobs["train_haptic"] == 5
 
 
+def test_the_data_efficiency_target_simulates_the_pool_only_when_asked(workdir):
+    """Beyond the train split's sequences the twin records a pool, for the sizes that need it only."""
+    result = snakemake(workdir, "-n", "data_efficiency", "--configfile", "config/quick.yaml")
+    assert result.returncode == 0, result.stderr
+    jobs = planned_jobs(result.stdout + result.stderr)
+    # quick: 2 sizes x 3 runs; 4 train + 4 test + 1 untrained shards and a pool shard per training object
+    assert jobs["train_haptic"] == 6 and jobs["collect_data_efficiency"] == 1 and jobs["simulate_sequences"] == 13
+    assert "split=pool" in result.stdout + result.stderr
+    default = snakemake(workdir, "-n", "--configfile", "config/quick.yaml")
+    assert default.returncode == 0 and "split=pool" not in default.stdout + default.stderr
+
+
 @pytest.mark.parametrize(
     "override, key",
     [
