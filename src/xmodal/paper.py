@@ -145,8 +145,10 @@ def write_paper(
         "Each transfer run against the same model trained from scratch, paired by seed. Verdicts: *supported* "
         "when a paired t-test rejects no difference at 5 % after Holm's correction over every row, with the "
         "claimed sign; *not supported* when it rejects it with the opposite sign; *inconclusive* otherwise. "
-        'd_z: mean over standard deviation of the per-seed differences. "starts training lower": the test '
-        "prediction error after the first epoch. Test sequences, one answer each.",
+        "d_z: mean over standard deviation of the per-seed differences. Test sequences, one answer each; "
+        '"starts training lower": the prediction error after the first epoch on the per-epoch test curve '
+        "(every `curve_every`-th test window). The paper's effect: its proposed minus its baseline, set "
+        "beside head − none only.",
         "",
         Path(claims_md).read_text(),
         "## Figures",
