@@ -136,3 +136,5 @@ def test_the_data_efficiency_axis_decides_each_size_with_one_correction(tmp_path
         MODEL_NAMES["none"],
     }
     assert "| 2 | head lowers position error | **supported**" in (tmp_path / "out/claims.md").read_text()
+    differences = pd.read_csv(tmp_path / "out/differences.csv")
+    assert set(differences["difference"]) == {"head - none"} and sorted(differences["train_sequences"]) == [2, 8]

@@ -44,9 +44,8 @@ def size_table(per_seed: pd.DataFrame) -> pd.DataFrame:
 def difference_table(claims: pd.DataFrame) -> pd.DataFrame:
     """The paired transfer − scratch difference per size and pair, from the claims table's rows."""
     rows = claims[claims["metric"].isin(METRICS)]
-    table = rows.pivot_table(
-        index=["treated", "control", SIZE], columns="metric", values=["mean", "ci_low", "ci_high"], dropna=False
-    )
+    # dropna: only the (treated, control) pairs that exist, not every combination of the two
+    table = rows.pivot_table(index=["treated", "control", SIZE], columns="metric", values=["mean", "ci_low", "ci_high"])
     table.columns = [metric if stat == "mean" else f"{metric}_{stat}" for stat, metric in table.columns]
     table = table.reset_index()
     table.insert(0, "difference", table["treated"] + " - " + table["control"])
