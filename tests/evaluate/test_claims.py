@@ -122,19 +122,22 @@ def test_the_data_efficiency_axis_decides_each_size_with_one_correction(tmp_path
         if not shift:  # no effect at 8: differences of both signs
             head = frame["model"] == MODEL_NAMES["head"]
             frame.loc[head, "position_error_mm"] += np.random.default_rng(2).normal(0, 1, head.sum())
+        gru = frame.replace(
+            {"model": {MODEL_NAMES["head"]: MODEL_NAMES["gru_head"], MODEL_NAMES["none"]: MODEL_NAMES["gru_none"]}}
+        )
         paths.append(tmp_path / f"per_seed_{size}.csv")
-        frame.to_csv(paths[-1], index=False)
+        pd.concat([frame, gru]).to_csv(paths[-1], index=False)
     claims = collect_data_efficiency(paths, [2, 8], tmp_path / "out")
-    at = claims.set_index(["train_sequences", "metric"])["verdict"]
-    assert at[(2, "position_error_mm")] == "supported" and at[(8, "position_error_mm")] == "inconclusive"
+    at = claims.set_index(["treated", "train_sequences", "metric"])["verdict"]
+    for treated in ("head", "gru_head"):
+        assert at[(treated, 2, "position_error_mm")] == "supported"
+        assert at[(treated, 8, "position_error_mm")] == "inconclusive"
     tested = claims.dropna(subset=["p"])
-    assert len(claims) == 8 and len(tested) >= 5 and (tested["p_holm"] >= tested["p"]).all()
+    assert len(claims) == 16 and len(tested) >= 10 and (tested["p_holm"] >= tested["p"]).all()
     assert (tmp_path / "out/data_efficiency.png").stat().st_size > 0
     by_size = pd.read_csv(tmp_path / "out/by_size.csv")
-    assert set(by_size["train_sequences"]) == {2, 8} and set(by_size["model"]) == {
-        MODEL_NAMES["head"],
-        MODEL_NAMES["none"],
-    }
+    assert set(by_size["train_sequences"]) == {2, 8} and len(set(by_size["model"])) == 4
     assert "| 2 | head lowers position error | **supported**" in (tmp_path / "out/claims.md").read_text()
     differences = pd.read_csv(tmp_path / "out/differences.csv")
-    assert set(differences["difference"]) == {"head - none"} and sorted(differences["train_sequences"]) == [2, 8]
+    # only the pairs that exist, not every treated x control combination
+    assert set(differences["difference"]) == {"head - none", "gru_head - gru_none"} and len(differences) == 4
