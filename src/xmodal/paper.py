@@ -52,17 +52,22 @@ def reproduction_markdown(repro: pd.DataFrame) -> str:
     return "\n".join(rows) + "\n"
 
 
+def _metric_cells(row) -> str:
+    """A row's three metrics as 'mean (low – high)' table cells."""
+    cells = []
+    for m in METRIC_NAMES:
+        mean, low, high = getattr(row, m), getattr(row, f"{m}_ci_low"), getattr(row, f"{m}_ci_high")
+        cells.append(f"{_fmt(mean, m)} ({_fmt(low, m)} – {_fmt(high, m)})")
+    return " | ".join(cells)
+
+
 def difference_markdown(diff: pd.DataFrame) -> str:
     rows = [
         "| split | unit | position [mm] (95 % CI) | orientation [deg] (95 % CI) | shape accuracy (95 % CI) | seeds |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
     for r in diff.itertuples():
-        cells = []
-        for m in METRIC_NAMES:
-            mean, low, high = getattr(r, m), getattr(r, f"{m}_ci_low"), getattr(r, f"{m}_ci_high")
-            cells.append(f"{_fmt(mean, m)} ({_fmt(low, m)} – {_fmt(high, m)})")
-        rows.append(f"| {r.split} | {r.unit} | " + " | ".join(cells) + f" | {r.seeds} |")
+        rows.append(f"| {r.split} | {r.unit} | {_metric_cells(r)} | {r.seeds} |")
     return "\n".join(rows) + "\n"
 
 
@@ -75,11 +80,7 @@ def models_markdown(overall: pd.DataFrame) -> str:
         "| --- | --- | --- | --- | --- | --- |",
     ]
     for r in test.sort_values(["unit", "model"]).itertuples():
-        cells = []
-        for m in METRIC_NAMES:
-            mean, low, high = getattr(r, m), getattr(r, f"{m}_ci_low"), getattr(r, f"{m}_ci_high")
-            cells.append(f"{_fmt(mean, m)} ({_fmt(low, m)} – {_fmt(high, m)})")
-        rows.append(f"| {r.model} | {r.unit} | " + " | ".join(cells) + f" | {r.seeds} × {r.n_per_seed} |")
+        rows.append(f"| {r.model} | {r.unit} | {_metric_cells(r)} | {r.seeds} × {r.n_per_seed} |")
     return "\n".join(rows) + "\n"
 
 

@@ -5,7 +5,8 @@ import pandas as pd
 import pytest
 
 from xmodal.core import targets as tg
-from xmodal.evaluate.evaluation import _ci, paired_difference
+from xmodal.evaluate.claims import mean_ci as _ci
+from xmodal.evaluate.evaluation import paired_difference
 
 VALUES = [0.2, 0.35, 0.5, 0.65, 0.8]
 

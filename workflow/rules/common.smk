@@ -12,7 +12,7 @@ from xmodal.config import check_config, check_config_size, check_data_source, ch
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources, visible_files  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
-from xmodal.learn.experiments import data_efficiency_experiments, experiment_overrides, resolve  # noqa: E402
+from xmodal.learn.experiments import data_efficiency_experiments, experiment_overrides, needs_pool, resolve  # noqa: E402
 from xmodal.learn.runs import parse_run  # noqa: E402
 from xmodal.raw.objects import parse_objects  # noqa: E402
 from xmodal.sharing import code_digests, manifest_problems  # noqa: E402
@@ -67,12 +67,9 @@ EXPERIMENTS = {name: resolve(config, name) for name in experiment_overrides(conf
 DATA_EFFICIENCY = data_efficiency_experiments(config)
 # training sequences beyond the train split's, which the twin simulates (split "pool") only for the
 # experiments that ask for them: the data-efficiency axis's larger sizes
-POOL_SEQUENCES = (
-    max([0] + [e["phase2"]["train_sequences"] or 0 for e in EXPERIMENTS.values()]) - SIM["sequences_per_object"]["train"]
-    if SOURCE == "simulate"
-    else 0
+POOL_SEQUENCES = max(
+    [0] + [e["phase2"]["train_sequences"] - SIM["sequences_per_object"]["train"] for e in EXPERIMENTS.values() if needs_pool(config, e)]
 )
-POOL_SEQUENCES = max(POOL_SEQUENCES, 0)
 PHASE1 = {exp["phase1_key"]: exp["phase1"] for exp in EXPERIMENTS.values()}
 WINDOW_SETTINGS = {exp["windows_key"]: exp["windows"] for exp in EXPERIMENTS.values()}  # L<length>_S<stride> -> both
 
@@ -90,9 +87,7 @@ def sequences_in(split):
 def experiment_splits(name):
     """The window sets an experiment trains and evaluates on: the pool too where it needs more training
     sequences than the train split holds (they join the training windows, learn.haptic.training_windows)."""
-    wanted = EXPERIMENTS[name]["phase2"]["train_sequences"]
-    more = SOURCE == "simulate" and wanted is not None and wanted > SIM["sequences_per_object"]["train"]
-    return SEQUENCE_SPLITS + (["pool"] if more else [])
+    return SEQUENCE_SPLITS + (["pool"] if needs_pool(config, EXPERIMENTS[name]) else [])
 
 
 # (split, object) of every raw shard: sequences of all splits, snapshots of train and test

@@ -54,27 +54,34 @@ PAIRS = [
 ]
 
 
+def mean_ci(values: np.ndarray, bounds: tuple[float, float] | None = None) -> tuple[float, float, float]:
+    """Mean and 95 % t-interval across seeds; an accuracy's interval is clipped to its bounds."""
+    values = np.asarray(values, dtype=float)
+    values = values[~np.isnan(values)]
+    if len(values) == 0:
+        return np.nan, np.nan, np.nan
+    mean = float(values.mean())
+    if len(values) < 2:
+        return mean, np.nan, np.nan
+    low, high = stats.t.interval(0.95, len(values) - 1, loc=mean, scale=stats.sem(values))
+    if bounds is not None:
+        low, high = max(low, bounds[0]), min(high, bounds[1])
+    return mean, float(low), float(high)
+
+
 def paired_test(differences: np.ndarray) -> dict:
     """Mean, 95 % t-interval, Cohen's d_z and the two-sided paired t-test p of per-seed differences."""
     d = np.asarray(differences, dtype=float)
     d = d[~np.isnan(d)]
-    row = {"seeds": len(d), "mean": np.nan, "ci_low": np.nan, "ci_high": np.nan, "effect_size_dz": np.nan, "p": np.nan}
-    if len(d) == 0:
-        return row
-    row["mean"] = float(d.mean())
+    mean, low, high = mean_ci(d)
+    row = {"seeds": len(d), "mean": mean, "ci_low": low, "ci_high": high, "effect_size_dz": np.nan, "p": np.nan}
     if len(d) < 2:
         return row
     spread = d.std(ddof=1)
     if spread == 0:  # identical differences say nothing about the seeds' spread: no test, no verdict
-        row.update(ci_low=row["mean"], ci_high=row["mean"])
+        row.update(ci_low=mean, ci_high=mean)
         return row
-    low, high = stats.t.interval(0.95, len(d) - 1, loc=row["mean"], scale=spread / np.sqrt(len(d)))
-    row.update(
-        ci_low=float(low),
-        ci_high=float(high),
-        effect_size_dz=float(row["mean"] / spread),
-        p=float(stats.ttest_1samp(d, 0.0).pvalue),
-    )
+    row.update(effect_size_dz=float(mean / spread), p=float(stats.ttest_1samp(d, 0.0).pvalue))
     return row
 
 

@@ -14,7 +14,7 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 from xmodal.core.plotting import save_figure  # noqa: E402
-from xmodal.evaluate.claims import claims_markdown, claims_table, paired_test  # noqa: E402
+from xmodal.evaluate.claims import claims_markdown, claims_table, mean_ci  # noqa: E402
 from xmodal.evaluate.models import MODEL_NAMES, palette  # noqa: E402
 
 METRICS = {
@@ -32,11 +32,8 @@ def size_table(per_seed: pd.DataFrame) -> pd.DataFrame:
     for (model, size), grp in test.groupby(["model", SIZE]):
         row = {"model": model, SIZE: size, "seeds": grp["seed"].nunique()}
         for metric in METRICS:
-            t = paired_test(grp[metric].to_numpy())  # the t-interval of one sample's mean
-            low, high = t["ci_low"], t["ci_high"]
-            if metric == "shape_accuracy":  # an accuracy's interval is clipped to [0, 1], as in evaluation
-                low, high = max(low, 0.0), min(high, 1.0)
-            row.update({metric: t["mean"], f"{metric}_ci_low": low, f"{metric}_ci_high": high})
+            bounds = (0.0, 1.0) if metric == "shape_accuracy" else None
+            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = mean_ci(grp[metric].to_numpy(), bounds)
         rows.append(row)
     return pd.DataFrame(rows)
 

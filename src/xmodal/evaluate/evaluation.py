@@ -8,11 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from xmodal.core import targets as tg
 from xmodal.evaluate import figures
-from xmodal.evaluate.claims import claims_markdown, claims_table, first_epoch_errors
+from xmodal.evaluate.claims import claims_markdown, claims_table, first_epoch_errors, mean_ci
 from xmodal.evaluate.models import MODEL_NAMES, VISION
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -65,21 +64,6 @@ def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: D
     return pd.concat(parts, ignore_index=True)
 
 
-def _ci(values: np.ndarray, bounds: tuple[float, float] | None = None) -> tuple[float, float, float]:
-    """Mean and 95 % t-interval across seeds; an accuracy's interval is clipped to [0, 1]."""
-    values = np.asarray(values, dtype=float)
-    values = values[~np.isnan(values)]
-    if len(values) == 0:
-        return np.nan, np.nan, np.nan
-    mean = float(values.mean())
-    if len(values) < 2:
-        return mean, np.nan, np.nan
-    low, high = stats.t.interval(0.95, len(values) - 1, loc=mean, scale=stats.sem(values))
-    if bounds is not None:
-        low, high = max(low, bounds[0]), min(high, bounds[1])
-    return mean, float(low), float(high)
-
-
 def per_seed(errors: pd.DataFrame, by: list[str]) -> pd.DataFrame:
     agg = errors.groupby(by + ["seed"]).agg(
         n=("position_error_mm", "size"),
@@ -98,7 +82,7 @@ def with_ci(seeds: pd.DataFrame, by: list[str]) -> pd.DataFrame:
         row["n_per_seed"] = int(grp["n"].iloc[0])
         for metric in ("position_error_mm", "orientation_error_deg", "shape_accuracy"):
             bounds = (0.0, 1.0) if metric == "shape_accuracy" else None
-            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = _ci(grp[metric].to_numpy(), bounds)
+            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = mean_ci(grp[metric].to_numpy(), bounds)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -118,7 +102,7 @@ def paired_difference(seeds: pd.DataFrame, treated: str, control: str, by: list[
             "seeds": len(common),
         }
         for metric in ("position_error_mm", "orientation_error_deg", "shape_accuracy"):
-            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = _ci(
+            row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = mean_ci(
                 (a.loc[common, metric] - b.loc[common, metric]).to_numpy()
             )
         rows.append(row)

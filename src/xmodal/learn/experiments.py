@@ -43,6 +43,14 @@ def experiment_overrides(config: dict) -> dict:
     return {**config["experiments"], **generated}
 
 
+def needs_pool(config: dict, exp: dict) -> bool:
+    """Whether an experiment trains on more sequences than the twin's train split holds: the twin then
+    records the rest on demand (the pool split); a recorded dataset has the ones it has, which training checks."""
+    wanted = exp["phase2"]["train_sequences"]
+    simulated = config["simulation"]["sequences_per_object"]["train"]
+    return config["data"]["source"] == "simulate" and wanted is not None and wanted > simulated
+
+
 def data_efficiency_experiments(config: dict) -> list[str]:
     return [f"{DATA_EFFICIENCY_PREFIX}{size}" for size in config["data_efficiency"]["sizes"]]
 
@@ -125,11 +133,8 @@ def check_experiments(config: dict) -> None:
                 f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})",
             )
         uses_transfer = any(parse_run(run)[1] in TRANSFER_STRATEGIES for run in exp["strategies"])
-        wanted = exp["phase2"]["train_sequences"]
-        simulated = config["simulation"]["sequences_per_object"]["train"]
-        # the twin simulates the sequences beyond its train split on demand (the pool split); a recorded
-        # dataset has the ones it has, which training checks
-        if wanted is not None and wanted > simulated and config["data"]["source"] == "simulate":
+        if needs_pool(config, exp):
+            simulated = config["simulation"]["sequences_per_object"]["train"]
             latent = sorted(r for r in exp["strategies"] if parse_run(r)[1] in LATENT_STRATEGIES)
             if latent:
                 raise InputError(
