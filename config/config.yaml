@@ -130,13 +130,12 @@ experiments:                   # name -> overrides; results/<dataset>/<name>/
   window_100: {window_length: 100}
   window_400: {window_length: 400}
   # each transfer run beside its from-scratch partner, so that its claims are decided (claims.md)
-  strategies: {strategies: [none, distill, init_state, gru_none, gru_distill]}
+  strategies: {strategies: [none, distill, init_state, gru_none, gru_distill], seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}
   class_loss: {shape_loss: class, strategies: [head, none], seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}
 
 data_efficiency:               # `snakemake --cores 2 data_efficiency`: recognition against training-set size
-  sizes: [2, 4, 8, 16]         # training sequences per object, one of them held out for validation; beyond the
-                               # train split's 8 the twin simulates more on demand (test and untrained unchanged);
-                               # add 32 where the machine allows (about 4x the cost of 8, README)
+  sizes: [2, 4, 8, 16, 32]     # training sequences per object, one of them held out for validation; beyond the
+                               # train split's 8 the twin simulates more on demand (test and untrained unchanged)
   strategies: [head, none, gru_none, gru_head, trees]
   seeds: [0, 1, 2, 3, 4]
 
