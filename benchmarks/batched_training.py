@@ -41,6 +41,9 @@ SNAPSHOTS = REPO / "data/processed/twin/snapshots"
 SCALERS = REPO / "data/processed/twin/scalers.json"
 METADATA = REPO / "data/raw/twin/dataset.yaml"
 PHASE2 = {
+    "model": "lstm",
+    "shape_loss": "regression",
+    "channels": "all",
     "hidden": 15,
     "encoder_hidden": 128,
     "patience": None,

@@ -110,6 +110,8 @@ learning:
     curve_every: 4             # the per-epoch test curve (history test_prediction) reads every 4th test window of
                                # each sequence (1 = all); final metrics and predictions always use all windows
     shape_loss: regression     # the paper's: shape as one regressed label; class: cross-entropy over the classes
+    channels: all              # the inputs of phase 2 and the references: all, or channel and group names
+                               # (pose, force_torque, tactile, mic; or a dataset's own, docs/raw-format.md)
   references:                  # beside the paper's model, on the same windows, validation splits and seeds;
                                # sizes chosen on the validation split (docs/methods.md)
     gru:                       # GRU -> sigmoid layer of the latent's size -> head; class loss for shape
@@ -132,6 +134,11 @@ experiments:                   # name -> overrides; results/<dataset>/<name>/
   # each transfer run beside its from-scratch partner, so that its claims are decided (claims.md)
   strategies: {strategies: [none, distill, init_state, gru_none, gru_distill], seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}
   class_loss: {shape_loss: class, strategies: [head, none], seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}
+  # which sensor carries shape, position and orientation: each group alone, beside all (the reproduction)
+  modality_pose: {channels: [pose], strategies: [none, trees]}
+  modality_force_torque: {channels: [force_torque], strategies: [none, trees]}
+  modality_tactile: {channels: [tactile], strategies: [none, trees]}
+  modality_mic: {channels: [mic], strategies: [none, trees]}
 
 data_efficiency:               # `snakemake --cores 2 data_efficiency`: recognition against training-set size
   sizes: [2, 4, 8, 16, 32]     # training sequences per object, one of them held out for validation; beyond the
@@ -147,4 +154,5 @@ ablations:                     # axis -> experiments; `snakemake --cores 2 ablat
   window: [window_100, reproduction, window_400]
   strategy: [reproduction, strategies]
   shape_loss: [reproduction, class_loss]
-include_ablations_in_paper: false   # true once the ablations have run
+  modality: [modality_pose, modality_force_torque, modality_tactile, modality_mic, reproduction]
+include_ablations_in_paper: false   # true: every axis above; or a list of axes, e.g. [modality]

@@ -1,8 +1,8 @@
 # Small configuration for CI and smoke tests: the whole DAG in a few minutes.
 # Use with: snakemake --cores 2 --configfile config/quick.yaml  (merged over config/config.yaml)
 # It runs: the reproduction (every run: 4 strategies and the references, seed 0) and the ablation axes
-# alpha [alpha_0, reproduction], window [window_short, reproduction], strategy and shape_loss; the β axis
-# of config.yaml is switched off ([]).
+# alpha [alpha_0, reproduction], window [window_short, reproduction], strategy, shape_loss and modality;
+# the β axis of config.yaml is switched off ([]).
 dataset: twin-quick
 data:
   objects: [prism_wood, cylinder_heavy, sphere_large, sphere_small, u_sphere_medium]

@@ -1,6 +1,8 @@
-# How one rig's ROS 1 / ROS 2 bags map onto xmodal's 30 channels (see docs/import.md).
+# How one rig's ROS 1 / ROS 2 bags map onto xmodal's channels (see docs/import.md).
 # Use with: xmodal import-rosbag --mapping config/import/rosbag-mapping.yaml --recordings R.yaml --out data/raw/<dataset>
-# Every key is checked: an unknown key, or a channel that is fed twice or not at all, stops the import.
+# Every key is checked: an unknown key, or a channel that is fed twice, stops the import. A sensor the rig
+# lacks is left out: its channels are absent from the dataset (never fed with zeros), and the models read
+# the channels there are. Channels beyond the 30 are declared under own_channels.
 
 rate_hz: 50              # the signals are interpolated onto a uniform grid at this rate
 frame_rate_hz: 10        # camera frames are kept about this far apart (a faster camera is thinned)
@@ -12,6 +14,8 @@ max_gap_s: 0.1           # optional (default 0.1): a signal topic silent for lon
 camera: {model: pinhole, width_px: 96, height_px: 96, fovy_deg: 30, height_mm: 250}
 box: {inner_mm: [87.4, 107.4, 57.4]}
 
+# own_channels:           # optional: channels beyond the 30, each {unit, group}; feed them like any other
+#   gripper_width: {unit: mm, group: gripper}
 # typestore: ros2_humble  # optional: message definitions for ROS 2 bags that carry none (recorded before Iron)
 
 # Signal topics. For each: the message type the bag must carry (ROS 1 spelling pkg/Type is accepted),

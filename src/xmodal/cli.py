@@ -18,6 +18,7 @@ def live_rows(recognizer, args: argparse.Namespace) -> list[dict]:
 
     import yaml
 
+    from xmodal.core.channels import CHANNEL_NAMES
     from xmodal.core.seeding import generator
     from xmodal.online.recogniser import prediction_row
     from xmodal.raw.objects import load_objects
@@ -33,7 +34,7 @@ def live_rows(recognizer, args: argparse.Namespace) -> list[dict]:
     rows, start = [], time.perf_counter()
     for t, sample in twin.stream(generator(args.seed, "live", obj.id), round(args.seconds * sim["rate_hz"])):
         time.sleep(max(0.0, t - (time.perf_counter() - start)))  # the sample exists only now
-        p = recognizer.push(t, sample)
+        p = recognizer.push(t, dict(zip(CHANNEL_NAMES, sample)))  # the model reads its own channels of the 30
         if p is not None:
             rows.append({**prediction_row(p), "latency_s": (time.perf_counter() - start) - t})
     twin.close()
@@ -53,7 +54,7 @@ def online(args: argparse.Namespace) -> None:
         if not args.recording:
             raise InputError("--recording", "is required unless --live is given")
         signals_path = Path(args.recording) / "signals.parquet"
-        signals = read_signals(signals_path)
+        signals = read_signals(signals_path, meta.channel_names)
         validate_signals(signals_path, signals, float(meta.rate_hz))
         rows = replay(recognizer, signals, realtime=args.realtime)
     table = pd.DataFrame(rows)

@@ -11,7 +11,7 @@ import yaml
 from xmodal.core.errors import InputError, check_finite
 from xmodal.core.yamlfile import expanded_size
 from xmodal.learn.experiments import check_experiments
-from xmodal.raw.format import sequence_shard, snapshot_shard
+from xmodal.raw.format import LABEL_TABLE, sequence_shard, snapshot_shard
 from xmodal.raw.metadata import read_metadata
 from xmodal.raw.objects import ObjectSet
 
@@ -167,12 +167,23 @@ def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list
         )
     has_untrained = (root / "sequences" / "untrained").is_dir()
     shards = [sequence_shard(root, s, o) for s in ("train", "test") for o in train_ids]
-    shards += [snapshot_shard(root, s, o) for s in ("train", "test") for o in train_ids]
+    if (root / "snapshots").is_dir():  # optional as a whole: without snapshots there is no phase 1
+        shards += [snapshot_shard(root, s, o) for s in ("train", "test") for o in train_ids]
     shards += [sequence_shard(root, "untrained", o) for o in untrained_ids if has_untrained]
     missing = [str(p) for p in shards if not p.is_dir()]
     if missing:
         raise InputError(root, f"{len(missing)} shard folder(s) missing, e.g. {missing[:3]}")
     return untrained_ids if has_untrained else []
+
+
+def has_vision(source: str, raw: Path | str) -> bool:
+    """Whether phase 1 and the transfer strategies can run: snapshots to train on and camera frames
+    for every recording (the transfer latents are the frames' encodings). A recorded dataset may
+    lack both (labels from tables); the twin and DVC copies of it have them."""
+    raw = Path(raw)
+    if source != "path":
+        return True
+    return (raw / "snapshots").is_dir() and not any((raw / "sequences").glob(f"*/*/*/{LABEL_TABLE}"))
 
 
 def check_data_source(source: str, raw: Path | str, train_ids: list[str], untrained_ids: list[str]) -> list[str]:

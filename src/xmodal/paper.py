@@ -84,6 +84,23 @@ def models_markdown(overall: pd.DataFrame) -> str:
     return "\n".join(rows) + "\n"
 
 
+def ablation_sections(ablations: dict, figs: Path) -> list[str]:
+    """axis -> (table markdown, plot): one section per axis, its plot copied next to the others."""
+    if not ablations:
+        return ["Not included: set `include_ablations_in_paper` to true, or to a list of axes (config.yaml)."]
+    lines = []
+    for axis, (table_md, plot) in ablations.items():
+        shutil.copy(plot, figs / f"ablation_{axis}.png")
+        lines += [
+            f"### {axis}",
+            "",
+            f"![ablation over {axis}](figures/ablation_{axis}.png)",
+            "",
+            Path(table_md).read_text(),
+        ]
+    return lines
+
+
 def write_paper(
     evaluation_dir,
     claims_md,
@@ -94,7 +111,7 @@ def write_paper(
     physics_json,
     methods_md,
     online_md,
-    ablations_md,
+    ablations: dict,
     out_dir,
     command: str,
     settings: dict,
@@ -190,9 +207,7 @@ def write_paper(
         "",
         "## Ablations",
         "",
-        Path(ablations_md).read_text()
-        if ablations_md
-        else "Not included: run `snakemake --cores 2 ablations` and set `include_ablations_in_paper: true`.",
+        *ablation_sections(ablations, figs),
         "",
         "## What differs from the paper, and why",
         "",

@@ -505,12 +505,32 @@ def edited_mapping(tmp_path: Path, edit) -> Path:
 @pytest.mark.parametrize(
     "edit, words",
     [
-        (lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].pop("ft_tz"), ["'ft_tz'", "not fed"]),
+        (
+            lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].update(ft_tz={"field": "wrench.torque.z", "scale": 0}),
+            ["ft_tz", "scale is 0", "leave an absent sensor"],
+        ),
+        (
+            lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].update(grip="wrench.force.x"),
+            ["'grip'", "own_channels"],
+        ),
+        (lambda m: m.update(own_channels={"grip": {"unit": "N", "group": "grip"}}), ["['grip']", "fed by no source"]),
+        (
+            lambda m: m.update(own_channels={"ft_fx": {"unit": "N", "group": "ft"}}),
+            ["own_channels.ft_fx", "not one of"],
+        ),
         (lambda m: m["topics"]["/ft_sensor/wrench"]["fields"].update(mic_2="wrench.force.x"), ["'mic_2'", "fed twice"]),
         (lambda m: m["topics"]["/ee_pose"].update(feilds={}), ["feilds", "unknown key"]),
         (lambda m: m.update(image={"topic": "/cam", "type": "sensor_msgs/msg/PointCloud2"}), ["image.type"]),
     ],
-    ids=["missing_channel", "duplicate_channel", "unknown_key", "image_type"],
+    ids=[
+        "zero_scale",
+        "undeclared_channel",
+        "unfed_own_channel",
+        "own_shadows_known",
+        "duplicate_channel",
+        "unknown_key",
+        "image_type",
+    ],
 )
 def test_bad_mappings_name_the_file_and_channel(tmp_path, edit, words):
     from xmodal.importers.rosbag import load_rosbag_mapping
@@ -519,6 +539,54 @@ def test_bad_mappings_name_the_file_and_channel(tmp_path, edit, words):
     with pytest.raises(InputError) as err:
         load_rosbag_mapping(path)
     assert str(path) in str(err.value) and all(w in str(err.value) for w in words), str(err.value)
+
+
+def test_a_rig_without_tactile_pads_and_microphones_imports_only_its_channels(tmp_path):
+    """Force/torque and pose only, plus a channel of the lab's own: the dataset lists exactly those,
+    the recordings hold exactly those columns, and the data stages cut windows of those channels."""
+    from xmodal.cli import main
+
+    def without_pads_and_mics(mapping):
+        for topic in ("/tactile/forces", "/mic/rms"):
+            mapping["topics"].pop(topic)
+        mapping["own_channels"] = {"grip_z": {"unit": "N", "group": "grip"}}
+        mapping["topics"]["/ft_sensor/wrench"]["fields"]["grip_z"] = {"field": "wrench.force.z", "scale": 2}
+
+    mapping = edited_mapping(tmp_path, without_pads_and_mics)
+    recordings = write_example_inputs(tmp_path / "lab")
+    out = tmp_path / "raw"
+    assert main(["import-rosbag", "--mapping", str(mapping), "--recordings", str(recordings), "--out", str(out)]) == 0
+    meta = read_metadata(out / "dataset.yaml")
+    pose_ft = [c for c in CHANNEL_NAMES if c.startswith(("ee_", "ft_"))]
+    assert meta.channel_names == [*pose_ft, "grip_z"]
+    assert dict(meta.channel_groups)["grip_z"] == "grip"
+    rec = sequence_shard(out, "train", "prism_wood") / "train-prism_wood-000"
+    signals = pd.read_parquet(rec / "signals.parquet")
+    assert list(signals.columns) == ["time_s", *meta.channel_names]
+    t = TIMING["/ee_pose"][1] + signals["time_s"]  # without the pads, the pose starts the span
+    assert np.allclose(signals["ft_fz"], expected("ft_fz", t), rtol=1e-6, atol=1e-4)
+    assert np.allclose(signals["grip_z"], 2 * signals["ft_fz"])
+    objects = ["prism_wood", "sphere_small"]
+    windows = run_data_stages(out, tmp_path / "interim", objects, objects, {"train": objects})["windows"]
+    assert windows["train"]["X"].shape[2] == 13 and list(windows["train"]["channels"]) == meta.channel_names
+
+
+def test_a_camera_free_rig_needs_labels_for_every_recording(tmp_path, capsys):
+    from xmodal.cli import main
+    from xmodal.importers.recordings import load_recordings
+
+    mapping, recordings = camera_free_inputs(tmp_path)
+    spec = yaml.safe_load(recordings.read_text())
+    spec["sequences"][1].pop("pose")
+    recordings.write_text(yaml.safe_dump(spec, sort_keys=False))
+    out = tmp_path / "raw"
+    args = ["import-rosbag", "--mapping", str(mapping), "--recordings", str(recordings), "--out", str(out)]
+    assert main(args) == 1 and not out.exists()
+    assert "['train-prism_wood-001'] have no labels" in capsys.readouterr().err
+    spec["sequences"][1]["pose"] = {"x_mm": 1.0, "y_mm": 2.0, "theta_deg": float("nan")}
+    recordings.write_text(yaml.safe_dump(spec, sort_keys=False))
+    with pytest.raises(InputError, match=r"sequences\[1\].pose: every value must be a finite number"):
+        load_recordings(recordings)
 
 
 def test_duplicate_yaml_keys_fail(tmp_path):
@@ -606,6 +674,72 @@ def test_the_whole_dag_runs_on_imported_bags(imported, tmp_path):
     online = pd.read_csv(results / "online/errors.csv")
     assert set(online["output"]) == {"raw", "lowpass", "tracked"}
     assert not (workdir / "data/raw").exists() and not (workdir / "results/lab/label_audit").exists()
+
+
+def camera_free_inputs(tmp_path: Path) -> tuple[Path, Path]:
+    """The example bags through a mapping with force/torque and pose only, no camera; the recordings
+    labelled by tables instead: every other one by the object's pose over time (on the bag's clock),
+    the rest by a fixed pose. No snapshots."""
+
+    def force_torque_and_pose(mapping):
+        for key in ("camera", "image"):
+            mapping.pop(key)
+        for topic in ("/tactile/forces", "/mic/rms"):
+            mapping["topics"].pop(topic)
+
+    mapping = edited_mapping(tmp_path, force_torque_and_pose)
+    recordings = write_example_inputs(tmp_path / "lab")
+    spec = yaml.safe_load(recordings.read_text())
+    spec.pop("snapshots")
+    objects = load_objects(OBJECTS_FILE)
+    for k, entry in enumerate(spec["sequences"]):
+        if k % 2 == 0:
+            t = np.arange(0.0, SECONDS + 1e-9, 0.1)
+            pose = np.array([object_pose(s, k % 3) for s in t])
+            table = pd.DataFrame({"time_s": T0_NS / 1e9 + t, "x_mm": pose[:, 0], "y_mm": pose[:, 1]})
+            table["theta_deg"] = pose[:, 2]
+            entry["labels"] = f"labels_{k}.csv"
+            table.to_csv(recordings.parent / entry["labels"], index=False)
+        else:
+            sphere = objects.get(entry["object"]).is_sphere
+            entry["pose"] = {"x_mm": 5.0, "y_mm": -3.0, **({} if sphere else {"theta_deg": 30.0})}
+    recordings.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return mapping, recordings
+
+
+@pytest.mark.slow
+def test_a_camera_free_rig_with_labels_from_tables_runs_the_whole_dag(tmp_path):
+    """No camera, no tactile pads, no microphones: the import writes label tables, the DAG says that
+    phase 1 and the transfer runs are left out, and trains and evaluates the baseline and references."""
+    from xmodal.cli import main
+
+    mapping, recordings = camera_free_inputs(tmp_path)
+    out = tmp_path / "raw"
+    assert main(["import-rosbag", "--mapping", str(mapping), "--recordings", str(recordings), "--out", str(out)]) == 0
+    meta = read_metadata(out / "dataset.yaml")
+    assert meta.camera is None and len(meta.channel_names) == 12 and not (out / "snapshots").exists()
+    rec = sequence_shard(out, "train", "prism_wood")
+    assert sorted(p.name for p in (rec / "train-prism_wood-000").iterdir()) == ["labels.csv", "signals.parquet"]
+    workdir = copy_workflow(tmp_path / "wf")
+    lab = tmp_path / "lab.yaml"
+    data = {"source": "path", "path": str(out), "objects": ["prism_wood", "sphere_small", "u_sphere_medium"]}
+    lab.write_text(yaml.safe_dump({"dataset": "lab", "data": data}))
+    before = tree_digest(out)
+    result = snakemake(workdir, "--cores", "2", "all", "--configfile", "config/quick.yaml", str(lab))
+    assert result.returncode == 0, result.stderr[-4000:]
+    assert "phase 1 and the runs ['distill', 'gru_distill', 'gru_head', 'head', 'init_state']" in result.stderr
+    assert tree_digest(out) == before
+    # the pose over time, moved onto the recording's clock (the span starts with the pose topic)
+    labels = pd.read_parquet(workdir / "data/interim/lab/labels/train/prism_wood.parquet")
+    first = labels[labels["recording"] == "train-prism_wood-000"]
+    truth = np.array([object_pose(TIMING["/ee_pose"][1] + s, 0) for s in first["time_s"]])
+    assert np.allclose(first[["x_mm", "y_mm"]], truth[:, :2], atol=1e-6)
+    fixed = labels[labels["recording"] == "train-prism_wood-001"]
+    assert (fixed["x_mm"] == 5.0).all() and (fixed["theta_deg"] == 30.0).all()
+    results = workdir / "results/lab/reproduction"
+    overall = pd.read_csv(results / "evaluation/overall.csv")
+    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference"}
+    assert not (workdir / "results/lab/phase1").exists() and not (results / "figures/latent_pca.png").exists()
 
 
 def test_angles_agree_across_recordings_that_start_either_side_of_180():

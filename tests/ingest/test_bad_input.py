@@ -263,3 +263,48 @@ def test_a_run_of_unlabelled_frames_is_an_error(raw_copy, tmp_path, hidden, word
         hide_the_object(frames[k])
     err = expect_failure(raw_copy, tmp_path, re.escape(words), lambda: label(raw_copy, tmp_path / "out.parquet"))
     assert err.where == str(recording(raw_copy))
+
+
+def replace_frames_by_table(rec, rows: str) -> None:
+    import shutil
+
+    (rec / "frames.csv").unlink()
+    shutil.rmtree(rec / "frames")
+    (rec / "labels.csv").write_text("time_s,x_mm,y_mm,theta_deg\n" + rows)
+
+
+def test_a_label_table_labels_its_recording(raw_copy, tmp_path):
+    """A recording without frames is labelled by its table; the shape is the object's, theta mod 180."""
+    rec = recording(raw_copy)
+    replace_frames_by_table(rec, "0.0,4.0,-2.0,30.0\n6.0,8.0,-2.0,200.0\n")
+    ingest(raw_copy, tmp_path / "ok.parquet")
+    labels = label(raw_copy, tmp_path / "labels.parquet")
+    rows = labels[labels["recording"] == rec.name]
+    assert list(rows["x_mm"]) == [4.0, 8.0] and list(rows["theta_deg"]) == pytest.approx([30.0, 20.0])
+    assert (rows["shape_label"] == read_metadata(raw_copy / "dataset.yaml").object(OBJ).shape_label).all()
+
+
+@pytest.mark.parametrize(
+    "rows, message",
+    [
+        ("0.0,4.0,-2.0,30.0\n", "1 row"),
+        ("0.0,4.0,-2.0,30.0\n0.0,4.0,-2.0,30.0\n", "not strictly increasing"),
+        ("0.0,4.0,-2.0,30.0\n1.0,,-2.0,30.0\n", "'x_mm' holds an empty"),
+        ("0.0,4.0,-2.0,30.0\n1.0,4.0,-2.0,\n", "'theta_deg' holds an empty"),  # a prism has an orientation
+        ("0.0,4.0,-2.0,30.0\n1.0,four,-2.0,30.0\n", "'x_mm' is not numeric"),
+    ],
+    ids=["one_row", "time_repeats", "no_position", "no_orientation", "text"],
+)
+def test_a_bad_label_table_names_the_file(raw_copy, tmp_path, rows, message):
+    rec = recording(raw_copy)
+    replace_frames_by_table(rec, rows)
+    assert expect_failure(raw_copy, tmp_path, message).where == str(rec / "labels.csv")
+
+
+def test_a_recording_with_both_or_neither_label_source_is_an_error(raw_copy, tmp_path):
+    rec = recording(raw_copy)
+    (rec / "labels.csv").write_text("time_s,x_mm,y_mm,theta_deg\n0,1,2,3\n9,1,2,3\n")
+    assert expect_failure(raw_copy, tmp_path, "holds both frames.csv").where == str(rec)
+    (rec / "labels.csv").unlink()
+    (rec / "frames.csv").unlink()
+    expect_failure(raw_copy, tmp_path, "holds neither frames.csv")

@@ -1,5 +1,6 @@
 """Phase 1, transfer and phase 2 on tiny synthetic data: learning, transfer, determinism, resume."""
 
+import copy
 import json
 
 import numpy as np
@@ -36,6 +37,7 @@ P1 = {
 P2 = {
     "model": "lstm",
     "shape_loss": "regression",
+    "channels": "all",
     "epochs": 6,
     "patience": None,
     "batch_size": 8,
@@ -452,7 +454,7 @@ def test_the_trees_reference_uses_the_same_split_and_learns_an_easy_shape(tiny, 
     from xmodal.learn.trees import train_trees
 
     windows = {s: str(tiny / f"win_{s}.npz") for s in ("train", "test")}
-    params = {"n_estimators": 20, "val_sequences_per_object": 1}
+    params = {"n_estimators": 20, "val_sequences_per_object": 1, "channels": "all"}
     outs = [outputs(tmp_path / f"seed{seed}", ["metrics", "predictions"]) for seed in (0, 1)]
     first = train_trees(windows, META, params, [0, 1], outs)
     assert [m["seed"] for m in first] == [0, 1]
@@ -544,3 +546,59 @@ def test_fewer_training_sequences_keep_each_window_with_its_own_visual_latent(ti
     whole = phase2(small, tmp_path / "whole", strategy, small / "transfer.pt")
     assert cut.pop("train_sequences_per_object") == 2 and whole.pop("train_sequences_per_object") is None
     assert cut == whole
+
+
+# --- channel sets: a model reads the channels it is given ---------------------------------------
+
+FT_AND_MIC = [c for c in CHANNEL_NAMES if c.startswith("ft_")] + ["mic_1"]
+
+
+@pytest.fixture(scope="module")
+def scrambled(tiny, tmp_path_factory):
+    """The tiny windows with every channel outside FT_AND_MIC replaced by noise of another seed."""
+    root = tmp_path_factory.mktemp("scrambled")
+    others = [i for i, c in enumerate(CHANNEL_NAMES) if c not in FT_AND_MIC]
+    rng = np.random.default_rng(7)
+    for split in ("train", "test"):
+        data = dict(np.load(tiny / f"win_{split}.npz"))
+        data["X"][:, :, others] = rng.uniform(0.2, 0.8, data["X"][:, :, others].shape)
+        np.savez(root / f"win_{split}.npz", **data)
+    (root / "scalers.json").write_text((tiny / "scalers.json").read_text())
+    return root
+
+
+@pytest.mark.parametrize("run", ["none", "gru_none", "trees"])
+def test_a_run_reads_only_its_channels(tiny, scrambled, tmp_path, run):
+    """channels: [force_torque, mic_1] (a group and a channel): the run sees those 7 inputs only, so
+    noise in the others leaves its predictions unchanged; the model file lists them in the dataset's order."""
+    import pandas as pd
+
+    from xmodal.learn.model_file import read_haptic
+    from xmodal.learn.trees import train_trees
+
+    def train(root, folder):
+        if run == "trees":
+            windows = {s: str(root / f"win_{s}.npz") for s in ("train", "test")}
+            params = {"n_estimators": 10, "val_sequences_per_object": 1, "channels": ["mic_1", "force_torque"]}
+            train_trees(windows, META, params, [0], [outputs(folder, ["metrics", "predictions"])])
+        else:
+            over = {**(GRU if run == "gru_none" else {}), "epochs": 2, "channels": ["mic_1", "force_torque"]}
+            phase2(root, folder, run, **over)
+        return pd.read_parquet(folder / "predictions")
+
+    assert train(tiny, tmp_path / "a").equals(train(scrambled, tmp_path / "b"))
+    if run != "trees":
+        saved = read_haptic(tmp_path / "a" / "model")
+        assert saved["info"].channels == tuple(FT_AND_MIC) and saved["n_channels"] == len(FT_AND_MIC)
+
+
+def test_a_channel_the_dataset_lacks_fails_naming_the_setting(tiny, tmp_path):
+    with pytest.raises(InputError, match=r"config: channels.*\['gripper'\] are neither channels nor channel groups"):
+        phase2(tiny, tmp_path, epochs=1, channels=["gripper"])
+
+
+def test_the_twin_checks_channel_names_before_any_job(config):
+    config = copy.deepcopy(config)
+    config["experiments"]["modality_pose"]["channels"] = ["poses"]
+    with pytest.raises(InputError, match=r"experiments.modality_pose.channels.*\['poses'\]"):
+        check_experiments(config)

@@ -117,6 +117,28 @@ def test_streaming_a_class_loss_model_equals_batch(setup):
     assert np.allclose(stream, batch, atol=1e-3) and set(stream[:, 4]) <= set(np.float32(sorted(VALUES)))
 
 
+def test_streaming_a_model_of_some_channels_reads_them_by_name(setup):
+    """A model of the force/torque channels only takes its 6 from a full 30-channel sample, by name,
+    and equals the batch model on those columns."""
+    _, scalers, raw = setup
+    ft = [i for i, c in enumerate(CHANNEL_NAMES) if c.startswith("ft_")]
+    names = [CHANNEL_NAMES[i] for i in ft]
+    torch.manual_seed(2)
+    model = HapticLSTM(n_channels=len(ft)).eval()
+    model.set_input_scaling(torch.from_numpy(normalise(raw[:, ft], scalers, names)).float()[None])
+    rec = Recognizer(model, scalers, META, window=100, channels=names)
+    emitted = {}
+    for k, sample in enumerate(raw):
+        if (p := rec.push(k / 50, dict(zip(CHANNEL_NAMES, sample)))) is not None:
+            emitted[k] = [p.raw[c] for c in ("x_mm", "y_mm", "sin2t", "cos2t", "shape_label")]
+    ends = sorted(emitted)
+    x = torch.from_numpy(np.stack([normalise(raw[e - 99 : e + 1, ft], scalers, names) for e in ends])).float()
+    with torch.no_grad():
+        batch = tg.from_model(model(x)["prediction"].numpy(), META.box_inner_mm)
+    assert len(ends) > 10 and np.allclose(np.array([emitted[e] for e in ends]), batch, atol=1e-3)
+    assert rec.push(1e3, {c: 0.0 for c in names[:-1]}) is None and rec.rejected == 1  # one of its channels missing
+
+
 def test_online_recognition_refuses_a_reference_model(tmp_path):
     from xmodal.learn.models.reference import GRUReference
     from xmodal.online.recogniser import checked_model

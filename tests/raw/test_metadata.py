@@ -50,6 +50,13 @@ def test_the_twin_metadata_reads_back(tiny_raw):
         (lambda m: m["camera"].update(width_px="96"), "camera.width_px: '96' is not of type 'integer'"),
         (lambda m: m["camera"].update(fovy_deg=0), "camera.fovy_deg: 0 is less than or equal to the minimum of 0"),
         (lambda m: m.update(channels=None), "channels: None is not of type 'array'"),
+        (lambda m: m["channels"][6].update(unit="kN"), "channel 'ft_fx' has unit 'kN', expected 'N'"),
+        (
+            lambda m: m["channels"][6].update(group="wrench"),
+            "channel 'ft_fx' has group 'wrench', expected 'force_torque'",
+        ),
+        (lambda m: m["channels"].append(dict(m["channels"][0])), "'ee_x' is listed twice"),
+        (lambda m: m["channels"][0].update(name="../ee"), "channels.0.name: '../ee' does not match"),
         (lambda m: m["box"].update(inner_mm=[87.4, float("nan"), 57.4]), "box.inner_mm[1]: nan is not a finite number"),
     ],
 )
@@ -61,3 +68,15 @@ def test_malformed_metadata_names_the_file_and_key(tiny_raw, tmp_path, change, m
     with pytest.raises(InputError) as err:
         read_metadata(path)
     assert message in str(err.value) and str(path) in str(err.value)
+
+
+def test_a_dataset_may_hold_any_channels(tiny_raw, tmp_path):
+    """A subset of the 30 and channels of the lab's own read back in the order dataset.yaml gives."""
+    raw = yaml.safe_load((tiny_raw / "dataset.yaml").read_text())
+    raw["channels"] = [c for c in raw["channels"] if c["group"] == "force_torque"]
+    raw["channels"].append({"name": "gripper_width", "unit": "mm", "group": "gripper"})
+    path = tmp_path / "dataset.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    meta = read_metadata(path)
+    assert meta.channel_names == ["ft_fx", "ft_fy", "ft_fz", "ft_tx", "ft_ty", "ft_tz", "gripper_width"]
+    assert meta.channel_groups[-1] == ("gripper_width", "gripper")

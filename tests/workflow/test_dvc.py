@@ -172,8 +172,9 @@ def test_a_colleague_follows_the_documented_commands(published):
     } <= set(tracked)
     assert "results/twin-quick/reproduction/phase2/head/seed0/model.pt" not in tracked
     manifest = json.loads((origin / "results/twin-quick/published.json").read_text())
-    # quick has no beta axis; its shape-loss axis adds class_loss
-    assert manifest["experiments"] == ["reproduction", "alpha_0", "class_loss", "window_short"]
+    # quick has no beta axis; its shape-loss axis adds class_loss, its modality axis one per sensor group
+    modality = [f"modality_{g}" for g in ("force_torque", "mic", "pose", "tactile")]
+    assert manifest["experiments"] == ["reproduction", "alpha_0", "class_loss", *modality, "window_short"]
     steps = doc_block(SHARING, "colleague")
     setup, last = steps[:-1], steps[-1]
     started = time.perf_counter()

@@ -126,8 +126,9 @@ def test_quick_configuration_end_to_end(quick_run):
     for name in ("latent_pca", "training_curves", "error_boxplots", "shape_confusion", "untrained"):
         assert (results / f"reproduction/figures/{name}.png").stat().st_size > 10_000
         assert (results / f"reproduction/figures/{name}.svg").exists()
-    ablations = (results / "ablations/ablations.csv").read_text()
-    assert "alpha" in ablations and "window" in ablations
+    for axis in ("alpha", "window", "modality"):
+        assert axis in (results / f"ablations/{axis}.csv").read_text()
+        assert (results / f"paper/figures/ablation_{axis}.png").stat().st_size > 10_000
     paper = (results / "paper/reproduction.md").read_text()
     assert "23.80" in paper and "Ablation" in paper and "figures/latent_pca.png" in paper
     import pandas as pd
@@ -179,9 +180,9 @@ def test_changing_alpha_reruns_phase1_and_what_follows_only(quick_run, tmp_path)
 def test_changing_the_window_reruns_windows_and_phase2_only(quick_run, tmp_path):
     workdir = quick_run[0]
     jobs = planned_after(workdir, tmp_path, {"windows": {"length": 150, "stride": 50}})
-    # reproduction (8 runs), alpha_0 (head) and class_loss (head, none) use the default window;
-    # window_short keeps its own
-    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 11 and jobs["transfer_latent"] == 2
+    # reproduction (8 runs), alpha_0 (head), class_loss (head, none) and the 4 modality experiments
+    # (none, trees) use the default window; window_short keeps its own
+    assert jobs["make_windows"] == 3 and jobs["train_haptic"] == 19 and jobs["transfer_latent"] == 2
     assert "train_vision" not in jobs and not DATA_JOBS & set(jobs)
 
 

@@ -8,11 +8,11 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import check_config, check_config_size, check_data_source, check_finite_config, selected_objects, typed_overrides  # noqa: E402
+from xmodal.config import check_config, check_config_size, check_data_source, check_finite_config, has_vision, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources, visible_files  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
-from xmodal.learn.experiments import data_efficiency_experiments, experiment_overrides, needs_pool, resolve  # noqa: E402
+from xmodal.learn.experiments import data_efficiency_experiments, experiment_overrides, needs_pool, resolve, without_vision  # noqa: E402
 from xmodal.learn.runs import parse_run  # noqa: E402
 from xmodal.raw.objects import parse_objects  # noqa: E402
 from xmodal.sharing import code_digests, manifest_problems  # noqa: E402
@@ -64,6 +64,14 @@ SEQUENCE_SPLITS = ["train", "test"] + (["untrained"] if UNTRAINED_OBJECTS else [
 WINDOWS = f"L{config['windows']['length']}_S{config['windows']['stride']}"
 ENV = "../../envs/xmodal.yaml"
 EXPERIMENTS = {name: resolve(config, name) for name in experiment_overrides(config)}
+# phase 1 needs snapshots, and the transfer latents camera frames: a recorded dataset may have neither
+HAS_VISION = has_vision(SOURCE, RAW)
+if not HAS_VISION:
+    left_out = sorted({s for e in EXPERIMENTS.values() for s in e["strategies"]} - {s for e in EXPERIMENTS.values() for s in without_vision(e)["strategies"]})
+    print(f"{RAW} has no snapshots or recordings labelled by tables: phase 1 and the runs {left_out} that start from it are left out", file=sys.stderr)
+    EXPERIMENTS = {name: without_vision(e) for name, e in EXPERIMENTS.items()}
+    if not EXPERIMENTS[config["reproduce"]]["strategies"]:
+        raise WorkflowError(f"invalid configuration: the runs of experiment {config['reproduce']!r} all need phase 1; add none, gru_none or trees")
 DATA_EFFICIENCY = data_efficiency_experiments(config)
 # training sequences beyond the train split's, which the twin simulates (split "pool") only for the
 # experiments that ask for them: the data-efficiency axis's larger sizes
@@ -92,7 +100,7 @@ def experiment_splits(name):
 
 # (split, object) of every raw shard: sequences of all splits, snapshots of train and test
 SEQUENCE_SHARDS = [(s, o) for s in SEQUENCE_SPLITS for o in objects_of(s)]
-SNAPSHOT_SHARDS = [(s, o) for s in ("train", "test") for o in TRAIN_OBJECTS]
+SNAPSHOT_SHARDS = [(s, o) for s in ("train", "test") for o in TRAIN_OBJECTS] if HAS_VISION else []
 
 
 def sequence_folders(splits=SEQUENCE_SPLITS):
@@ -136,8 +144,7 @@ def learning_products():
     return [
         f"{RESULTS}/{REPRODUCTION}/summary.csv",
         f"{RESULTS}/{REPRODUCTION}/evaluation/summary.json",
-        f"{RESULTS}/{REPRODUCTION}/online/errors.csv",
-    ] + ([f"{PAPER}/reproduction.md"] if HAS_TRUTH else [])
+    ] + ([f"{RESULTS}/{REPRODUCTION}/online/errors.csv"] if HAS_VISION else []) + ([f"{PAPER}/reproduction.md"] if HAS_TRUTH else [])
 
 
 def data_products():
@@ -145,7 +152,7 @@ def data_products():
     return (truth_checks if HAS_TRUTH else []) + [
         f"{RESULTS}/data_checks/informativeness.json",
         expand(f"{PROCESSED}/windows/{WINDOWS}/{{split}}.npz", split=SEQUENCE_SPLITS),
-        expand(f"{PROCESSED}/snapshots/{{split}}.npz", split=["train", "test"]),
+        expand(f"{PROCESSED}/snapshots/{{split}}.npz", split=["train", "test"] if HAS_VISION else []),
     ]
 
 
@@ -177,11 +184,19 @@ def phase2_files(w, name):
 
 
 FIGURES, ONLINE_FIGURES = list(FIGURES), list(ONLINE_FIGURES)  # xmodal.evaluate.figures
+EXPERIMENT_FIGURES = FIGURES if HAS_VISION else [name for name in FIGURES if name != "latent_pca"]
 
 
 # an axis set to [] in a configuration is not run there (config files merge, so an axis is inherited otherwise)
-ABLATIONS = {axis: names for axis, names in config["ablations"].items() if names}
+ABLATIONS = {axis: [n for n in names if EXPERIMENTS[n]["strategies"]] for axis, names in config["ablations"].items()}
+ABLATIONS = {axis: names for axis, names in ABLATIONS.items() if names}  # without phase 1, transfer-only experiments drop out
 ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in names})
+# the axes paper/ shows: include_ablations_in_paper is true (every axis), false, or a list of axes
+_IN_PAPER = config["include_ablations_in_paper"]
+PAPER_ABLATIONS = list(ABLATIONS) if _IN_PAPER is True else [a for a in ABLATIONS if a in (_IN_PAPER or [])]
+PAPER_COMMAND = "snakemake --cores 2" + (
+    "" if not _IN_PAPER else " --config include_ablations_in_paper=" + ("True" if _IN_PAPER is True else f"'[{', '.join(PAPER_ABLATIONS)}]'")
+)
 
 
 # --- sharing through DVC (rules in dvc.smk) ---
@@ -190,7 +205,7 @@ RAW_SHARDS = sequence_folders() + SNAPSHOT_FOLDERS
 # the experiments whose models `all` needs, and the folders a colleague pulls instead of recomputing;
 # a raw folder that came from DVC or from a user's own path is not republished
 PUBLISHED_EXPERIMENTS = [REPRODUCTION] + (
-    [e for e in ABLATION_EXPERIMENTS if e != REPRODUCTION] if config["include_ablations_in_paper"] else []
+    sorted({e for axis in PAPER_ABLATIONS for e in ABLATIONS[axis]} - {REPRODUCTION})
 )
 MANIFEST = f"{RESULTS}/published.json"
 PUBLISHED = (

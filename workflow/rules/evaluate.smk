@@ -4,7 +4,7 @@
 rule evaluate_experiment:
     input:
         code=code("evaluate_experiment"),
-        latents=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/latents.npz", seed=EXPERIMENTS[w.experiment]["seeds"]),
+        latents=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/latents.npz", seed=EXPERIMENTS[w.experiment]["seeds"] if HAS_VISION else []),
         haptic=phase2_folders,
         metadata=f"{RAW}/dataset.yaml",
     output:
@@ -20,7 +20,7 @@ rule evaluate_experiment:
                 category="{experiment}",
                 subcategory="Figures",
             )
-            for name in FIGURES
+            for name in EXPERIMENT_FIGURES
         },
     params:
         seeds=lambda w: EXPERIMENTS[w.experiment]["seeds"],
@@ -28,7 +28,7 @@ rule evaluate_experiment:
         predictions=lambda w: phase2_files(w, "predictions.parquet"),
         histories=lambda w: phase2_files(w, "history.csv"),
         out_dir=lambda w, output: str(Path(output.summary).parent),
-        figure_dir=lambda w, output: str(Path(output.latent_pca).parent),
+        figure_dir=lambda w, output: str(Path(output.training_curves).parent),
     log:
         f"{LOGS}/evaluate_experiment/{{experiment}}.log",
     benchmark:

@@ -88,7 +88,7 @@ rule train_haptic:
 rule summarise_experiment:
     input:
         code=code("summarise_experiment"),
-        vision=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/metrics.json", seed=EXPERIMENTS[w.experiment]["seeds"]),
+        vision=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/metrics.json", seed=EXPERIMENTS[w.experiment]["seeds"] if HAS_VISION else []),
         haptic=phase2_folders,
     output:
         table=f"{RESULTS}/{{experiment}}/summary.csv",

@@ -4,22 +4,19 @@
 rule collect_ablations:
     input:
         code=code("collect_ablations"),
-        overall=expand(f"{RESULTS}/{{experiment}}/evaluation/overall.csv", experiment=ABLATION_EXPERIMENTS),
+        overall=lambda w: expand(f"{RESULTS}/{{experiment}}/evaluation/overall.csv", experiment=ABLATIONS[w.axis]),
     output:
-        table=f"{RESULTS}/ablations/ablations.csv",
-        markdown=f"{RESULTS}/ablations/ablations.md",
-        plots=report(
-            directory(f"{RESULTS}/ablations/plots"),
-            patterns=["{axis}.png"],
-            caption="../report/ablations.rst",
-            category="Ablations",
-        ),
+        table=f"{RESULTS}/ablations/{{axis}}.csv",
+        markdown=f"{RESULTS}/ablations/{{axis}}.md",
+        plot=report(f"{RESULTS}/ablations/{{axis}}.png", caption="../report/ablations.rst", category="Ablations"),
+    wildcard_constraints:
+        axis="|".join(ABLATIONS) or "no_axis",
     params:
-        axes=ABLATIONS,
-        experiments=ABLATION_EXPERIMENTS,
-        settings={name: EXPERIMENTS[name] for name in ABLATION_EXPERIMENTS},
+        axis=lambda w: w.axis,
+        experiments=lambda w: ABLATIONS[w.axis],
+        settings=lambda w: {name: EXPERIMENTS[name] for name in ABLATIONS[w.axis]},
     log:
-        f"{LOGS}/collect_ablations.log",
+        f"{LOGS}/collect_ablations/{{axis}}.log",
     conda:
         ENV
     script:
@@ -28,7 +25,7 @@ rule collect_ablations:
 
 rule ablations:
     input:
-        rules.collect_ablations.output,
+        expand(f"{RESULTS}/ablations/{{axis}}.md", axis=ABLATIONS),
 
 
 rule collect_data_efficiency:
@@ -72,18 +69,20 @@ rule write_paper:
         methods="docs/methods.md",
         online=f"{RESULTS}/{REPRODUCTION}/online/errors.md",
         online_figures=expand(f"{RESULTS}/{REPRODUCTION}/figures/{{name}}.png", name=ONLINE_FIGURES),
-        ablations=[f"{RESULTS}/ablations/ablations.md"] if config["include_ablations_in_paper"] else [],
+        ablations=expand(f"{RESULTS}/ablations/{{axis}}.md", axis=PAPER_ABLATIONS),
+        ablation_plots=expand(f"{RESULTS}/ablations/{{axis}}.png", axis=PAPER_ABLATIONS),
     output:
         document=f"{PAPER}/reproduction.md",
         methods=f"{PAPER}/methods.md",
         figures=expand(f"{PAPER}/figures/{{name}}.png", name=FIGURES + ONLINE_FIGURES + ["label_audit"]),
+        ablation_plots=expand(f"{PAPER}/figures/ablation_{{axis}}.png", axis=PAPER_ABLATIONS),
     params:
         evaluation_dir=lambda w, input: str(Path(input.evaluation).parent),
         figure_dir=lambda w, input: str(Path(input.figures[0]).parent),
         out_dir=lambda w, output: str(Path(output.document).parent),
         settings=EXPERIMENTS[REPRODUCTION],
-        command="snakemake --cores 2"
-        + (" all ablations --config include_ablations_in_paper=True" if config["include_ablations_in_paper"] else ""),
+        ablation_axes=PAPER_ABLATIONS,
+        command=PAPER_COMMAND,
     log:
         f"{LOGS}/write_paper.log",
     conda:

@@ -18,6 +18,10 @@ $defs:
     items: {type: integer, minimum: 0}
     minItems: 1
     uniqueItems: true
+  channels:                # "all", or channel and group names of the dataset (core.channels.select_channels)
+    oneOf:
+      - {const: all}
+      - {type: array, items: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$"}, minItems: 1, uniqueItems: true}
   epochs: {type: integer, minimum: 1}
   patience: {type: [integer, "null"], minimum: 1}
   range2:
@@ -203,9 +207,10 @@ properties:
       phase2:
         type: object
         additionalProperties: false
-        required: [hidden, encoder_hidden, epochs, patience, batch_size, lr, val_sequences_per_object, distill_weight, curve_every, shape_loss]
+        required: [hidden, encoder_hidden, epochs, patience, batch_size, lr, val_sequences_per_object, distill_weight, curve_every, shape_loss, channels]
         properties:
           shape_loss: {enum: [regression, class]}
+          channels: {$ref: "#/$defs/channels"}
           hidden: {$ref: "#/$defs/count"}
           encoder_hidden: {$ref: "#/$defs/count"}
           epochs: {$ref: "#/$defs/epochs"}
@@ -257,6 +262,7 @@ properties:
         phase2_epochs: {$ref: "#/$defs/epochs"}
         shape_loss: {enum: [regression, class]}
         train_sequences: {type: integer, minimum: 2}
+        channels: {$ref: "#/$defs/channels"}
   data_efficiency:
     type: object
     additionalProperties: false
@@ -276,5 +282,8 @@ properties:
     additionalProperties:
       type: array
       items: {type: string}
-    propertyNames: {enum: [alpha, beta, window, strategy, shape_loss]}
-  include_ablations_in_paper: {type: boolean}
+    propertyNames: {enum: [alpha, beta, window, strategy, shape_loss, modality]}
+  include_ablations_in_paper:    # true: every axis; or a list of the axes paper/ shows
+    oneOf:
+      - {type: boolean}
+      - {type: array, items: {enum: [alpha, beta, window, strategy, shape_loss, modality]}, uniqueItems: true}

@@ -15,7 +15,7 @@ run_step(
         i.physics,
         i.methods,
         i.online,
-        (i.ablations or [None])[0],
+        dict(zip(p.ablation_axes, zip(i.ablations, i.ablation_plots))),
         p.out_dir,
         p.command,
         p.settings,

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.core.errors import InputError
 from xmodal.core.targets import TARGETS
 from xmodal.ingest.scaling import normalise
@@ -51,6 +50,7 @@ def make_windows(
 ) -> dict:
     """Slice every sequence into windows of `length` steps every `stride` steps; the target of a
     window is the label at its last step. Signals are normalised with the training-split scalers."""
+    channels = list(scalers["channels"])  # the dataset's, in its order
     xs, ys, recs, objs, ends = [], [], [], [], []
     seen: dict[str, str] = {}
     for sig_path, lab_path in zip(signal_paths, label_paths):
@@ -70,7 +70,7 @@ def make_windows(
                     sig["source"].iloc[0],
                     f"{len(sig)} steps at the model rate is shorter than one window ({length} steps)",
                 )
-            values = normalise(sig[CHANNEL_NAMES].to_numpy(), scalers).astype(np.float32)
+            values = normalise(sig[channels].to_numpy(), scalers).astype(np.float32)
             end_steps = starts + length - 1
             rec_labels = labels[labels["recording"] == rec]
             if rec_labels.empty:
@@ -88,7 +88,7 @@ def make_windows(
         "recording": np.array(recs),
         "object": np.array(objs),
         "end_step": np.concatenate(ends),
-        "channels": np.array(CHANNEL_NAMES),
+        "channels": np.array(channels),
         "targets": np.array(TARGETS),
     }
     Path(out_path).parent.mkdir(parents=True, exist_ok=True)

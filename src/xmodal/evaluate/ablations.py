@@ -1,4 +1,4 @@
-"""One table and one plot per ablation axis, from each experiment's evaluation."""
+"""One table and one plot per ablation axis, from the evaluation of each experiment on it."""
 
 from __future__ import annotations
 
@@ -14,7 +14,13 @@ import seaborn as sns  # noqa: E402
 from xmodal.core.plotting import save_figure  # noqa: E402
 from xmodal.evaluate.models import palette  # noqa: E402
 
-SETTING = {"alpha": ("phase1", "alpha"), "beta": ("phase1", "beta"), "window": ("windows", "length")}
+SETTING = {
+    "alpha": ("phase1", "alpha"),
+    "beta": ("phase1", "beta"),
+    "window": ("windows", "length"),
+    "modality": ("phase2", "channels"),
+}
+VISION_UNCHANGED = ("strategy", "modality")  # axes that leave phase 1 as it is: its row would only repeat
 METRICS = [
     ("position_error_mm", "position error [mm]"),
     ("orientation_error_deg", "orientation error [deg]"),
@@ -23,37 +29,41 @@ METRICS = [
 
 
 def collect(
-    overall_paths: list, experiments: list, axes: dict, settings: dict, table_csv, table_md, plot_dir
+    overall_paths: list, axis: str, names: list, settings: dict, table_csv, table_md, plot_stem
 ) -> pd.DataFrame:
-    frames = {name: pd.read_csv(path) for name, path in zip(experiments, overall_paths)}
+    """The table and the plot of one ablation axis: the test metrics of each experiment on it (`names`,
+    with their overall.csv in `overall_paths` and resolved settings in `settings`)."""
     rows = []
-    for axis, names in axes.items():
-        for name in names:
-            frame = frames[name]
-            frame = frame[(frame["split"] == "test") & (frame["unit"].isin(["sequence", "image"]))]
-            exp = settings[name]
-            value = exp[SETTING[axis][0]][SETTING[axis][1]] if axis in SETTING else name
-            for r in frame.itertuples():
-                if axis == "strategy" and r.model.startswith("vision"):
-                    continue
-                rows.append(
-                    {
-                        "axis": axis,
-                        "setting": value,
-                        "experiment": name,
-                        "model": r.model,
-                        "seeds": r.seeds,
-                        **{m: getattr(r, m) for m, _ in METRICS},
-                    }
-                )
+    for name, path in zip(names, overall_paths):
+        frame = pd.read_csv(path)
+        frame = frame[(frame["split"] == "test") & (frame["unit"].isin(["sequence", "image"]))]
+        value = setting(axis, settings[name], name)
+        for r in frame.itertuples():
+            if axis in VISION_UNCHANGED and r.model.startswith("vision"):
+                continue
+            rows.append(
+                {
+                    "axis": axis,
+                    "setting": value,
+                    "experiment": name,
+                    "model": r.model,
+                    "seeds": r.seeds,
+                    **{m: getattr(r, m) for m, _ in METRICS},
+                }
+            )
     table = pd.DataFrame(rows)
     table.to_csv(table_csv, index=False)
     Path(table_md).write_text(table.to_markdown(index=False, floatfmt=".3f") + "\n")
-    plot_dir = Path(plot_dir)
-    plot_dir.mkdir(parents=True, exist_ok=True)
-    for axis, grp in table.groupby("axis"):
-        save_figure(ablation_figure(grp, axis), plot_dir / axis)
+    save_figure(ablation_figure(table, axis), plot_stem)
     return table
+
+
+def setting(axis: str, exp: dict, name: str):
+    """An experiment's value on the axis: its setting there (channel lists joined by '+'), else its name."""
+    if axis not in SETTING:
+        return name
+    value = exp[SETTING[axis][0]][SETTING[axis][1]]
+    return "+".join(value) if isinstance(value, list) else value
 
 
 def setting_order(settings) -> list[str]:

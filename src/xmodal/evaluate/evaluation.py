@@ -32,6 +32,7 @@ def _errors(y_true: np.ndarray, y_pred: np.ndarray, objects: np.ndarray, meta: D
 
 
 def vision_errors(latent_paths: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
+    """Phase 1's test errors per image; an empty table where the dataset has no phase 1 (no snapshots)."""
     parts = []
     for path, seed in zip(latent_paths, seeds):
         data = np.load(path)
@@ -40,7 +41,7 @@ def vision_errors(latent_paths: list, seeds: list, meta: DatasetMetadata) -> pd.
         part.insert(0, "model", VISION)
         part["split"], part["unit"] = "test", "image"
         parts.append(part)
-    return pd.concat(parts, ignore_index=True)
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
 
 
 def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
@@ -147,7 +148,7 @@ def evaluate(
     """The experiment's tables. starts: each (model, seed)'s first-epoch test error (claims.first_epoch_errors)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    errors = pd.concat([vision_errors_df, haptic_errors_df], ignore_index=True)
+    errors = pd.concat([f for f in (vision_errors_df, haptic_errors_df) if not f.empty], ignore_index=True)
     errors.to_parquet(out / "errors.parquet", index=False)
     seeds = per_seed(errors, ["model", "split", "unit"])
     if starts is not None and not starts.empty:
@@ -180,16 +181,18 @@ def evaluate(
 def evaluate_experiment(
     vision_latents: list, vision_seeds: list, runs: list[dict], meta: DatasetMetadata, out_dir, figure_stems: dict
 ) -> dict:
-    """runs: [{strategy, seed, predictions, history}]. Writes tables to out_dir and the figures."""
+    """runs: [{strategy, seed, predictions, history}]. Writes tables to out_dir and the figures; without
+    phase 1 (vision_latents empty: a dataset without snapshots) there is no vision row and no latent PCA."""
     shape_names = meta.shape_names
     vis = vision_errors(vision_latents, vision_seeds, meta)
     hap = haptic_errors(
         [r["predictions"] for r in runs], [r["strategy"] for r in runs], [r["seed"] for r in runs], meta
     )
     summary = evaluate(vis, hap, out_dir, first_epoch_errors(runs))
-    errors = pd.concat([vis, hap], ignore_index=True)
-    order = [VISION] + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
-    figures.latent_pca(vision_latents[0], meta.shape_classes, figure_stems["latent_pca"])
+    errors = pd.concat([f for f in (vis, hap) if not f.empty], ignore_index=True)
+    order = [VISION] * bool(vision_latents) + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
+    if vision_latents:
+        figures.latent_pca(vision_latents[0], meta.shape_classes, figure_stems["latent_pca"])
     histories: dict[str, list] = {}
     for r in runs:
         if r["history"] is not None:  # the trees reference has no epochs
@@ -202,5 +205,5 @@ def evaluate_experiment(
             table, index=[f"true {s}" for s in shape_names], columns=[f"pred {s}" for s in shape_names]
         )
         frame.to_csv(Path(out_dir) / f"confusion_{RUN_OF.get(model, 'vision')}.csv")  # one file per run
-    figures.untrained_results(errors, order[1:], figure_stems["untrained"])
+    figures.untrained_results(errors, [m for m in order if m != VISION], figure_stems["untrained"])
     return summary

@@ -18,7 +18,6 @@ from xmodal.importers.mapping import (
     Feed,
     Rig,
     channel_list,
-    check_coverage,
     check_keys,
     load_yaml,
     parse_centre,
@@ -75,11 +74,9 @@ def load_csv_mapping(path: Path | str) -> CsvMapping:
     feeds = parse_scalar_feeds(path, raw["columns"], "columns", "column")
     if "quaternion" in raw:
         feeds.append(parse_quaternion(path, raw["quaternion"]))
-    check_coverage(
-        path, [(c, "quaternion" if f.kind == "quaternion" else f"columns.{c}") for f in feeds for c in f.channels]
-    )
+    fed = [(c, "quaternion" if f.kind == "quaternion" else f"columns.{c}") for f in feeds for c in f.channels]
     column, scale = parse_time(path, raw["time"])
-    return CsvMapping(path, parse_rig(path, raw), column, scale, tuple(feeds))
+    return CsvMapping(path, parse_rig(path, raw, fed), column, scale, tuple(feeds))
 
 
 def read_table(path: Path) -> pd.DataFrame:
@@ -137,7 +134,11 @@ def csv_frames(folder: Path, mapping: CsvMapping, origin: float) -> Iterator[tup
 def import_csv_recording(entry: SequenceEntry, directory: Path, mapping: CsvMapping) -> None:
     series, origin = csv_series(entry.path, mapping)
     check_series(series, mapping.rig.max_gap_s)
-    start, end, signals = resample([series], mapping.rig.rate_hz, entry.path)
+    start, end, signals = resample([series], mapping.rig, entry.path)
+    if entry.labelled_by_table:  # label times are on the log's clock, scaled like its time column
+        labels = entry.label_table(origin + start, float(signals["time_s"].iloc[-1]))
+        write_sequence(directory, signals, [], None, labels)
+        return
     frames = select_frames(
         csv_frames(entry.frames, mapping, origin), (start, end), mapping.rig, entry.frames / FRAME_INDEX, "frames"
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Hashable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,11 +11,12 @@ import numpy as np
 import yaml
 from scipy.spatial.transform import Rotation
 
-from xmodal.core.channels import CHANNEL_NAMES
+from xmodal.core.channels import CHANNEL_NAMES, CHANNELS, KNOWN, TIME_COLUMN
 from xmodal.core.errors import InputError
 from xmodal.core.yamlfile import LimitedLoader, read_yaml
 
 CAMERA_KEYS = ("model", "width_px", "height_px", "fovy_deg", "height_mm")
+NAME = r"[A-Za-z][A-Za-z0-9_]*"  # a channel or group name (a column of signals.parquet)
 DEFAULT_MAX_GAP_S = 0.1  # a sensor silent for longer than this would be interpolated across: refuse it
 
 
@@ -86,21 +88,23 @@ class Rig:
 
     rate_hz: float
     frame_rate_hz: float
-    camera: dict
+    camera: dict | None  # None: the rig has no camera; every recording then brings a label table
     box: dict
     max_gap_s: float
+    channels: tuple[dict, ...]  # {name, unit, group} of each channel the mapping feeds, as dataset.yaml lists them
+
+    @property
+    def channel_names(self) -> list[str]:
+        return [c["name"] for c in self.channels]
 
 
-RIG_REQUIRED = ("rate_hz", "frame_rate_hz", "camera", "box")
-RIG_OPTIONAL = ("max_gap_s",)
+RIG_REQUIRED = ("rate_hz", "frame_rate_hz", "box")
+RIG_OPTIONAL = ("max_gap_s", "own_channels", "camera")
 
 
-def parse_rig(path: Path, raw: dict) -> Rig:
-    camera = check_keys(path, raw["camera"], "camera", CAMERA_KEYS)
-    if camera["model"] != "pinhole":
-        raise InputError(path, f"camera.model must be 'pinhole', got {camera['model']!r}")
-    for key in CAMERA_KEYS[1:]:
-        positive(path, camera[key], f"camera.{key}")
+def parse_rig(path: Path, raw: dict, feeds: list[tuple[str, str]]) -> Rig:
+    """The rig block, with the channels that `feeds` (channel, where it comes from) give the dataset."""
+    camera = None if raw.get("camera") is None else parse_camera(path, raw["camera"])
     box = check_keys(path, raw["box"], "box", ("inner_mm",))
     inner = box["inner_mm"]
     if not isinstance(inner, list) or len(inner) != 3:
@@ -110,10 +114,20 @@ def parse_rig(path: Path, raw: dict) -> Rig:
     return Rig(
         rate_hz=positive(path, raw["rate_hz"], "rate_hz"),
         frame_rate_hz=positive(path, raw["frame_rate_hz"], "frame_rate_hz"),
-        camera=dict(camera),
+        camera=camera,
         box={"inner_mm": list(inner)},
         max_gap_s=positive(path, raw.get("max_gap_s", DEFAULT_MAX_GAP_S), "max_gap_s"),
+        channels=dataset_channels(path, feeds, parse_own_channels(path, raw.get("own_channels", {}))),
     )
+
+
+def parse_camera(path: Path, block: object) -> dict:
+    camera = check_keys(path, block, "camera", CAMERA_KEYS)
+    if camera["model"] != "pinhole":
+        raise InputError(path, f"camera.model must be 'pinhole', got {camera['model']!r}")
+    for key in CAMERA_KEYS[1:]:
+        positive(path, camera[key], f"camera.{key}")
+    return dict(camera)
 
 
 # --- channel feeds ---------------------------------------------------------------------------
@@ -153,7 +167,7 @@ def parse_scalar_feeds(path: Path, block: object, context: str, key: str) -> lis
     if not isinstance(block, dict):
         raise InputError(path, f"{context} must map channel names to {key}s, got {block!r}")
     feeds = []
-    for channel, spec in block.items():  # unknown channel names fail in check_coverage
+    for channel, spec in block.items():  # unknown channel names fail in dataset_channels
         where = f"{context}.{channel}"
         if isinstance(spec, str):
             spec = {key: spec}
@@ -165,11 +179,21 @@ def parse_scalar_feeds(path: Path, block: object, context: str, key: str) -> lis
                 "scalar",
                 spec[key],
                 (str(channel),),
-                number(path, spec.get("scale", 1.0), f"{where}.scale"),
+                scale(path, spec, where),
                 number(path, spec.get("offset", 0.0), f"{where}.offset"),
             )
         )
     return feeds
+
+
+def scale(path: Path, spec: dict, context: str) -> float:
+    """A feed's scale; 0 would record a constant where the sensor is absent, so it is refused."""
+    value = number(path, spec.get("scale", 1.0), f"{context}.scale")
+    if value == 0:
+        raise InputError(
+            path, f"{context}.scale is 0, which records a constant: leave an absent sensor's channels out instead"
+        )
+    return value
 
 
 def channel_list(path: Path, value: object, context: str, length: int | None = None) -> tuple[str, ...]:
@@ -180,20 +204,43 @@ def channel_list(path: Path, value: object, context: str, length: int | None = N
     return tuple(value)
 
 
-def check_coverage(path: Path, feeds: list[tuple[str, str]]) -> None:
-    """Every one of the 30 channels fed exactly once; `feeds` holds (channel, where it comes from)."""
+def parse_own_channels(path: Path, block: object) -> dict[str, dict]:
+    """`own_channels: {name: {unit: u, group: g}}`: channels beyond the 30 known ones."""
+    if not isinstance(block, dict):
+        raise InputError(path, f"own_channels must map channel names to their unit and group, got {block!r}")
+    own = {}
+    for name, spec in block.items():
+        where = f"own_channels.{name}"
+        spec = check_keys(path, spec, where, ("unit", "group"))
+        if not isinstance(name, str) or not re.fullmatch(NAME, name) or name in KNOWN or name == TIME_COLUMN:
+            raise InputError(path, f"{where}: a name of letters, digits and _ that is not one of the 30 channels")
+        if not all(isinstance(spec[k], str) for k in ("unit", "group")) or not re.fullmatch(NAME, spec["group"]):
+            raise InputError(path, f"{where}: unit and group must be text, the group a name, got {spec!r}")
+        own[name] = {"name": name, "unit": spec["unit"], "group": spec["group"]}
+    return own
+
+
+def dataset_channels(path: Path, feeds: list[tuple[str, str]], own: dict[str, dict]) -> tuple[dict, ...]:
+    """The channels a mapping gives its dataset, each fed exactly once: any of the 30 known ones (in
+    their order) and the mapping's own (in its order). `feeds` holds (channel, where it comes from).
+    A sensor the lab lacks is simply not fed: its channels are absent, not zero."""
     fed: dict[str, str] = {}
     for channel, source in feeds:
-        if channel not in CHANNEL_NAMES:
-            raise InputError(path, f"'{channel}' (in {source}) is not one of the 30 channels {CHANNEL_NAMES}")
+        if channel not in KNOWN and channel not in own:
+            raise InputError(
+                path,
+                f"'{channel}' (in {source}) is neither one of the 30 channels {CHANNEL_NAMES} "
+                "nor declared under own_channels",
+            )
         if channel in fed:
             raise InputError(path, f"channel '{channel}' is fed twice: by {fed[channel]} and by {source}")
         fed[channel] = source
-    missing = [c for c in CHANNEL_NAMES if c not in fed]
-    if missing:
-        raise InputError(
-            path, f"channel(s) {missing} are not fed by the mapping; every channel needs exactly one source"
-        )
+    unfed = [name for name in own if name not in fed]
+    if unfed:
+        raise InputError(path, f"own_channels {unfed} are declared but fed by no source")
+    if not fed:
+        raise InputError(path, "the mapping feeds no channel")
+    return tuple([c for c in CHANNELS if c["name"] in fed] + [own[name] for name in own])
 
 
 def quaternion_to_ypr(quat_xyzw: np.ndarray, centre_deg=(0.0, 0.0, 0.0)) -> np.ndarray:

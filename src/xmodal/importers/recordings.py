@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import glob
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
+import pandas as pd
+
 from xmodal.core.errors import InputError
 from xmodal.core.names import check_name
-from xmodal.importers.mapping import check_keys, load_yaml
+from xmodal.importers.mapping import check_keys, load_yaml, number
+from xmodal.ingest.signals import read_label_table
 from xmodal.raw.format import (
     SPLITS,
     recording_id,
@@ -26,6 +30,21 @@ class SequenceEntry:
     path: Path
     name: str
     frames: Path | None  # CSV only: the folder with frames.csv and the images
+    labels: Path | None = None  # a table of the object's pose over time (log clock), instead of camera frames
+    pose: dict | None = None  # or the object's pose for the whole recording: x_mm, y_mm, theta_deg
+    sphere: bool = False  # the object has no orientation
+
+    @property
+    def labelled_by_table(self) -> bool:
+        return self.labels is not None or self.pose is not None
+
+    def label_table(self, shift_s: float, duration_s: float) -> pd.DataFrame:
+        """The recording's labels.csv rows: the table's times moved onto the imported recording's clock
+        (log-clock seconds - shift_s), or the fixed pose at its first and last time."""
+        if self.pose is not None:
+            return pd.DataFrame({"time_s": [0.0, duration_s], **{k: [v, v] for k, v in self.pose.items()}})
+        table = read_label_table(self.labels, self.sphere)
+        return table.assign(time_s=table["time_s"] - shift_s)
 
 
 @dataclass(frozen=True)
@@ -87,14 +106,17 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
     base, out, names, counts = path.parent, [], {}, {}
     for i, entry in enumerate(entries):
         context = f"sequences[{i}]"
-        check_keys(path, entry, context, ("split", "object", "path"), ("name", "frames") if csv_frames else ("name",))
+        optional = ("name", "labels", "pose") + (("frames",) if csv_frames else ())
+        check_keys(path, entry, context, ("split", "object", "path"), optional)
         split, object_id = entry["split"], str(entry["object"])
         check_object(path, objects, split, object_id, context, SPLITS)
+        sphere = objects.get(object_id).is_sphere
+        labels, pose = parse_labels(path, entry, base, context, sphere)
         source = resolve(base, entry["path"], path, f"{context}.path")
         if not source.exists():
             raise InputError(path, f"{context}: {source} does not exist")
         frames = None
-        if csv_frames:  # default: a folder named like the CSV file, next to it
+        if csv_frames and labels is None and pose is None:  # default: a folder named like the CSV file, next to it
             frames = (
                 resolve(base, entry["frames"], path, f"{context}.frames")
                 if "frames" in entry
@@ -108,8 +130,28 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
                 path, f"{context}: recording name {name!r} is also used by {names[(split, name)]} in the {split} split"
             )
         names[(split, name)] = context
-        out.append(SequenceEntry(split, object_id, source, name, frames))
+        out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere))
     return tuple(out)
+
+
+def parse_labels(path: Path, entry: dict, base: Path, context: str, sphere: bool) -> tuple[Path | None, dict | None]:
+    """An entry's labels without a camera: `labels: table.csv` (time_s on the log's clock, x_mm, y_mm,
+    theta_deg) or `pose: {x_mm, y_mm, theta_deg}` for the whole recording (no theta_deg for a sphere)."""
+    if "labels" in entry and "pose" in entry:
+        raise InputError(path, f"{context}: give labels (a table over time) or pose (fixed), not both")
+    if "labels" in entry:
+        table = resolve(base, entry["labels"], path, f"{context}.labels")
+        if not table.is_file():
+            raise InputError(path, f"{context}.labels: {table} does not exist")
+        return table, None
+    if "pose" not in entry:
+        return None, None
+    keys = ("x_mm", "y_mm") if sphere else ("x_mm", "y_mm", "theta_deg")
+    block = check_keys(path, entry["pose"], f"{context}.pose", keys)
+    pose = {k: number(path, block[k], f"{context}.pose.{k}") for k in keys}
+    if not all(math.isfinite(v) for v in pose.values()):
+        raise InputError(path, f"{context}.pose: every value must be a finite number, got {block!r}")
+    return None, {**pose, "theta_deg": pose.get("theta_deg", float("nan"))}
 
 
 def parse_snapshots(path: Path, entries: object, objects: ObjectSet) -> tuple[SnapshotEntry, ...]:

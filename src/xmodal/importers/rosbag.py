@@ -24,13 +24,13 @@ from xmodal.importers.mapping import (
     Feed,
     Rig,
     channel_list,
-    check_coverage,
     check_keys,
     load_yaml,
     number,
     parse_centre,
     parse_rig,
     parse_scalar_feeds,
+    scale,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
 from xmodal.importers.series import Series, check_series, resample, select_frames
@@ -58,7 +58,7 @@ class RosMapping:
     path: Path
     rig: Rig
     topics: tuple[TopicSpec, ...]
-    image: TopicSpec
+    image: TopicSpec | None  # None: no camera; the recordings bring label tables
     typestore_name: str
 
     @functools.cached_property
@@ -96,7 +96,7 @@ def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
                 "array",
                 str(spec["field"]),
                 channel_list(path, spec["channels"], f"{context}.array.channels"),
-                number(path, spec.get("scale", 1.0), f"{context}.array.scale"),
+                scale(path, spec, f"{context}.array"),
                 number(path, spec.get("offset", 0.0), f"{context}.array.offset"),
             )
         )
@@ -126,19 +126,21 @@ def parse_image(path: Path, block: object) -> TopicSpec:
 def load_rosbag_mapping(path: Path | str) -> RosMapping:
     path = Path(path).resolve()
     raw = check_keys(
-        path, load_yaml(path), "the mapping", RIG_REQUIRED + ("topics", "image"), RIG_OPTIONAL + ("typestore",)
+        path, load_yaml(path), "the mapping", RIG_REQUIRED + ("topics",), RIG_OPTIONAL + ("typestore", "image")
     )
     if not isinstance(raw["topics"], dict) or not raw["topics"]:
         raise InputError(path, "'topics' must map topic names to what they feed")
     topics = tuple(parse_topic(path, t, b) for t, b in raw["topics"].items())
-    image = parse_image(path, raw["image"])
-    if image.topic in raw["topics"]:
+    image = parse_image(path, raw["image"]) if "image" in raw else None
+    if (image is None) != (raw.get("camera") is None):
+        raise InputError(path, "camera and image go together: give both (frames to label) or neither (label tables)")
+    if image is not None and image.topic in raw["topics"]:
         raise InputError(path, f"topic '{image.topic}' is both the image topic and a signal topic")
-    check_coverage(path, [(c, f"topics.{s.topic}") for s in topics for f in s.feeds for c in f.channels])
+    rig = parse_rig(path, raw, [(c, f"topics.{s.topic}") for s in topics for f in s.feeds for c in f.channels])
     store = raw.get("typestore", Stores.ROS2_HUMBLE.value)
     if store not in [s.value for s in Stores]:
         raise InputError(path, f"typestore must be one of {[s.value for s in Stores]}, got {store!r}")
-    return RosMapping(path, parse_rig(path, raw), topics, image, store)
+    return RosMapping(path, rig, topics, image, store)
 
 
 # --- reading a bag ---------------------------------------------------------------------------
@@ -165,7 +167,7 @@ def check_bag(reader: AnyReader, bag: Path, mapping: RosMapping) -> None:
     if reader.message_count == 0:
         raise InputError(bag, "the bag holds no messages")
     topics = reader.topics
-    for spec in (*mapping.topics, mapping.image):
+    for spec in (*mapping.topics, *([mapping.image] if mapping.image else [])):
         info = topics.get(spec.topic)
         if info is None:
             raise InputError(
@@ -288,7 +290,11 @@ def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> No
     with open_bag(bag, mapping) as reader:
         check_bag(reader, bag, mapping)
         ref_ns = reader.start_time
-        start, end, signals = resample(read_signals(reader, bag, mapping, ref_ns), mapping.rig.rate_hz, bag)
+        start, end, signals = resample(read_signals(reader, bag, mapping, ref_ns), mapping.rig, bag)
+        if entry.labelled_by_table:  # label times are on the bag's clock, in seconds
+            labels = entry.label_table(ref_ns / 1e9 + start, float(signals["time_s"].iloc[-1]))
+            write_sequence(directory, signals, [], None, labels)
+            return
         frames = camera_frames(reader, bag, mapping.image, ref_ns)
         write_sequence(
             directory,

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from xmodal.core.channels import CHANNEL_NAMES, TIME_COLUMN
+from xmodal.core.channels import TIME_COLUMN
 from xmodal.core.errors import InputError
 from xmodal.importers.mapping import Rig
 
@@ -50,22 +50,22 @@ def check_series(series: Series, max_gap_s: float) -> None:
         raise InputError(where, f"{what}: NaN/inf value for channel '{series.channels[col]}' at sample {row}")
 
 
-def resample(series: list[Series], rate_hz: float, where: Path) -> tuple[float, float, pd.DataFrame]:
-    """Interpolate every channel onto one grid at rate_hz over the span all sources cover.
+def resample(series: list[Series], rig: Rig, where: Path) -> tuple[float, float, pd.DataFrame]:
+    """Interpolate every channel onto one grid at the rig's rate over the span all sources cover.
 
     Returns the span (start, end) on the sources' clock and the signals with time_s from the start.
     """
     start, end = max(s.times[0] for s in series), min(s.times[-1] for s in series)
-    n = int(np.floor((end - start) * rate_hz + 1e-9)) + 1 if end > start else 0
+    n = int(np.floor((end - start) * rig.rate_hz + 1e-9)) + 1 if end > start else 0
     if n < 2:
         spans = ", ".join(f"{s.what} {s.times[0]:.3f}-{s.times[-1]:.3f} s" for s in series)
         raise InputError(where, f"the signal sources do not overlap in time ({spans})")
-    grid = start + np.arange(n) / rate_hz
+    grid = start + np.arange(n) / rig.rate_hz
     columns = {TIME_COLUMN: grid - start}
     for s in series:
         for j, channel in enumerate(s.channels):
             columns[channel] = np.interp(grid, s.times, s.values[:, j])
-    return start, end, pd.DataFrame({c: columns[c] for c in [TIME_COLUMN, *CHANNEL_NAMES]})
+    return start, end, pd.DataFrame({c: columns[c] for c in [TIME_COLUMN, *rig.channel_names]})
 
 
 def select_frames(

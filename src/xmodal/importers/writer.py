@@ -13,6 +13,8 @@ from xmodal.core.names import inside
 from xmodal.importers.mapping import Rig
 from xmodal.importers.recordings import Recordings, SequenceEntry, SnapshotEntry
 from xmodal.raw.format import (
+    FRAME_INDEX,
+    LABEL_TABLE,
     atomic_directory,
     dataset_metadata,
     read_image,
@@ -48,7 +50,23 @@ def metadata(recordings: Recordings, rig: Rig, source: str) -> dict:
         dict(recordings.objects.shape_classes),
         rig.box["inner_mm"],
         rig.camera,
+        list(rig.channels),
     )
+
+
+def check_labels(mapping_path: Path, rig: Rig, recordings: Recordings) -> None:
+    """Without a camera, every recording brings a label table and there are no snapshots to label."""
+    if rig.camera is not None:
+        return
+    unlabelled = [e.name for e in recordings.sequences if not e.labelled_by_table]
+    if unlabelled:
+        raise InputError(
+            recordings.path,
+            f"recordings {unlabelled} have no labels, and the mapping {mapping_path} has no camera: "
+            "give each labels: (a table over time) or pose: (fixed)",
+        )
+    if recordings.snapshots:
+        raise InputError(recordings.path, f"snapshots need the camera block, which the mapping {mapping_path} lacks")
 
 
 def copy_snapshots(root: Path, entry: SnapshotEntry, rig: Rig) -> None:
@@ -77,20 +95,16 @@ def write_dataset(
     recording folder (rawformat.write_sequence). Returns counts for the caller to report."""
     out = Path(out)
     check_output(out, [mapping_path, *recordings.inputs()])
+    check_labels(mapping_path, rig, recordings)
     with atomic_directory(out) as scratch:
         for entry in recordings.sequences:
             directory = inside(
                 scratch, sequence_shard(scratch, entry.split, entry.object) / entry.name, recordings.path
             )
             import_sequence(entry, directory)
-            log.info(
-                "%s -> %s/%s/%s: %d frames",
-                entry.path,
-                entry.split,
-                entry.object,
-                entry.name,
-                len(pd.read_csv(directory / "frames.csv")),
-            )
+            labels = LABEL_TABLE if entry.labelled_by_table else FRAME_INDEX
+            rows = len(pd.read_csv(directory / labels))
+            log.info("%s -> %s/%s/%s: %d rows of %s", entry.path, entry.split, entry.object, entry.name, rows, labels)
         for snapshots in recordings.snapshots:
             copy_snapshots(scratch, snapshots, rig)
         write_metadata(scratch / "dataset.yaml", metadata(recordings, rig, source))

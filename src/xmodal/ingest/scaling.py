@@ -10,28 +10,31 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.core.errors import InputError
 
 log = logging.getLogger("xmodal.ingest.scaling")
 SPIKE_SHARE = 0.02
+INGESTED_COLUMNS = ("recording", "source", "step", "time_s")  # ingest.signals.ingest_shard's own columns
 
 
 def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float, high: float) -> dict:
-    """Per-channel min and max over the training split only; saved for every later stage."""
-    values = np.concatenate([pd.read_parquet(path, columns=CHANNEL_NAMES).to_numpy() for path in train_paths])
+    """Per-channel min and max over the training split only; saved for every later stage. The channels
+    are the ingested tables' own (the dataset's, in its order)."""
+    tables = [pd.read_parquet(path) for path in train_paths]
+    channels = [c for c in tables[0].columns if c not in INGESTED_COLUMNS]
+    values = np.concatenate([table[channels].to_numpy() for table in tables])
     mins, maxs = values.min(axis=0), values.max(axis=0)
-    warn_about_ranges(values, mins, maxs)
+    warn_about_ranges(channels, values, mins, maxs)
     scalers = {
         "low": low,
         "high": high,
-        "channels": {c: {"min": float(a), "max": float(b)} for c, a, b in zip(CHANNEL_NAMES, mins, maxs)},
+        "channels": {c: {"min": float(a), "max": float(b)} for c, a, b in zip(channels, mins, maxs)},
     }
     Path(out_path).write_text(json.dumps(scalers, indent=2))
     return scalers
 
 
-def warn_about_ranges(values: np.ndarray, mins: np.ndarray, maxs: np.ndarray) -> list[str]:
+def warn_about_ranges(channels: list[str], values: np.ndarray, mins: np.ndarray, maxs: np.ndarray) -> list[str]:
     """Log the channels whose training range is degenerate; the scaling itself stays the paper's min-max.
 
     A constant channel maps to `low` everywhere (it carries nothing). A channel whose central 98 % of
@@ -40,7 +43,7 @@ def warn_about_ranges(values: np.ndarray, mins: np.ndarray, maxs: np.ndarray) ->
     """
     warned = []
     central = np.percentile(values, 99, axis=0) - np.percentile(values, 1, axis=0)
-    for name, lo, hi, mid in zip(CHANNEL_NAMES, mins, maxs, central):
+    for name, lo, hi, mid in zip(channels, mins, maxs, central):
         if hi <= lo:
             warned.append(f"channel {name} is constant ({lo:g}) over the training split: it will read {name} = low")
         elif mid < SPIKE_SHARE * (hi - lo):
@@ -54,24 +57,28 @@ def warn_about_ranges(values: np.ndarray, mins: np.ndarray, maxs: np.ndarray) ->
 
 
 def load_scalers(path: Path | str) -> dict:
-    """scalers.json, checked: low < high and a finite min and max for each of the 30 channels."""
+    """scalers.json, checked: low < high and a finite min and max for each channel it lists."""
     path = Path(path)
     try:
         scalers = json.loads(path.read_text())
         low, high, channels = float(scalers["low"]), float(scalers["high"]), scalers["channels"]
-        ranges = {c: (float(channels[c]["min"]), float(channels[c]["max"])) for c in CHANNEL_NAMES}
+        ranges = {str(c): (float(r["min"]), float(r["max"])) for c, r in channels.items()}
     except FileNotFoundError as err:
         raise InputError(path, "scalers file is missing") from err
     except (OSError, ValueError, KeyError, TypeError) as err:
         raise InputError(path, f"is not a scalers file with low, high and min/max for each channel ({err!r})") from err
+    if not ranges:
+        raise InputError(path, "scalers list no channel")
     if not low < high or not all(math.isfinite(v) for r in ranges.values() for v in r):
         raise InputError(path, "scalers need low < high and finite channel ranges")
     return scalers
 
 
-def normalise(values: np.ndarray, scalers: dict) -> np.ndarray:
-    """Min-max scale (n, 30) raw channel values into [low, high] of the training split (not clipped)."""
-    lo = np.array([scalers["channels"][c]["min"] for c in CHANNEL_NAMES])
-    hi = np.array([scalers["channels"][c]["max"] for c in CHANNEL_NAMES])
+def normalise(values: np.ndarray, scalers: dict, channels: list[str] | None = None) -> np.ndarray:
+    """Min-max scale (n, channels) raw values into [low, high] of the training split (not clipped).
+    `channels` names the columns of `values` (None: the scalers' channels, in their order)."""
+    channels = list(scalers["channels"]) if channels is None else channels
+    lo = np.array([scalers["channels"][c]["min"] for c in channels])
+    hi = np.array([scalers["channels"][c]["max"] for c in channels])
     span = np.where(hi > lo, hi - lo, 1.0)
     return scalers["low"] + (values - lo) / span * (scalers["high"] - scalers["low"])

@@ -10,9 +10,10 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from xmodal.core.channels import CHANNEL_NAMES, CHANNELS, TIME_COLUMN
+from xmodal.core.channels import TIME_COLUMN
 from xmodal.core.errors import InputError
 from xmodal.core.names import inside
+from xmodal.raw.format import FRAME_INDEX, LABEL_TABLE, LABEL_TABLE_COLUMNS
 from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.ingest.signals")
@@ -20,36 +21,21 @@ RATE_TOLERANCE = 0.05  # measured rate may differ from the declared one by 5 %
 MAX_GAP_PERIODS = 3  # a pause longer than 3 sample periods is a gap, not jitter
 
 
-def check_channels(meta: DatasetMetadata) -> None:
-    """The metadata must declare exactly the 30 channels, with their units."""
-    meta_path = meta.path
-    declared = {c.name: c for c in meta.channels}
-    for expected in CHANNELS:
-        got = declared.get(expected["name"])
-        if got is None:
-            raise InputError(meta_path, f"channel '{expected['name']}' is missing from the metadata")
-        if got.unit != expected["unit"]:
-            raise InputError(
-                meta_path, f"channel '{expected['name']}' has unit {got.unit!r}, expected {expected['unit']!r}"
-            )
-    extra = sorted(set(declared) - set(CHANNEL_NAMES))
-    if extra:
-        raise InputError(meta_path, f"unknown channels {extra}")
-
-
-def read_signals(path: Path) -> pd.DataFrame:
+def read_signals(path: Path, channels: list[str]) -> pd.DataFrame:
+    """time_s and `channels` of a signals.parquet, as floats; further columns are left out."""
     try:
         table = pq.read_table(path)
     except (OSError, pa.ArrowException) as err:
         raise InputError(path, f"not a readable Parquet file ({err})") from err
     frame = table.to_pandas()
-    missing = [c for c in [TIME_COLUMN, *CHANNEL_NAMES] if c not in frame.columns]
+    columns = [TIME_COLUMN, *channels]
+    missing = [c for c in columns if c not in frame.columns]
     if missing:
-        raise InputError(path, f"missing channel column(s) {missing}")
-    for col in [TIME_COLUMN, *CHANNEL_NAMES]:
+        raise InputError(path, f"missing channel column(s) {missing} (dataset.yaml lists them)")
+    for col in columns:
         if not pd.api.types.is_numeric_dtype(frame[col]):
             raise InputError(path, f"column '{col}' is not numeric")
-    return frame[[TIME_COLUMN, *CHANNEL_NAMES]].astype(float)
+    return frame[columns].astype(float)
 
 
 def validate_signals(path: Path, frame: pd.DataFrame, rate_hz: float) -> None:
@@ -82,13 +68,49 @@ def resample(frame: pd.DataFrame, rate_hz: float) -> pd.DataFrame:
     rel = time - time[0]
     grid = np.arange(int(np.floor(rel[-1] * rate_hz + 1e-6)) + 1) / rate_hz
     out = {TIME_COLUMN: time[0] + grid}
-    for col in CHANNEL_NAMES:
+    for col in frame.columns.drop(TIME_COLUMN):
         out[col] = np.interp(grid, rel, frame[col].to_numpy())
     return pd.DataFrame(out)
 
 
+def labelled_by_table(rec: Path) -> bool:
+    """Whether a recording is labelled by its label table (True) or its camera frames (False); it must
+    hold exactly one of the two."""
+    table, frames = (rec / LABEL_TABLE).is_file(), (rec / FRAME_INDEX).is_file()
+    if table == frames:
+        what = "both" if table else "neither"
+        raise InputError(rec, f"holds {what} {FRAME_INDEX} (camera frames) and {LABEL_TABLE} (a label table): give one")
+    return table
+
+
+def read_label_table(path: Path, is_sphere: bool) -> pd.DataFrame:
+    """A recording's labels.csv, checked: numeric, finite, time strictly increasing, at least two rows
+    (a pose known for the whole recording is its first and last time); theta_deg may be empty for a sphere."""
+    try:
+        table = pd.read_csv(path)
+    except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+        raise InputError(path, f"cannot read the label table ({err})") from err
+    missing = [c for c in LABEL_TABLE_COLUMNS if c not in table.columns]
+    if missing:
+        raise InputError(path, f"label table lacks the column(s) {missing}; it needs {list(LABEL_TABLE_COLUMNS)}")
+    if len(table) < 2:
+        raise InputError(path, f"{len(table)} row(s): a label table needs at least the recording's first and last time")
+    needed = ["time_s", "x_mm", "y_mm"] + ([] if is_sphere else ["theta_deg"])
+    for col in LABEL_TABLE_COLUMNS:
+        values = pd.to_numeric(table[col], errors="coerce")
+        if (values.isna() & table[col].notna()).any() or pd.api.types.is_bool_dtype(table[col]):
+            raise InputError(path, f"column '{col}' is not numeric")
+        if col in needed and not np.isfinite(values.to_numpy(dtype=float)).all():
+            row = int(np.argmin(np.isfinite(values.to_numpy(dtype=float))))
+            raise InputError(path, f"column '{col}' holds an empty, NaN or infinite value at row {row}")
+        table[col] = values
+    if (np.diff(table["time_s"].to_numpy()) <= 0).any():
+        raise InputError(path, "label times are not strictly increasing")
+    return table
+
+
 def validate_frames_index(rec_dir: Path) -> None:
-    index_path = rec_dir / "frames.csv"
+    index_path = rec_dir / FRAME_INDEX
     try:
         index = pd.read_csv(index_path)
     except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
@@ -135,7 +157,6 @@ def ingest_shard(
     recordings found. Whether a recording holds at least one window is checked where windows are
     cut: the window length is an experiment parameter, and changing it must not re-run ingestion.
     """
-    check_channels(meta)
     recordings = recordings_in(shard)
     if expected is not None and len(recordings) != expected:
         raise InputError(shard, f"holds {len(recordings)} recording(s), the configuration records {expected}")
@@ -144,10 +165,13 @@ def ingest_shard(
         signals_path = rec / "signals.parquet"
         if not signals_path.is_file():
             raise InputError(signals_path, "signals file is missing")
-        frame = read_signals(signals_path)
+        frame = read_signals(signals_path, meta.channel_names)
         validate_signals(signals_path, frame, float(meta.rate_hz))
         out = resample(frame, rate_hz)
-        validate_frames_index(rec)
+        if labelled_by_table(rec):  # the labelling stage reads the table; the camera's index is checked here
+            read_label_table(rec / LABEL_TABLE, meta.object(Path(shard).name, shard).is_sphere)
+        else:
+            validate_frames_index(rec)
         out.insert(0, "step", np.arange(len(out)))
         out.insert(0, "source", str(signals_path))
         out.insert(0, "recording", rec.name)

@@ -1,4 +1,5 @@
-"""OpenCV labelling: find the blue object in a top-down frame; position, orientation, shape label."""
+"""Labelling: OpenCV finds the blue object in a top-down frame (position, orientation, shape label);
+a recording without a camera brings a table of the object's pose instead."""
 
 from __future__ import annotations
 
@@ -10,8 +11,8 @@ import numpy as np
 import pandas as pd
 
 from xmodal.core.errors import InputError
-from xmodal.ingest.signals import recordings_in, validate_frames_index
-from xmodal.raw.format import read_image
+from xmodal.ingest.signals import labelled_by_table, read_label_table, recordings_in, validate_frames_index
+from xmodal.raw.format import FRAME_INDEX, LABEL_TABLE, read_image
 from xmodal.raw.metadata import Camera, DatasetMetadata, DatasetObject
 
 log = logging.getLogger("xmodal.label.labelling")
@@ -123,26 +124,60 @@ def _check_gaps(kept: list[int], files: list[str], rec: Path) -> None:
 def label_frames(
     shard: Path | str, meta: DatasetMetadata, object_id: str, params: dict, out_path: Path | str
 ) -> pd.DataFrame:
-    """Label every camera frame of every recording in a sequence shard."""
+    """Label every recording in a sequence shard: from its camera frames, or from its label table."""
     obj = meta.object(object_id, shard)
-    camera = meta.camera
     tables = []
     for rec in recordings_in(shard):
-        validate_frames_index(rec)
-        index = pd.read_csv(rec / "frames.csv")
-        kept, rows, failed = _label_files([rec / f for f in index["file"]], obj, camera, params)
-        _check_unlabelled(failed, len(index))
-        _check_gaps(kept, list(index["file"]), rec)
-        table = pd.DataFrame(rows)
-        table.insert(0, "time_s", index["time_s"].to_numpy()[kept])
-        table.insert(0, "file", index["file"].to_numpy()[kept])
-        table.insert(0, "recording", rec.name)
+        if labelled_by_table(rec):
+            table = table_labels(rec, obj)
+            log.info("%s: %d labels from %s", rec.name, len(table), LABEL_TABLE)
+        else:
+            table = camera_labels(rec, obj, meta, params)
+            log.info("%s: %d frames labelled", rec.name, len(table))
         tables.append(table)
-        log.info("%s: %d frames labelled", rec.name, len(rows))
     out = pd.concat(tables, ignore_index=True)
     Path(out_path).parent.mkdir(parents=True, exist_ok=True)
     out.to_parquet(out_path, index=False)
     return out
+
+
+def camera_labels(rec: Path, obj: DatasetObject, meta: DatasetMetadata, params: dict) -> pd.DataFrame:
+    if meta.camera is None:
+        raise InputError(
+            rec, f"has camera frames, but dataset.yaml describes no camera to label them with ({meta.path})"
+        )
+    validate_frames_index(rec)
+    index = pd.read_csv(rec / FRAME_INDEX)
+    kept, rows, failed = _label_files([rec / f for f in index["file"]], obj, meta.camera, params)
+    _check_unlabelled(failed, len(index))
+    _check_gaps(kept, list(index["file"]), rec)
+    table = pd.DataFrame(rows)
+    table.insert(0, "time_s", index["time_s"].to_numpy()[kept])
+    table.insert(0, "file", index["file"].to_numpy()[kept])
+    table.insert(0, "recording", rec.name)
+    return table
+
+
+def table_labels(rec: Path, obj: DatasetObject) -> pd.DataFrame:
+    """Labels from the recording's labels.csv (motion capture, or a placement known beforehand): the
+    object's pose at each time; the shape is the object's own. Same columns as the camera's labels."""
+    table = read_label_table(rec / LABEL_TABLE, obj.is_sphere)
+    theta = table["theta_deg"].to_numpy(dtype=float) % 180.0
+    turn = np.radians(2 * theta)
+    return pd.DataFrame(
+        {
+            "recording": rec.name,
+            "file": LABEL_TABLE,
+            "time_s": table["time_s"].to_numpy(dtype=float),
+            "x_mm": table["x_mm"].to_numpy(dtype=float),
+            "y_mm": table["y_mm"].to_numpy(dtype=float),
+            "area_px": np.nan,
+            "shape_label": float(obj.shape_label),
+            "theta_deg": np.nan if obj.is_sphere else theta,
+            "sin2t": 0.0 if obj.is_sphere else np.sin(turn),
+            "cos2t": 0.0 if obj.is_sphere else np.cos(turn),
+        }
+    )
 
 
 def label_snapshots(

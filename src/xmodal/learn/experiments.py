@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import copy
 
+from xmodal.core.channels import CHANNELS
 from xmodal.core.digests import digest
 from xmodal.core.errors import InputError
 from xmodal.learn.runs import TRANSFER_STRATEGIES, parse_run
+from xmodal.raw.metadata import select_channels
 
 PHASE1_OVERRIDES = {"alpha": "alpha", "beta": "beta", "latent_dim": "latent_dim", "phase1_epochs": "epochs"}
 PHASE2_OVERRIDES = {
@@ -18,9 +20,17 @@ PHASE2_OVERRIDES = {
     "phase2_epochs": "epochs",
     "shape_loss": "shape_loss",
     "train_sequences": "train_sequences",
+    "channels": "channels",
 }
 # phase-2 settings the references share with the paper's model: same data, split, curve and latent size
-SHARED_WITH_REFERENCES = ("train_sequences", "val_sequences_per_object", "curve_every", "distill_weight", "hidden")
+SHARED_WITH_REFERENCES = (
+    "train_sequences",
+    "val_sequences_per_object",
+    "curve_every",
+    "distill_weight",
+    "hidden",
+    "channels",
+)
 # transfer strategies that read the visual latent of every training window (transfer artifact)
 LATENT_STRATEGIES = ("distill", "init_state")
 DATA_EFFICIENCY_PREFIX = "train_seq_"
@@ -93,6 +103,14 @@ def resolve(config: dict, name: str) -> dict:
     }
 
 
+def without_vision(exp: dict) -> dict:
+    """The experiment on a dataset without phase 1 (no snapshots, or recordings labelled by tables):
+    the runs that start from the visual latent are left out; the baseline and the references stay
+    (an experiment of transfer runs only is left with none)."""
+    kept = [run for run in exp["strategies"] if parse_run(run)[1] not in TRANSFER_STRATEGIES]
+    return {**exp, "strategies": kept, "runs": {run: exp["runs"][run] for run in kept}}
+
+
 def run_settings(run: str, phase2: dict, references: dict) -> dict:
     """What one run trains with (the params of its job, so that only what changed reruns): the paper's
     model takes learning.phase2; a reference takes its own section plus the settings it shares."""
@@ -101,7 +119,7 @@ def run_settings(run: str, phase2: dict, references: dict) -> dict:
         return {"model": model, **phase2}
     shared = {key: phase2[key] for key in SHARED_WITH_REFERENCES}
     if model == "trees":
-        split = {key: shared[key] for key in ("train_sequences", "val_sequences_per_object")}
+        split = {key: shared[key] for key in ("train_sequences", "val_sequences_per_object", "channels")}
         return {"model": model, **split, **references[model]}
     return {"model": model, **shared, **references[model], "shape_loss": "class"}
 
@@ -132,6 +150,9 @@ def check_experiments(config: dict) -> None:
                 f"{where}.window_length",
                 f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})",
             )
+        if config["data"]["source"] == "simulate":  # a recorded dataset's channels are known once it is read
+            pairs = [(c["name"], c["group"]) for c in CHANNELS]
+            select_channels(pairs, exp["phase2"]["channels"], f"{where}.channels")
         uses_transfer = any(parse_run(run)[1] in TRANSFER_STRATEGIES for run in exp["strategies"])
         if needs_pool(config, exp):
             simulated = config["simulation"]["sequences_per_object"]["train"]

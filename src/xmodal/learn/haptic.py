@@ -22,7 +22,7 @@ from xmodal.learn.models.outputs import prediction_error, recognition_loss
 from xmodal.learn.models.reference import FunctionalStack, GRUReference
 from xmodal.learn.runs import parse_run
 from xmodal.learn.transfer import MATCHING_LAYERS, transferred_state
-from xmodal.raw.metadata import DatasetMetadata
+from xmodal.raw.metadata import DatasetMetadata, select_channels
 
 log = logging.getLogger("xmodal.phase2")
 
@@ -68,6 +68,21 @@ def training_windows(sets: dict, per_object: int | None) -> tuple[dict, np.ndarr
     sets["train"] = {**joined, **{key: joined[key][keep] for key in PER_WINDOW}}
     from_train = not keep[len(train["y"]) :].any()
     return sets, (np.flatnonzero(keep) if from_train else None)
+
+
+def training_sets(windows: dict, params: dict, meta: DatasetMetadata) -> tuple[dict, np.ndarray | None]:
+    """The window sets a run trains and is scored on: rows cut by training_windows, inputs cut to the
+    channels it reads (params['channels']: 'all', or channel and group names of the dataset)."""
+    sets, train_rows = training_windows(
+        {split: np.load(path) for split, path in windows.items()}, params.get("train_sequences")
+    )
+    names = [str(c) for c in sets["train"]["channels"]]
+    groups = dict(meta.channel_groups)
+    chosen = select_channels([(n, groups.get(n, "")) for n in names], params["channels"], "config: channels")
+    if chosen != names:
+        columns = [names.index(c) for c in chosen]
+        sets = {split: {**d, "X": d["X"][:, :, columns], "channels": np.array(chosen)} for split, d in sets.items()}
+    return sets, train_rows
 
 
 def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object: int, seed: int) -> np.ndarray:
@@ -202,9 +217,7 @@ def train_haptic(
             f"config: learning.strategies: {strategy}", f"is a {model} run, its settings are for {params['model']}"
         )
     device = configure_torch(seeds[0], params["threads"])
-    sets, train_rows = training_windows(
-        {split: np.load(path) for split, path in windows.items()}, params.get("train_sequences")
-    )
+    sets, train_rows = training_sets(windows, params, meta)
     train = sets["train"]
     masks = [
         validation_sequences(train["recording"], train["object"], params["val_sequences_per_object"], seed)

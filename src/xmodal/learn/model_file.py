@@ -64,10 +64,9 @@ class HapticModelInfo:
     def check_inputs(self, meta: DatasetMetadata, scalers: dict, scalers_path: Path | str, where: Path | str) -> None:
         """Refuse a dataset or scalers other than the model was trained for, naming every difference."""
         problems = []
-        if set(self.channels) != set(meta.channel_names):  # ingestion puts channels in the model's order
-            missing = sorted(set(self.channels) - set(meta.channel_names))
-            extra = sorted(set(meta.channel_names) - set(self.channels))
-            problems.append(f"the dataset's channels differ from the model's (missing {missing}, extra {extra})")
+        missing = [c for c in self.channels if c not in meta.channel_names]  # the model reads its own, by name
+        if missing:
+            problems.append(f"the dataset lacks channel(s) {missing} that the model reads")
         if float(meta.rate_hz) != self.rate_hz:
             problems.append(f"the dataset is at {meta.rate_hz} Hz, the model reads windows at {self.rate_hz} Hz")
         if dict(meta.shape_classes) != self.shape_classes:
@@ -76,8 +75,8 @@ class HapticModelInfo:
             problems.append(
                 f"box inner size {list(meta.box_inner_mm)} mm differs from the model's {list(self.box_inner_mm)} mm"
             )
-        if sorted(scalers.get("channels", {})) != sorted(self.channels):
-            problems.append(f"the scalers {scalers_path} cover other channels than the model reads")
+        if not set(self.channels) <= set(scalers.get("channels", {})):
+            problems.append(f"the scalers {scalers_path} do not cover every channel the model reads")
         elif file_digest([scalers_path]) != self.scalers_digest:
             problems.append(
                 f"the scalers {scalers_path} are not the ones the model was trained with "

@@ -16,7 +16,7 @@ from sklearn.ensemble import ExtraTreesClassifier, ExtraTreesRegressor
 
 from xmodal.core import targets as tg
 from xmodal.datasets.informativeness import summary_features
-from xmodal.learn.haptic import prediction_table, training_windows, validation_sequences
+from xmodal.learn.haptic import prediction_table, training_sets, validation_sequences
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -26,8 +26,8 @@ log = logging.getLogger("xmodal.trees")
 def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[int], outs: list[dict]) -> list[dict]:
     """One ExtraTrees reference per seed (random_state = seed, its own validation split held out).
 
-    params: n_estimators, val_sequences_per_object, train_sequences (None: all)."""
-    sets, _ = training_windows({split: np.load(path) for split, path in windows.items()}, params.get("train_sequences"))
+    params: n_estimators, val_sequences_per_object, train_sequences (None: all), channels."""
+    sets, _ = training_sets(windows, params, meta)
     features = {split: summary_features(d["X"]) for split, d in sets.items()}
     train = sets["train"]
     values = np.sort(meta.shape_values)

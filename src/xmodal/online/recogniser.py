@@ -15,13 +15,12 @@ dropped no prediction is emitted, so no output is ever computed from invented da
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from xmodal.core import targets as tg
-from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.core.errors import InputError
 from xmodal.ingest.scaling import load_scalers, normalise
 from xmodal.ingest.signals import MAX_GAP_PERIODS
@@ -74,7 +73,14 @@ class Recognizer:
     arrived, it returns a Prediction (raw, low-pass and tracked outputs), otherwise None."""
 
     def __init__(
-        self, model, scalers: dict, meta: DatasetMetadata, window: int, rate_hz: float = 50.0, output_hz: float = 10.0
+        self,
+        model,
+        scalers: dict,
+        meta: DatasetMetadata,
+        window: int,
+        rate_hz: float = 50.0,
+        output_hz: float = 10.0,
+        channels: Sequence[str] | None = None,
     ):
         state = {k: v.detach().cpu().double().numpy() for k, v in model.state_dict().items()}
         self.mean, self.std = state["input_mean"], state["input_std"]
@@ -85,6 +91,7 @@ class Recognizer:
         self.shape_values = state.get("shape_values")  # the class-loss head: one logit per shape class
         self.hidden = self.w_hh.shape[1]
         self.scalers, self.inner = scalers, meta.box_inner_mm
+        self.channels = list(scalers["channels"]) if channels is None else list(channels)  # the model's inputs
         self.label_values = meta.label_values
         self.window, self.rate_hz = window, rate_hz
         self.every = round(rate_hz / output_hz)
@@ -98,7 +105,7 @@ class Recognizer:
     def from_files(cls, model_path, scalers_path, meta: DatasetMetadata) -> Recognizer:
         """A recogniser for the model's own window, after checking the dataset and scalers fit the model."""
         model, scalers, info = checked_model(model_path, scalers_path, meta)
-        return cls(model, scalers, meta, info.window_length, float(meta.rate_hz))
+        return cls(model, scalers, meta, info.window_length, float(meta.rate_hz), channels=info.channels)
 
     def _restart(self):
         self.count = 0  # samples accepted since the last (re)start
@@ -107,11 +114,11 @@ class Recognizer:
 
     def _vector(self, sample) -> np.ndarray | None:
         if isinstance(sample, Mapping):
-            if any(name not in sample for name in CHANNEL_NAMES):
+            if any(name not in sample for name in self.channels):
                 return None
-            sample = [sample[name] for name in CHANNEL_NAMES]
+            sample = [sample[name] for name in self.channels]
         values = np.asarray(sample, float)
-        if values.shape != (len(CHANNEL_NAMES),) or not np.isfinite(values).all():
+        if values.shape != (len(self.channels),) or not np.isfinite(values).all():
             return None
         return values
 
@@ -123,7 +130,7 @@ class Recognizer:
         if self.last_time is not None and time_s - self.last_time > MAX_GAP_PERIODS / self.rate_hz:
             self._restart()
         self.last_time = time_s
-        x = (normalise(values[None], self.scalers)[0] - self.mean) / self.std
+        x = (normalise(values[None], self.scalers, self.channels)[0] - self.mean) / self.std
         z = _sigmoid(self.w2 @ np.maximum(self.w1 @ x + self.b1, 0) + self.b2)
         n = self.count
         if (n + self.window) % self.every == 0:  # a window opens at this sample
@@ -168,7 +175,7 @@ def replay(recognizer: Recognizer, signals, realtime: bool = False) -> list[dict
 
     rows, start = [], time.perf_counter()
     times = signals["time_s"].to_numpy()
-    values = signals[CHANNEL_NAMES].to_numpy()
+    values = signals[recognizer.channels].to_numpy()
     for t, sample in zip(times, values):
         if realtime:
             time.sleep(max(0.0, (t - times[0]) - (time.perf_counter() - start)))

@@ -17,9 +17,9 @@ properties:
       type: object
       required: [name, unit, group]
       properties:
-        name: {type: string, minLength: 1}
+        name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
         unit: {type: string}
-        group: {type: string}
+        group: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
   shape_classes:
     type: object
     minProperties: 1
@@ -39,8 +39,8 @@ properties:
     required: [inner_mm]
     properties:
       inner_mm: {type: array, minItems: 3, maxItems: 3, items: {$ref: "#/$defs/positive"}}
-  camera:
-    type: object
+  camera:                        # null: no camera (labels from tables, no snapshots)
+    type: [object, "null"]
     required: [width_px, height_px, fovy_deg, height_mm]
     properties:
       model: {const: pinhole}

@@ -4,6 +4,7 @@
 <root>/sequences/<split>/<object>/<recording>/signals.parquet   time_s + the 30 channels
 <root>/sequences/<split>/<object>/<recording>/frames.csv        frame file, time_s
 <root>/sequences/<split>/<object>/<recording>/frames/*.png      top-down RGB frames (labelling only)
+<root>/sequences/<split>/<object>/<recording>/labels.csv        instead of frames: time_s, x_mm, y_mm, theta_deg
 <root>/sequences/<split>/<object>/<recording>/truth.parquet     optional: simulator truth
 <root>/snapshots/<split>/<object>/<recording>.png               still images of the open box
 <root>/snapshots/<split>/<object>/truth.csv                     optional: simulator truth
@@ -26,6 +27,9 @@ from xmodal.core.channels import CHANNELS
 from xmodal.core.errors import InputError
 
 FORMAT_VERSION = 1
+FRAME_INDEX = "frames.csv"  # a recording is labelled from its camera frames ...
+LABEL_TABLE = "labels.csv"  # ... or from a table of the object's pose (no camera)
+LABEL_TABLE_COLUMNS = ("time_s", "x_mm", "y_mm", "theta_deg")
 SPLITS = ("train", "test", "untrained")
 
 
@@ -73,16 +77,22 @@ def read_image(path: Path | str) -> np.ndarray:
     return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
 
 
-def write_sequence(directory: Path, signals: pd.DataFrame, frames: list, truth: pd.DataFrame | None) -> None:
+def write_sequence(
+    directory: Path, signals: pd.DataFrame, frames: list, truth: pd.DataFrame | None, labels: pd.DataFrame | None = None
+) -> None:
+    """One recording folder: signals, and either camera frames or a label table (LABEL_TABLE_COLUMNS)."""
     directory.mkdir(parents=True)
     signals.to_parquet(directory / "signals.parquet", index=False)
+    if labels is not None:
+        labels[list(LABEL_TABLE_COLUMNS)].to_csv(directory / LABEL_TABLE, index=False)
+        return
     (directory / "frames").mkdir()
     rows = []
     for k, (time_s, image) in enumerate(frames):
         name = f"frames/{k:04d}.png"
         write_image(directory / name, image)
         rows.append({"file": name, "time_s": time_s})
-    pd.DataFrame(rows).to_csv(directory / "frames.csv", index=False)
+    pd.DataFrame(rows).to_csv(directory / FRAME_INDEX, index=False)
     if truth is not None:
         truth.to_parquet(directory / "truth.parquet", index=False)
 
@@ -95,16 +105,17 @@ def dataset_metadata(
     objects: list[dict],
     shape_classes: dict,
     box_inner_mm: list,
-    camera: dict,
+    camera: dict | None,
+    channels: list[dict] = CHANNELS,
 ) -> dict:
-    """dataset.yaml of any source: the twin, an importer, a lab's own converter."""
+    """dataset.yaml of any source: the twin (all 30 channels), an importer, a lab's own converter."""
     return {
         "format_version": FORMAT_VERSION,
         "name": name,
         "source": source,
         "rate_hz": rate_hz,
         "frame_rate_hz": frame_rate_hz,
-        "channels": CHANNELS,
+        "channels": channels,
         "shape_classes": shape_classes,
         "objects": objects,
         "box": {"inner_mm": list(box_inner_mm)},

@@ -8,6 +8,7 @@ by id, and the shape classes.
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterable
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -16,6 +17,7 @@ import jsonschema
 import numpy as np
 import yaml
 
+from xmodal.core.channels import KNOWN, TIME_COLUMN
 from xmodal.core.errors import InputError, check_finite
 from xmodal.core.targets import shape_names
 from xmodal.core.yamlfile import read_yaml
@@ -100,12 +102,17 @@ class DatasetMetadata:
     channels: tuple[Channel, ...]
     objects: tuple[DatasetObject, ...]
     shape_classes: dict[str, float]
-    camera: Camera
+    camera: Camera | None  # None: the dataset has no camera (labels from tables, no snapshots)
     box_inner_mm: tuple[float, float, float]
 
     @property
     def channel_names(self) -> list[str]:
         return [c.name for c in self.channels]
+
+    @property
+    def channel_groups(self) -> list[tuple[str, str]]:
+        """(name, group) of each channel, for core.channels.select_channels."""
+        return [(c.name, c.group) for c in self.channels]
 
     @property
     def object_ids(self) -> list[str]:
@@ -137,6 +144,27 @@ class DatasetMetadata:
         return shape_names(self.shape_classes)
 
 
+ALL_CHANNELS = "all"
+
+
+def select_channels(channels: Iterable[tuple[str, str]], wanted: str | list[str], where: str) -> list[str]:
+    """The channels a model reads, in the dataset's order: `wanted` is 'all' or a list of channel and
+    group names. `channels` holds the dataset's (name, group) pairs; a name it lacks fails, naming `where`."""
+    channels = list(channels)
+    if wanted == ALL_CHANNELS:
+        return [name for name, _ in channels]
+    names = {name for name, _ in channels}
+    groups = {group for _, group in channels}
+    unknown = [w for w in wanted if w not in names and w not in groups]
+    if unknown:
+        raise InputError(
+            where,
+            f"{unknown} are neither channels nor channel groups of the dataset "
+            f"(groups {sorted(groups)}; channels {[name for name, _ in channels]})",
+        )
+    return [name for name, group in channels if name in wanted or group in wanted]
+
+
 @functools.cache
 def _validator() -> jsonschema.Draft202012Validator:
     schema = yaml.safe_load(resources.files(__package__).joinpath("dataset.schema.yaml").read_text())
@@ -157,7 +185,23 @@ def _check(path: Path, meta: object) -> dict:
         where = ".".join(str(p) for p in error.absolute_path) or "dataset.yaml"
         raise InputError(path, f"{where}: {error.message}")
     check_finite(meta, path)
+    check_channels(path, meta["channels"])
     return meta
+
+
+def check_channels(path: Path, channels: list[dict]) -> None:
+    """Any subset of the 30 known channels, with their units and groups, plus channels of the dataset's own;
+    each name once (they become the columns of signals.parquet)."""
+    seen = set()
+    for channel in channels:
+        name = channel["name"]
+        if name in seen or name == TIME_COLUMN:
+            raise InputError(path, f"channels: {name!r} is listed twice or is the time column")
+        seen.add(name)
+        known = KNOWN.get(name)
+        for key in ("unit", "group"):
+            if known is not None and channel[key] != known[key]:
+                raise InputError(path, f"channel '{name}' has {key} {channel[key]!r}, expected {known[key]!r}")
 
 
 def read_metadata(path: Path | str) -> DatasetMetadata:
@@ -182,6 +226,6 @@ def parse_metadata(raw: object, path: Path | str = "dataset.yaml") -> DatasetMet
             for o in meta["objects"] or []
         ),
         shape_classes=dict(meta["shape_classes"]),
-        camera=Camera(*(cam[f] for f in CAMERA_FIELDS)),
+        camera=None if cam is None else Camera(*(cam[f] for f in CAMERA_FIELDS)),
         box_inner_mm=tuple(meta["box"]["inner_mm"]),
     )
