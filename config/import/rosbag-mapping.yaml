@@ -21,6 +21,8 @@ box: {inner_mm: [87.4, 107.4, 57.4]}
 # Signal topics. For each: the message type the bag must carry (ROS 1 spelling pkg/Type is accepted),
 # and what feeds which channel:
 #   fields:     channel: field.path            or  channel: {field: field.path, scale: s, offset: o}
+#               a path part may pick one element: data[3], position[elbow_joint] (JointState, by name),
+#               transforms[world>tool0] (TFMessage, by parent > child frame)
 #               value = raw * scale + offset (scale defaults to 1, offset to 0)
 #   quaternion: {field: path to a geometry_msgs Quaternion, channels: [yaw, pitch, roll]}
 #               converted to intrinsic ZYX angles in degrees, unwrapped so they stay continuous;
@@ -28,7 +30,7 @@ box: {inner_mm: [87.4, 107.4, 57.4]}
 #               so its median lies within ±180° of it (default 0, 0, 0)
 #   array:      {field: data, channels: [...], scale: s, offset: o}   element i feeds channel i
 #   stamp:      auto (default: header.stamp when the message has a header, else the bag's receive
-#               time), header, or receive
+#               time), header, receive, or {field: path}: a time field of the message (Time or seconds)
 topics:
   /ft_sensor/wrench:                      # hand load already tared
     type: geometry_msgs/msg/WrenchStamped

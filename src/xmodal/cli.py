@@ -75,6 +75,14 @@ def import_logs(args: argparse.Namespace) -> None:
     print(f"{summary['sequences']} sequences and {summary['snapshots']} snapshots -> {summary['out']}")
 
 
+def inspect(args: argparse.Namespace) -> None:
+    from xmodal.importers.inspect import inspect_log
+
+    for path in args.logs:
+        print(f"{path}:")
+        print(inspect_log(path).to_markdown(index=False, floatfmt=".3f"))
+
+
 def add_import_parser(sub, name: str, logs: str) -> None:
     p = sub.add_parser(name, help=f"convert {logs} into the raw format (docs/import.md)")
     p.add_argument("--mapping", required=True, help="mapping YAML: rates, camera, box and what feeds each channel")
@@ -107,6 +115,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--out", required=True, help="predictions, .csv or .parquet")
     p.set_defaults(run=online)
+    p = sub.add_parser("inspect", help="list a bag's topics (or a CSV log's columns): types, counts, rates, spans")
+    p.add_argument("logs", nargs="+", help="ROS 1 .bag files, ROS 2 bag folders or files, .csv logs")
+    p.set_defaults(run=inspect)
     add_import_parser(sub, "import-rosbag", "ROS 1 / ROS 2 bags")
     add_import_parser(sub, "import-csv", "CSV logs")
     args = parser.parse_args(argv)

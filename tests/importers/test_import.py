@@ -22,7 +22,7 @@ import pytest
 import yaml
 from rosbags.rosbag1 import Writer as Ros1Writer
 from rosbags.rosbag2 import Writer as Ros2Writer
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from scipy.spatial.transform import Rotation
 
 from helpers.workflow import REPO, copy_workflow, snakemake, tree_digest
@@ -106,6 +106,10 @@ class Messages:
     def __init__(self, ros1: bool):
         self.ros1 = ros1
         self.store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+        if "tf2_msgs/msg/TFMessage" not in self.store.types:  # rosbags' ROS 1 store leaves tf2 out
+            self.store.register(
+                get_types_from_msg("geometry_msgs/TransformStamped[] transforms", "tf2_msgs/msg/TFMessage")
+            )
         self.types = self.store.types
 
     def header(self, stamp_ns: int):
@@ -394,6 +398,39 @@ def test_csv_import_runs_through_the_data_stages(tmp_path):
     assert np.abs(labels["x_mm"] - truth[:, 0]).max() < 1.0
 
 
+def test_a_csv_log_without_header_and_with_a_fixed_pose_imports(tmp_path):
+    """column_names name the columns of a log without a header row; no camera: a pose per recording."""
+    from xmodal.importers import import_csv
+
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    write_csv_recording(logs / "run.csv", load_objects(OBJECTS_FILE).get("prism_wood"), 0)
+    header = list(pd.read_csv(logs / "run.csv").columns)
+    pd.read_csv(logs / "run.csv").to_csv(logs / "run.csv", index=False, header=False)
+    mapping = yaml.safe_load(CSV_MAPPING.read_text())
+    mapping.pop("camera")
+    mapping["column_names"] = header
+    (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
+    entry = {
+        "split": "train",
+        "object": "prism_wood",
+        "path": "logs/run.csv",
+        "pose": {"x_mm": 1, "y_mm": 2, "theta_deg": 3},
+    }
+    recordings = tmp_path / "recordings.yaml"
+    recordings.write_text(yaml.safe_dump({"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": [entry]}))
+    import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw")
+    rec = sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000"
+    signals = pd.read_parquet(rec / "signals.parquet")
+    assert np.allclose(signals["ft_fx"], expected("ft_fx", signals["time_s"]), rtol=1e-6, atol=1e-5)
+    labels = pd.read_csv(rec / "labels.csv")
+    assert list(labels["time_s"]) == [0.0, signals["time_s"].iloc[-1]] and (labels["theta_deg"] == 3).all()
+    mapping["column_names"] = header[:-1]
+    (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
+    with pytest.raises(InputError, match=f"has {len(header)} columns, the mapping's column_names lists"):
+        import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw2")
+
+
 # --- bad bags and bad mappings ----------------------------------------------------------------
 
 
@@ -412,6 +449,20 @@ def wrong_type(topics: dict, ros1: bool) -> None:
     topics["/ft_sensor/wrench"] = topics["/ee_pose"]
 
 
+def tilt_towards_gimbal_lock(topics: dict, ros1: bool) -> None:
+    """The hand pitched by 85 deg from the 50th pose on: yaw and roll are ill-posed there."""
+    q = Rotation.from_euler("ZYX", [10.0, 85.0, 170.0], degrees=True).as_quat()
+    for _, msg in topics["/ee_pose"][1][50:]:
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = (float(v) for v in q)
+
+
+def camera_on_another_clock(topics: dict, ros1: bool) -> None:
+    """The camera driver stamps with a clock a day off the signals' (its bag receive times are right)."""
+    for _, msg in topics["/camera/top/image_raw"][1]:
+        msg.header.stamp.sec += 86_400
+
+
 BAD_BAGS = {  # case -> (how to spoil the recording, words the error must contain)
     "missing_topic": (lambda topics, ros1: topics.pop("/tactile/forces"), ["'/tactile/forces'", "not in the bag"]),
     "wrong_type": (wrong_type, ["'/ft_sensor/wrench'", "PoseStamped", "expects geometry_msgs/msg/WrenchStamped"]),
@@ -422,6 +473,8 @@ BAD_BAGS = {  # case -> (how to spoil the recording, words the error must contai
         ["'/ft_sensor/wrench'", "out of order"],
     ),
     "bad_encoding": (bad_encoding, ["'/camera/top/image_raw'", "16UC1"]),
+    "gimbal_lock": (tilt_towards_gimbal_lock, ["'/ee_pose'", "pitch reaches 85.0 deg at sample", "gimbal lock"]),
+    "camera_clock": (camera_on_another_clock, ["'/camera/top/image_raw'", "different clocks", "stamp: receive"]),
     "camera_stops_early": (
         lambda topics, ros1: drop_second_half(topics["/camera/top/image_raw"][1]),
         ["'/camera/top/image_raw'", "the camera stops"],
@@ -587,6 +640,182 @@ def test_a_camera_free_rig_needs_labels_for_every_recording(tmp_path, capsys):
     recordings.write_text(yaml.safe_dump(spec, sort_keys=False))
     with pytest.raises(InputError, match=r"sequences\[1\].pose: every value must be a finite number"):
         load_recordings(recordings)
+
+
+def joints_and_tf(ros1: bool) -> dict:
+    """A recording plus /joint_states (3 named joints; elbow = 2 t) and /tf, whose every other message
+    also holds base > tool0 (x = t): what robot drivers and tf publishers write."""
+    m = Messages(ros1)
+    types = m.types
+    topics = m.recording(load_objects(OBJECTS_FILE).get("prism_wood"))
+    joints, tf = [], []
+    for k, t in enumerate(sample_times("/ft_sensor/wrench", SECONDS)):
+        position = np.array([0.1, 2 * t, 3.0])
+        empty = np.array([], dtype=np.float64)
+        joints.append(
+            (
+                ns(t),
+                types["sensor_msgs/msg/JointState"](
+                    header=m.header(ns(t)),
+                    name=["shoulder", "elbow", "wrist"],
+                    position=position,
+                    velocity=empty,
+                    effort=empty,
+                ),
+            )
+        )
+        pairs = [("world", "base", 0.0)] + ([("base", "tool0", t)] if k % 2 else [])
+        transforms = [
+            types["geometry_msgs/msg/TransformStamped"](
+                header=m.header(ns(t)).__class__(**{**vars(m.header(ns(t))), "frame_id": parent}),
+                child_frame_id=child,
+                transform=types["geometry_msgs/msg/Transform"](
+                    translation=types["geometry_msgs/msg/Vector3"](x=x, y=0.0, z=0.0),
+                    rotation=types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+                ),
+            )
+            for parent, child, x in pairs
+        ]
+        tf.append((ns(t), types["tf2_msgs/msg/TFMessage"](transforms=transforms)))
+    topics["/joint_states"] = ("sensor_msgs/msg/JointState", joints)
+    topics["/tf"] = ("tf2_msgs/msg/TFMessage", tf)
+    return topics
+
+
+def with_joints_and_tf(fields: dict):
+    def edit(mapping):
+        mapping["own_channels"] = {name: {"unit": "rad", "group": "arm"} for name in fields}
+        mapping["topics"]["/joint_states"] = {
+            "type": "sensor_msgs/msg/JointState",
+            "fields": {k: v for k, v in fields.items() if v.startswith("position")},
+        }
+        mapping["topics"]["/tf"] = {
+            "type": "tf2_msgs/msg/TFMessage",
+            "fields": {k: v for k, v in fields.items() if v.startswith("transforms")},
+        }
+
+    return edit
+
+
+ELEMENTS = {
+    "elbow": "position[elbow]",
+    "shoulder": "position[0]",
+    "tool_x": "transforms[base>tool0].transform.translation.x",
+}
+
+
+@pytest.mark.parametrize("ros1", [False, True], ids=["ros2", "ros1"])
+def test_elements_are_selected_by_index_joint_name_and_frame_pair(tmp_path, ros1):
+    from xmodal.importers import import_rosbag
+
+    bag = write_bag(tmp_path / ("rec.bag" if ros1 else "rec"), joints_and_tf(ros1), ros1)
+    import_rosbag(
+        edited_mapping(tmp_path, with_joints_and_tf(ELEMENTS)), one_recording(tmp_path, bag), tmp_path / "raw"
+    )
+    signals = pd.read_parquet(
+        sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000" / "signals.parquet"
+    )
+    t = SPAN_START + signals["time_s"]
+    assert np.allclose(signals["elbow"], 2 * t, atol=1e-6) and np.allclose(signals["shoulder"], 0.1)
+    assert np.allclose(signals["tool_x"], t, atol=1e-6)  # from the /tf messages that hold base > tool0
+
+
+@pytest.mark.parametrize(
+    "path, words",
+    [
+        ("position[knee]", ["'/joint_states'", "'knee' is not in the message's name list"]),
+        ("position[7]", ["'/joint_states'", "position[7]: the field holds 3 elements"]),
+        ("transforms[world>tool0].transform.translation.x", ["'/tf'", "no transform world > tool0 in any"]),
+    ],
+    ids=["unknown_joint", "index_out_of_range", "absent_frame_pair"],
+)
+def test_a_selection_that_finds_nothing_names_the_topic(tmp_path, path, words):
+    bag = write_bag(tmp_path / "rec", joints_and_tf(False), False)
+    fields = {**ELEMENTS, ("tool_x" if path.startswith("transforms") else "elbow"): path}
+    expect_import_error(tmp_path, bag, words, edited_mapping(tmp_path, with_joints_and_tf(fields)))
+
+
+@pytest.mark.parametrize("ros1", [False, True], ids=["ros2", "ros1"])
+def test_inspect_lists_a_bags_topics_with_types_counts_and_rates(tmp_path, capsys, ros1):
+    from xmodal.cli import main
+
+    topics = Messages(ros1).recording(load_objects(OBJECTS_FILE).get("prism_wood"))
+    bag = write_bag(tmp_path / ("rec.bag" if ros1 else "rec"), topics, ros1)
+    assert main(["inspect", str(bag)]) == 0
+    from xmodal.importers.inspect import inspect_log
+
+    table = inspect_log(bag).set_index("topic")
+    assert set(table.index) == set(TIMING)
+    for topic, (rate, _) in TIMING.items():
+        assert table.loc[topic, "rate_hz"] == pytest.approx(rate, rel=1e-3)
+        assert table.loc[topic, "messages"] == len(sample_times(topic, SECONDS))
+    assert table.loc["/ee_pose", "type"] == "geometry_msgs/msg/PoseStamped"
+    assert "/tactile/forces" in capsys.readouterr().out
+
+
+def test_inspect_lists_a_csv_logs_columns_and_finds_the_time(tmp_path):
+    from xmodal.importers.inspect import inspect_log
+
+    write_csv_recording(tmp_path / "log.csv", load_objects(OBJECTS_FILE).get("prism_wood"), 0)
+    table = inspect_log(tmp_path / "log.csv").set_index("column")
+    assert table.loc["t", "rate_per_unit"] == pytest.approx(100, rel=1e-6)  # the 100 Hz time column
+    assert table.loc["t", "values"] == 301 and table.loc["t", "type"] == "float64"
+
+
+def test_the_import_warns_about_upsampling_constant_channels_and_a_log_in_two_splits(tmp_path, caplog):
+    import logging
+
+    from xmodal.importers import import_rosbag
+
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"))
+    for _, msg in topics["/mic/rms"][1]:
+        msg.data[:] = 0.25  # a microphone that records nothing
+    bag = write_bag(tmp_path / "rec", topics, False)
+    recordings = one_recording(tmp_path, bag)
+    spec = yaml.safe_load(recordings.read_text())
+    spec["sequences"].append({**spec["sequences"][0], "split": "test"})
+    recordings.write_text(yaml.safe_dump(spec))
+    with caplog.at_level(logging.WARNING, logger="xmodal.importers"):
+        import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
+    text = caplog.text
+    assert "topic '/tactile/forces' runs at 40.0 Hz and is interpolated up to 50 Hz" in text
+    assert "channel mic_1 is constant (0.25)" in text and "is used in the train and the test split" in text
+
+
+def test_a_message_field_can_be_the_time_source(tmp_path):
+    """/tf has no header: its transforms' own stamps (the first one's) give its time."""
+    from xmodal.importers import import_rosbag
+
+    def tf_stamped_by_field(mapping):
+        with_joints_and_tf(ELEMENTS)(mapping)
+        mapping["topics"]["/tf"]["stamp"] = {"field": "transforms[0].header.stamp"}
+
+    topics = joints_and_tf(False)
+    topics["/tf"] = ("tf2_msgs/msg/TFMessage", [(r + 7_000_000, m) for r, m in topics["/tf"][1]])  # received late
+    bag = write_bag(tmp_path / "rec", topics, False)
+    import_rosbag(edited_mapping(tmp_path, tf_stamped_by_field), one_recording(tmp_path, bag), tmp_path / "raw")
+    rec = sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000"
+    signals = pd.read_parquet(rec / "signals.parquet")
+    assert np.allclose(signals["tool_x"], SPAN_START + signals["time_s"], atol=1e-6)  # not 7 ms late
+
+
+@pytest.mark.parametrize("storage", ["mcap"])
+def test_an_mcap_bag_imports(tmp_path, storage):
+    from rosbags.rosbag2 import StoragePlugin
+
+    from xmodal.importers import import_rosbag
+
+    messages = Messages(False)
+    topics = messages.recording(load_objects(OBJECTS_FILE).get("prism_wood"))
+    path = tmp_path / "rec"
+    with Ros2Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        for topic, (msgtype, items) in topics.items():
+            connection = writer.add_connection(topic, msgtype, typestore=messages.store)
+            for receive_ns, msg in items:
+                writer.write(connection, receive_ns, messages.store.serialize_cdr(msg, msgtype))
+    assert list(path.glob("*.mcap"))
+    import_rosbag(ROS_MAPPING, one_recording(tmp_path, path), tmp_path / "raw")
+    check_recording(sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000", 0, "prism_wood")
 
 
 def test_duplicate_yaml_keys_fail(tmp_path):

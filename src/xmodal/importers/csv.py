@@ -40,6 +40,7 @@ class CsvMapping:
     time_column: str
     time_scale: float  # to seconds: 1e-9 for nanoseconds
     feeds: tuple[Feed, ...]
+    column_names: tuple[str, ...] | None = None  # the logs have no header row; these name their columns
 
     @property
     def channels(self) -> tuple[str, ...]:
@@ -69,21 +70,38 @@ def parse_quaternion(path: Path, block: object) -> Feed:
 def load_csv_mapping(path: Path | str) -> CsvMapping:
     path = Path(path).resolve()
     raw = check_keys(
-        path, load_yaml(path), "the mapping", RIG_REQUIRED + ("time", "columns"), RIG_OPTIONAL + ("quaternion",)
+        path,
+        load_yaml(path),
+        "the mapping",
+        RIG_REQUIRED + ("time", "columns"),
+        RIG_OPTIONAL + ("quaternion", "column_names"),
     )
     feeds = parse_scalar_feeds(path, raw["columns"], "columns", "column")
     if "quaternion" in raw:
         feeds.append(parse_quaternion(path, raw["quaternion"]))
     fed = [(c, "quaternion" if f.kind == "quaternion" else f"columns.{c}") for f in feeds for c in f.channels]
     column, scale = parse_time(path, raw["time"])
-    return CsvMapping(path, parse_rig(path, raw, fed), column, scale, tuple(feeds))
+    names = raw.get("column_names")
+    if names is not None and (
+        not isinstance(names, list) or not all(isinstance(n, str) and n for n in names) or len(set(names)) < len(names)
+    ):
+        raise InputError(path, f"column_names must list distinct column names, got {names!r}")
+    return CsvMapping(
+        path, parse_rig(path, raw, fed), column, scale, tuple(feeds), None if names is None else tuple(names)
+    )
 
 
-def read_table(path: Path) -> pd.DataFrame:
+def read_table(path: Path, names: tuple[str, ...] | None = None) -> pd.DataFrame:
+    """A CSV file with a header row, or, given `names`, one without: then every row must hold that many fields."""
     try:
-        return pd.read_csv(path)
+        if names is None:
+            return pd.read_csv(path)
+        table = pd.read_csv(path, header=None)
     except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
         raise InputError(path, f"not a readable CSV file ({err})") from err
+    if table.shape[1] != len(names):
+        raise InputError(path, f"has {table.shape[1]} columns, the mapping's column_names lists {len(names)}")
+    return table.set_axis(list(names), axis=1)
 
 
 def numeric_column(table: pd.DataFrame, name: str, path: Path, purpose: str) -> np.ndarray:
@@ -96,7 +114,7 @@ def numeric_column(table: pd.DataFrame, name: str, path: Path, purpose: str) -> 
 
 def csv_series(path: Path, mapping: CsvMapping) -> tuple[Series, float]:
     """All channels of one CSV file, times in seconds from its first row (returned as the clock origin)."""
-    table = read_table(path)
+    table = read_table(path, mapping.column_names)
     raw_times = numeric_column(table, mapping.time_column, path, "time") * mapping.time_scale
     if len(raw_times) == 0:
         raise InputError(path, "the file has no rows")

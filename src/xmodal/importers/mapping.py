@@ -18,6 +18,7 @@ from xmodal.core.yamlfile import LimitedLoader, read_yaml
 CAMERA_KEYS = ("model", "width_px", "height_px", "fovy_deg", "height_mm")
 NAME = r"[A-Za-z][A-Za-z0-9_]*"  # a channel or group name (a column of signals.parquet)
 DEFAULT_MAX_GAP_S = 0.1  # a sensor silent for longer than this would be interpolated across: refuse it
+GIMBAL_LOCK_DEG = 80.0  # |pitch| beyond this: the ZYX angles of a quaternion are refused
 
 
 # --- YAML and key checks ---------------------------------------------------------------------
@@ -254,6 +255,15 @@ def quaternion_to_ypr(quat_xyzw: np.ndarray, centre_deg=(0.0, 0.0, 0.0)) -> np.n
     norms = np.linalg.norm(quat_xyzw, axis=1)
     if not (norms > 1e-9).all():
         raise ValueError(f"zero quaternion at sample {int(np.argmin(norms))}")
-    ypr = np.unwrap(Rotation.from_quat(quat_xyzw).as_euler("ZYX", degrees=True), period=360.0, axis=0)
+    ypr = Rotation.from_quat(quat_xyzw).as_euler("ZYX", degrees=True)
+    near_lock = np.abs(ypr[:, 1]) > GIMBAL_LOCK_DEG
+    if near_lock.any():  # yaw and roll are ill-posed there: they jump and unwrap to thousands of degrees
+        i = int(np.argmax(near_lock))
+        raise ValueError(
+            f"pitch reaches {ypr[i, 1]:.1f} deg at sample {i}, within {90 - GIMBAL_LOCK_DEG:g} deg of +-90 deg, where "
+            "yaw and roll are ill-posed (gimbal lock); log the pose in a frame where the hand's pitch stays away "
+            "from +-90 deg (docs/import.md)"
+        )
+    ypr = np.unwrap(ypr, period=360.0, axis=0)
     turns = np.round((np.median(ypr, axis=0) - np.asarray(centre_deg, dtype=float)) / 360.0)
     return ypr - 360.0 * turns

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import glob
+import logging
 import math
 import os
 from dataclasses import dataclass
@@ -20,6 +21,7 @@ from xmodal.raw.format import (
 )
 from xmodal.raw.objects import ObjectSet, load_objects
 
+log = logging.getLogger("xmodal.importers")
 SNAPSHOT_SPLITS = ("train", "test")  # untrained objects have sequences only (docs/raw-format.md)
 
 
@@ -103,7 +105,7 @@ def check_object(
 def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames: bool) -> tuple[SequenceEntry, ...]:
     if not isinstance(entries, list) or not entries:
         raise InputError(path, "'sequences' must be a non-empty list")
-    base, out, names, counts = path.parent, [], {}, {}
+    base, out, names, counts, used = path.parent, [], {}, {}, {}
     for i, entry in enumerate(entries):
         context = f"sequences[{i}]"
         optional = ("name", "labels", "pose") + (("frames",) if csv_frames else ())
@@ -130,6 +132,8 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
                 path, f"{context}: recording name {name!r} is also used by {names[(split, name)]} in the {split} split"
             )
         names[(split, name)] = context
+        if used.setdefault(source, split) != split:  # the same log in two splits: training meets its test
+            log.warning("%s: %s is used in the %s and the %s split", path, source, used[source], split)
         out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere))
     return tuple(out)
 

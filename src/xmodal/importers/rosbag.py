@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import functools
+import re
 import struct
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -79,9 +80,16 @@ def full_msgtype(name: object) -> object:
 
 
 def parse_stamp(path: Path, block: dict, context: str) -> str:
+    """auto, header, receive, or {field: path}: a time field of the message (a Time, or seconds),
+    kept as 'field:<path>'."""
     stamp = block.get("stamp", "auto")
+    if isinstance(stamp, dict):
+        spec = check_keys(path, stamp, f"{context}.stamp", ("field",))
+        if not isinstance(spec["field"], str) or not spec["field"]:
+            raise InputError(path, f"{context}.stamp.field must be a field path, got {spec['field']!r}")
+        return f"field:{spec['field']}"
     if stamp not in STAMPS:
-        raise InputError(path, f"{context}.stamp must be one of {list(STAMPS)}, got {stamp!r}")
+        raise InputError(path, f"{context}.stamp must be one of {list(STAMPS)} or {{field: path}}, got {stamp!r}")
     return stamp
 
 
@@ -147,10 +155,11 @@ def load_rosbag_mapping(path: Path | str) -> RosMapping:
 
 
 @contextmanager
-def open_bag(path: Path, mapping: RosMapping) -> Iterator[AnyReader]:
-    """An open AnyReader; a file that is not a bag, or one damaged inside, is an InputError naming it."""
+def open_bag(path: Path, typestore) -> Iterator[AnyReader]:
+    """An open AnyReader; a file that is not a bag, or one damaged inside, is an InputError naming it.
+    `typestore` supplies the message definitions of ROS 2 bags that carry none."""
     try:
-        reader = AnyReader([path], default_typestore=mapping.typestore)
+        reader = AnyReader([path], default_typestore=typestore)
         reader.open()
     except (*BAG_ERRORS, OSError) as err:
         raise InputError(path, f"not a readable ROS 1 or ROS 2 bag ({err})") from err
@@ -189,6 +198,8 @@ def check_bag(reader: AnyReader, bag: Path, mapping: RosMapping) -> None:
 
 
 def stamp_ns(msg: object, receive_ns: int, spec: TopicSpec, bag: Path) -> int:
+    if spec.stamp.startswith("field:"):
+        return field_stamp_ns(msg, spec.stamp.removeprefix("field:"), spec, bag)
     header = getattr(msg, "header", None)
     if spec.stamp == "receive" or (spec.stamp == "auto" and header is None):
         return receive_ns
@@ -202,9 +213,56 @@ def stamp_ns(msg: object, receive_ns: int, spec: TopicSpec, bag: Path) -> int:
     return ns
 
 
+def field_stamp_ns(msg: object, path: str, spec: TopicSpec, bag: Path) -> int:
+    """A message's own time field: a builtin Time (sec, nanosec) or a number of seconds."""
+    try:
+        value = field(msg, path)
+    except (AttributeError, ValueError, LookupError) as err:
+        raise InputError(bag, f"topic '{spec.topic}': stamp field {path!r}: {err}") from err
+    if hasattr(value, "sec") and hasattr(value, "nanosec"):
+        return int(value.sec) * 1_000_000_000 + int(value.nanosec)
+    if isinstance(value, int | float | np.number) and np.isfinite(value):
+        return round(float(value) * 1e9)
+    raise InputError(bag, f"topic '{spec.topic}': stamp field {path!r} is neither a time nor seconds ({value!r})")
+
+
+class AbsentElement(LookupError):
+    """The selected element is not in this message (a /tf message without that transform): skip it."""
+
+
+ELEMENT = re.compile(r"^(\w+)\[([^\]]+)\]$")
+
+
 def field(msg: object, dotted: str) -> object:
+    """A message field by its dotted path; a part may select an element of an array field:
+    `data[3]` by index, `position[elbow_joint]` by joint name (the message's `name` list, as in
+    sensor_msgs/JointState), `transforms[world>tool0]` by parent and child frame (a list of
+    TransformStamped, as in tf2_msgs/TFMessage; a message without that pair is skipped)."""
     for part in dotted.split("."):
-        msg = getattr(msg, part)
+        match = ELEMENT.match(part)
+        if match is None:
+            msg = getattr(msg, part)
+            continue
+        name, key = match.groups()
+        items = getattr(msg, name)
+        if key.lstrip("-").isdigit():
+            index = int(key)
+            if not -len(items) <= index < len(items):
+                raise ValueError(f"{part}: the field holds {len(items)} elements")
+            msg = items[index]
+        elif ">" in key:
+            parent, child = (frame.strip().lstrip("/") for frame in key.split(">", 1))
+            found = [
+                t for t in items if (t.header.frame_id.lstrip("/"), t.child_frame_id.lstrip("/")) == (parent, child)
+            ]
+            if not found:
+                raise AbsentElement(f"no transform {parent} > {child}")
+            msg = found[0]
+        else:
+            names = list(getattr(msg, "name", None) or [])
+            if key not in names:
+                raise ValueError(f"{part}: {key!r} is not in the message's name list {names}")
+            msg = items[names.index(key)]
     return msg
 
 
@@ -239,14 +297,22 @@ def read_signals(reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int)
     times: dict[str, list[int]] = {t: [] for t in specs}
     samples: dict[str, list[list[np.ndarray]]] = {t: [] for t in specs}
     connections = [c for c in reader.connections if c.topic in specs]
+    absent: dict[str, str] = {}
     for connection, receive_ns, data in reader.messages(connections=connections):
         spec = specs[connection.topic]
         msg = reader.deserialize(data, connection.msgtype)
         try:
-            samples[spec.topic].append([raw_values(feed, msg) for feed in spec.feeds])
+            values = [raw_values(feed, msg) for feed in spec.feeds]
+        except AbsentElement as err:
+            absent[spec.topic] = str(err)
+            continue
         except (AttributeError, TypeError, ValueError) as err:
             raise InputError(bag, f"topic '{spec.topic}' ({spec.msgtype}): {err}") from err
+        samples[spec.topic].append(values)
         times[spec.topic].append(stamp_ns(msg, receive_ns, spec, bag))
+    for topic, reason in absent.items():
+        if not times[topic]:
+            raise InputError(bag, f"topic '{topic}': {reason} in any of its messages")
     series = [topic_series(specs[t], bag, times[t], samples[t], ref_ns) for t in specs]
     for s in series:
         check_series(s, mapping.rig.max_gap_s)
@@ -287,7 +353,7 @@ def camera_frames(reader: AnyReader, bag: Path, spec: TopicSpec, ref_ns: int) ->
 
 def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> None:
     bag = entry.path
-    with open_bag(bag, mapping) as reader:
+    with open_bag(bag, mapping.typestore) as reader:
         check_bag(reader, bag, mapping)
         ref_ns = reader.start_time
         start, end, signals = resample(read_signals(reader, bag, mapping, ref_ns), mapping.rig, bag)

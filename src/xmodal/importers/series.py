@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,6 +13,9 @@ import pandas as pd
 from xmodal.core.channels import TIME_COLUMN
 from xmodal.core.errors import InputError
 from xmodal.importers.mapping import Rig
+
+log = logging.getLogger("xmodal.importers")
+UPSAMPLED_SHARE = 0.9  # a source slower than 90 % of the output rate is interpolated up: said in the log
 
 
 @dataclass(frozen=True)
@@ -63,8 +67,13 @@ def resample(series: list[Series], rig: Rig, where: Path) -> tuple[float, float,
     grid = start + np.arange(n) / rig.rate_hz
     columns = {TIME_COLUMN: grid - start}
     for s in series:
+        rate = 1.0 / float(np.median(np.diff(s.times)))
+        if rate < UPSAMPLED_SHARE * rig.rate_hz:
+            log.warning("%s: %s runs at %.1f Hz and is interpolated up to %g Hz", where, s.what, rate, rig.rate_hz)
         for j, channel in enumerate(s.channels):
             columns[channel] = np.interp(grid, s.times, s.values[:, j])
+            if np.ptp(columns[channel]) == 0:
+                log.warning("%s: channel %s is constant (%g) over the recording", where, channel, columns[channel][0])
     return start, end, pd.DataFrame({c: columns[c] for c in [TIME_COLUMN, *rig.channel_names]})
 
 
@@ -83,13 +92,13 @@ def select_frames(
     start, end = span
     period = 1.0 / rig.frame_rate_hz
     min_step = 0.75 * period
-    previous, last_kept, kept = -np.inf, -np.inf, 0
+    previous, last_kept, kept, first = -np.inf, -np.inf, 0, None
     for t, load in frames:
         if not np.isfinite(t):
             raise InputError(where, f"{what}: a frame has no valid timestamp ({t})")
         if t <= previous:
             raise InputError(where, f"{what}: frame timestamps out of order ({t:.6f} s after {previous:.6f} s)")
-        previous = t
+        previous, first = t, t if first is None else first
         if t < start or t > end or t - last_kept < min_step:
             continue
         rgb = load()
@@ -111,7 +120,16 @@ def select_frames(
         last_kept, kept = t, kept + 1
         yield t - start, rgb
     if kept == 0:
-        raise InputError(where, f"{what}: no camera frame inside the span of the signals ({start:.3f}-{end:.3f} s)")
+        found = "no frames" if first is None else f"frames at {first:.3f}-{previous:.3f} s"
+        hint = ""
+        if first is not None and min(abs(first - end), abs(previous - start)) > 60:  # minutes apart: two clocks
+            hint = (
+                f"; the camera and the signals are {abs(first - start):.0f} s apart, so their stamps come from "
+                "different clocks: set 'stamp: receive' on the image topic (or on the signal topics)"
+            )
+        raise InputError(
+            where, f"{what}: no camera frame inside the span of the signals ({start:.3f}-{end:.3f} s; {found}){hint}"
+        )
     if end - last_kept > 3 * period:
         raise InputError(
             where,

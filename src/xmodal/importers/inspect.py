@@ -1,0 +1,71 @@
+"""`xmodal inspect`: what a bag or a CSV log holds, to write its mapping from.
+
+A bag: per topic its message type, message count, rate and time span (bag receive times). A CSV
+log: per column its type, count and range; a column that strictly increases (a time candidate) also
+gets its rate in its own unit. Nothing is deserialised or converted.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from rosbags.typesys import Stores, get_typestore
+
+from xmodal.core.errors import InputError
+from xmodal.importers.csv import read_table
+from xmodal.importers.rosbag import open_bag
+
+
+def inspect_log(path: Path | str) -> pd.DataFrame:
+    """One row per topic (a bag: file or folder) or per column (a .csv file)."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError(path, "does not exist")
+    return inspect_csv(path) if path.suffix.lower() == ".csv" else inspect_bag(path)
+
+
+def inspect_bag(path: Path) -> pd.DataFrame:
+    with open_bag(path, get_typestore(Stores.ROS2_HUMBLE)) as reader:
+        stamps: dict[str, list[int]] = {c.topic: [] for c in reader.connections}
+        types = {c.topic: c.msgtype for c in reader.connections}
+        for connection, receive_ns, _ in reader.messages():
+            stamps[connection.topic].append(receive_ns)
+        start = reader.start_time
+    rows = []
+    for topic in sorted(stamps):
+        t = (np.array(stamps[topic], dtype=np.int64) - start) / 1e9
+        rows.append(
+            {
+                "topic": topic,
+                "type": types[topic],
+                "messages": len(t),
+                "rate_hz": (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 and t[-1] > t[0] else np.nan,
+                "first_s": t[0] if len(t) else np.nan,
+                "last_s": t[-1] if len(t) else np.nan,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def inspect_csv(path: Path) -> pd.DataFrame:
+    table = read_table(path)
+    rows = []
+    for column in table.columns:
+        values = table[column]
+        numeric = pd.api.types.is_numeric_dtype(values) and not pd.api.types.is_bool_dtype(values)
+        v = values.to_numpy(dtype=float) if numeric else None
+        increasing = numeric and len(v) > 1 and bool(np.all(np.diff(v) > 0))
+        rows.append(
+            {
+                "column": column,
+                "type": str(values.dtype),
+                "values": int(values.notna().sum()),
+                "min": np.nanmin(v) if numeric and len(v) else np.nan,
+                "max": np.nanmax(v) if numeric and len(v) else np.nan,
+                # a time candidate: its rate in samples per unit of the column (per second if it counts seconds)
+                "rate_per_unit": (len(v) - 1) / (v[-1] - v[0]) if increasing else np.nan,
+            }
+        )
+    return pd.DataFrame(rows)
