@@ -818,6 +818,29 @@ def test_an_mcap_bag_imports(tmp_path, storage):
     check_recording(sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000", 0, "prism_wood")
 
 
+def test_a_bag_with_two_trials_is_cut_into_two_recordings_by_span(tmp_path):
+    """The robot pauses from 3 to 5 s: as one recording the gap check refuses it; span_s cuts it."""
+    from xmodal.importers import import_rosbag
+
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=7.0)
+    for _, items in topics.values():
+        items[:] = [(r, m) for r, m in items if not 3.0 <= (r - T0_NS) / 1e9 <= 5.0]
+    bag = write_bag(tmp_path / "rec", topics, False)
+    recordings = one_recording(tmp_path, bag)
+    expect_import_error(tmp_path, bag, ["gap of"])
+    spec = yaml.safe_load(recordings.read_text())
+    first = spec["sequences"][0]
+    spec["sequences"] = [{**first, "span_s": [0.0, 2.9]}, {**first, "span_s": [5.1, 7.0]}]
+    recordings.write_text(yaml.safe_dump(spec))
+    import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
+    shard = sequence_shard(tmp_path / "raw", "train", "prism_wood")
+    for name, starts in (("train-prism_wood-000", SPAN_START), ("train-prism_wood-001", 5.1)):
+        signals = pd.read_parquet(shard / name / "signals.parquet")
+        assert abs(signals["time_s"].iloc[-1] - (2.9 - SPAN_START if starts < 1 else 1.9)) < 0.05
+        t0 = (signals["ft_fx"].iloc[0] - expected("ft_fx", 0.0)) / (expected("ft_fx", 1.0) - expected("ft_fx", 0.0))
+        assert abs(t0 - starts) < 0.03, (name, t0)  # where its span does, to a sample of the 40 Hz pads
+
+
 def test_duplicate_yaml_keys_fail(tmp_path):
     from xmodal.importers.csv import load_csv_mapping
 

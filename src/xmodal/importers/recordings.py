@@ -35,6 +35,7 @@ class SequenceEntry:
     labels: Path | None = None  # a table of the object's pose over time (log clock), instead of camera frames
     pose: dict | None = None  # or the object's pose for the whole recording: x_mm, y_mm, theta_deg
     sphere: bool = False  # the object has no orientation
+    span_s: tuple[float, float] | None = None  # one trial of a longer log: seconds from the log's start
 
     @property
     def labelled_by_table(self) -> bool:
@@ -108,7 +109,7 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
     base, out, names, counts, used = path.parent, [], {}, {}, {}
     for i, entry in enumerate(entries):
         context = f"sequences[{i}]"
-        optional = ("name", "labels", "pose") + (("frames",) if csv_frames else ())
+        optional = ("name", "labels", "pose", "span_s") + (("frames",) if csv_frames else ())
         check_keys(path, entry, context, ("split", "object", "path"), optional)
         split, object_id = entry["split"], str(entry["object"])
         check_object(path, objects, split, object_id, context, SPLITS)
@@ -134,8 +135,21 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
         names[(split, name)] = context
         if used.setdefault(source, split) != split:  # the same log in two splits: training meets its test
             log.warning("%s: %s is used in the %s and the %s split", path, source, used[source], split)
-        out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere))
+        span = parse_span(path, entry.get("span_s"), f"{context}.span_s")
+        out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere, span))
     return tuple(out)
+
+
+def parse_span(path: Path, value: object, context: str) -> tuple[float, float] | None:
+    """`span_s: [start, end]`: the trial's part of the log, in seconds from its start (xmodal inspect shows them)."""
+    if value is None:
+        return None
+    if not isinstance(value, list) or len(value) != 2:
+        raise InputError(path, f"{context} must be [start, end] in seconds, got {value!r}")
+    start, end = (number(path, v, context) for v in value)
+    if not (math.isfinite(start) and math.isfinite(end) and 0 <= start < end):
+        raise InputError(path, f"{context} must satisfy 0 <= start < end, got {value!r}")
+    return start, end
 
 
 def parse_labels(path: Path, entry: dict, base: Path, context: str, sphere: bool) -> tuple[Path | None, dict | None]:

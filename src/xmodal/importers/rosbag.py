@@ -34,7 +34,7 @@ from xmodal.importers.mapping import (
     scale,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
-from xmodal.importers.series import Series, check_series, resample, select_frames
+from xmodal.importers.series import Series, check_series, resample, select_frames, within
 from xmodal.importers.writer import write_dataset
 from xmodal.raw.format import write_sequence
 
@@ -291,7 +291,9 @@ def topic_series(spec: TopicSpec, bag: Path, times: list[int], samples: list[lis
     return Series(bag, where, (np.array(times, dtype=np.int64) - ref_ns) / 1e9, values, channels)
 
 
-def read_signals(reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int) -> list[Series]:
+def read_signals(
+    reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int, span_s: tuple[float, float] | None = None
+) -> list[Series]:
     """One pass over the signal topics; times in seconds from ref_ns (ns arithmetic keeps the precision)."""
     specs = {s.topic: s for s in mapping.topics}
     times: dict[str, list[int]] = {t: [] for t in specs}
@@ -313,7 +315,7 @@ def read_signals(reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int)
     for topic, reason in absent.items():
         if not times[topic]:
             raise InputError(bag, f"topic '{topic}': {reason} in any of its messages")
-    series = [topic_series(specs[t], bag, times[t], samples[t], ref_ns) for t in specs]
+    series = [within(topic_series(specs[t], bag, times[t], samples[t], ref_ns), span_s) for t in specs]
     for s in series:
         check_series(s, mapping.rig.max_gap_s)
     return series
@@ -356,7 +358,8 @@ def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> No
     with open_bag(bag, mapping.typestore) as reader:
         check_bag(reader, bag, mapping)
         ref_ns = reader.start_time
-        start, end, signals = resample(read_signals(reader, bag, mapping, ref_ns), mapping.rig, bag)
+        series = read_signals(reader, bag, mapping, ref_ns, entry.span_s)
+        start, end, signals = resample(series, mapping.rig, bag)
         if entry.labelled_by_table:  # label times are on the bag's clock, in seconds
             labels = entry.label_table(ref_ns / 1e9 + start, float(signals["time_s"].iloc[-1]))
             write_sequence(directory, signals, [], None, labels)

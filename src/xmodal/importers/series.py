@@ -29,6 +29,20 @@ class Series:
     channels: tuple[str, ...]
 
 
+def within(series: Series, span_s: tuple[float, float] | None) -> Series:
+    """The samples inside a trial's span (seconds on the series' clock, from the log's start); None: all."""
+    if span_s is None:
+        return series
+    keep = (series.times >= span_s[0]) & (series.times <= span_s[1])
+    if keep.sum() < 2:
+        raise InputError(
+            series.where,
+            f"{series.what}: span_s {list(span_s)} holds {int(keep.sum())} sample(s); "
+            f"the source runs {series.times[0]:.3f}-{series.times[-1]:.3f} s from the log's start",
+        )
+    return Series(series.where, series.what, series.times[keep], series.values[keep], series.channels)
+
+
 def check_series(series: Series, max_gap_s: float) -> None:
     t, where, what = series.times, series.where, series.what
     if len(t) < 2:
