@@ -841,6 +841,28 @@ def test_a_bag_with_two_trials_is_cut_into_two_recordings_by_span(tmp_path):
         assert abs(t0 - starts) < 0.03, (name, t0)  # where its span does, to a sample of the 40 Hz pads
 
 
+def test_every_problem_of_a_mapping_and_a_bag_is_named_at_once(tmp_path):
+    from xmodal.importers.rosbag import load_rosbag_mapping
+
+    def two_mistakes(mapping):
+        mapping["topics"]["/ee_pose"]["feilds"] = {}
+        mapping["image"]["type"] = "sensor_msgs/msg/PointCloud2"
+        mapping["typestore"] = "ros9"
+
+    path = edited_mapping(tmp_path, two_mistakes)
+    with pytest.raises(InputError) as err:
+        load_rosbag_mapping(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: 3 problems: (1) ") and "feilds" in message and "image.type" in message
+    assert "typestore must be one of" in message
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0)
+    for topic in ("/tactile/forces", "/mic/rms"):
+        topics.pop(topic)
+    bag = write_bag(tmp_path / "rec", topics, False)
+    message = expect_import_error(tmp_path, bag, ["2 problems", "'/tactile/forces'", "'/mic/rms'"])
+    assert message.count("is not in the bag") == 2
+
+
 def test_duplicate_yaml_keys_fail(tmp_path):
     from xmodal.importers.csv import load_csv_mapping
 

@@ -44,6 +44,31 @@ def _mapping_without_duplicates(loader: _StrictLoader, node: yaml.MappingNode) -
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
 
 
+class Problems:
+    """The problems of one file, collected so that one run names them all: each block is checked on
+    its own (`check`), and `raise_any` raises one InputError listing every problem found."""
+
+    def __init__(self, where: object):
+        self.where, self.found = where, []
+
+    def check(self, parse, *args):
+        try:
+            return parse(*args)
+        except InputError as err:
+            self.found.append(err.problem)
+            return None
+
+    def add(self, problem: str) -> None:
+        self.found.append(problem)
+
+    def raise_any(self) -> None:
+        if len(self.found) == 1:
+            raise InputError(self.where, self.found[0])
+        if self.found:
+            listed = "; ".join(f"({k}) {problem}" for k, problem in enumerate(self.found, 1))
+            raise InputError(self.where, f"{len(self.found)} problems: {listed}")
+
+
 def load_yaml(path: Path) -> dict:
     raw = read_yaml(path, "YAML file", _StrictLoader)
     if not isinstance(raw, dict):

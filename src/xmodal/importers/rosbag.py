@@ -23,6 +23,7 @@ from xmodal.importers.mapping import (
     RIG_OPTIONAL,
     RIG_REQUIRED,
     Feed,
+    Problems,
     Rig,
     channel_list,
     check_keys,
@@ -138,16 +139,19 @@ def load_rosbag_mapping(path: Path | str) -> RosMapping:
     )
     if not isinstance(raw["topics"], dict) or not raw["topics"]:
         raise InputError(path, "'topics' must map topic names to what they feed")
-    topics = tuple(parse_topic(path, t, b) for t, b in raw["topics"].items())
-    image = parse_image(path, raw["image"]) if "image" in raw else None
-    if (image is None) != (raw.get("camera") is None):
-        raise InputError(path, "camera and image go together: give both (frames to label) or neither (label tables)")
+    problems = Problems(path)  # every block is checked, and all their problems reported at once
+    topics = tuple(t for t in (problems.check(parse_topic, path, t, b) for t, b in raw["topics"].items()) if t)
+    image = problems.check(parse_image, path, raw["image"]) if "image" in raw else None
+    if ("image" in raw) != (raw.get("camera") is not None):
+        problems.add("camera and image go together: give both (frames to label) or neither (label tables)")
     if image is not None and image.topic in raw["topics"]:
-        raise InputError(path, f"topic '{image.topic}' is both the image topic and a signal topic")
-    rig = parse_rig(path, raw, [(c, f"topics.{s.topic}") for s in topics for f in s.feeds for c in f.channels])
+        problems.add(f"topic '{image.topic}' is both the image topic and a signal topic")
+    fed = [(c, f"topics.{s.topic}") for s in topics for f in s.feeds for c in f.channels]
+    rig = problems.check(parse_rig, path, raw, fed)
     store = raw.get("typestore", Stores.ROS2_HUMBLE.value)
     if store not in [s.value for s in Stores]:
-        raise InputError(path, f"typestore must be one of {[s.value for s in Stores]}, got {store!r}")
+        problems.add(f"typestore must be one of {[s.value for s in Stores]}, got {store!r}")
+    problems.raise_any()
     return RosMapping(path, rig, topics, image, store)
 
 
@@ -176,25 +180,25 @@ def check_bag(reader: AnyReader, bag: Path, mapping: RosMapping) -> None:
     if reader.message_count == 0:
         raise InputError(bag, "the bag holds no messages")
     topics = reader.topics
+    problems = Problems(bag)  # every topic is checked, and all their problems reported at once
     for spec in (*mapping.topics, *([mapping.image] if mapping.image else [])):
         info = topics.get(spec.topic)
         if info is None:
-            raise InputError(
-                bag, f"topic '{spec.topic}' (named in {mapping.path.name}) is not in the bag; it has {sorted(topics)}"
+            problems.add(
+                f"topic '{spec.topic}' (named in {mapping.path.name}) is not in the bag; it has {sorted(topics)}"
             )
-        if info.msgtype != spec.msgtype:
-            raise InputError(
-                bag,
+        elif info.msgtype != spec.msgtype:
+            problems.add(
                 f"topic '{spec.topic}' carries {info.msgtype or 'several message types'}, "
-                f"the mapping expects {spec.msgtype}",
+                f"the mapping expects {spec.msgtype}"
             )
-        if spec.msgtype not in reader.typestore.types:
-            raise InputError(
-                bag,
-                f"topic '{spec.topic}': message type {spec.msgtype} is unknown (the bag holds no definition for it)",
+        elif spec.msgtype not in reader.typestore.types:
+            problems.add(
+                f"topic '{spec.topic}': message type {spec.msgtype} is unknown (the bag holds no definition for it)"
             )
-        if info.msgcount == 0:
-            raise InputError(bag, f"topic '{spec.topic}' has no messages")
+        elif info.msgcount == 0:
+            problems.add(f"topic '{spec.topic}' has no messages")
+    problems.raise_any()
 
 
 def stamp_ns(msg: object, receive_ns: int, spec: TopicSpec, bag: Path) -> int:
