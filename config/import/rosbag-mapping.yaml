@@ -16,6 +16,8 @@ box: {inner_mm: [87.4, 107.4, 57.4]}
 
 # own_channels:           # optional: channels beyond the 30, each {unit, group}; feed them like any other
 #   gripper_width: {unit: mm, group: gripper}
+# message_definitions:    # optional: custom types a bag does not define, as .msg text or a .msg file path
+#   my_pkg/msg/Skin: my_pkg/Skin.msg
 # typestore: ros2_humble  # optional: message definitions for ROS 2 bags that carry none (recorded before Iron)
 
 # Signal topics. For each: the message type the bag must carry (ROS 1 spelling pkg/Type is accepted),

@@ -526,11 +526,23 @@ def test_bad_bags_name_the_bag_and_topic(tmp_path, case, ros1):
 
 def test_unknown_message_type(tmp_path):
     """A ROS 2 bag without a definition of the F/T topic's type (and no such type in the default store)."""
-    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0)
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"))
     bag = write_bag(tmp_path / "rec", topics, ros1=False)
     with sqlite3.connect(bag / "rec.db3") as db:
         db.execute("DELETE FROM message_definitions WHERE topic_type = 'geometry_msgs/msg/WrenchStamped'")
     expect_import_error(tmp_path, bag, ["'/ft_sensor/wrench'", "unknown"])
+    # the mapping supplies the definitions: as .msg text, and as a .msg file beside the mapping
+    (tmp_path / "Wrench.msg").write_text("geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque\n")
+    definitions = {
+        "geometry_msgs/msg/WrenchStamped": "std_msgs/Header header\ngeometry_msgs/Wrench wrench\n",
+        "geometry_msgs/Wrench": "Wrench.msg",
+        "geometry_msgs/msg/Vector3": "float64 x\nfloat64 y\nfloat64 z\n",
+    }
+    mapping = edited_mapping(tmp_path, lambda m: m.update(message_definitions=definitions))
+    from xmodal.importers import import_rosbag
+
+    import_rosbag(mapping, one_recording(tmp_path, bag), tmp_path / "raw")
+    check_recording(sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000", 0, "prism_wood")
 
 
 @pytest.mark.parametrize("name", ["garbage.bag", "truncated.bag", "garbage_ros2"])

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import re
 import struct
@@ -16,7 +17,7 @@ import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag1 import ReaderError as Ros1ReaderError
 from rosbags.rosbag2 import ReaderError as Ros2ReaderError
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from xmodal.core.errors import InputError
 from xmodal.importers.mapping import (
@@ -62,6 +63,7 @@ class RosMapping:
     topics: tuple[TopicSpec, ...]
     image: TopicSpec | None  # None: no camera; the recordings bring label tables
     typestore_name: str
+    definitions: dict = dataclasses.field(default_factory=dict)  # msg type -> its parsed definition
 
     @functools.cached_property
     def typestore(self):
@@ -124,6 +126,29 @@ def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
     return TopicSpec(str(topic), full_msgtype(block["type"]), parse_stamp(path, block, context), tuple(feeds))
 
 
+def parse_definitions(path: Path, block: object) -> dict:
+    """`message_definitions: {pkg/msg/Type: definition}`: the .msg text of a type, or the path of a .msg
+    file (relative to the mapping), for bags that carry no definition of a custom type."""
+    if not isinstance(block, dict):
+        raise InputError(path, f"message_definitions must map message types to definitions, got {block!r}")
+    types = {}
+    for name, text in block.items():
+        where = f"message_definitions.{name}"
+        if not isinstance(text, str) or not text.strip():
+            raise InputError(path, f"{where} must be .msg text or the path of a .msg file")
+        if text.strip().endswith(".msg") and "\n" not in text.strip():
+            msg_file = path.parent / text.strip()
+            try:
+                text = msg_file.read_text()
+            except OSError as err:
+                raise InputError(path, f"{where}: cannot read {msg_file} ({err})") from err
+        try:
+            types.update(get_types_from_msg(text, full_msgtype(name)))
+        except Exception as err:  # rosbags' parser raises its own error types for bad .msg text
+            raise InputError(path, f"{where}: not a valid message definition ({err})") from err
+    return types
+
+
 def parse_image(path: Path, block: object) -> TopicSpec:
     check_keys(path, block, "image", ("topic", "type"), ("stamp",))
     msgtype = full_msgtype(block["type"])
@@ -135,7 +160,11 @@ def parse_image(path: Path, block: object) -> TopicSpec:
 def load_rosbag_mapping(path: Path | str) -> RosMapping:
     path = Path(path).resolve()
     raw = check_keys(
-        path, load_yaml(path), "the mapping", RIG_REQUIRED + ("topics",), RIG_OPTIONAL + ("typestore", "image")
+        path,
+        load_yaml(path),
+        "the mapping",
+        RIG_REQUIRED + ("topics",),
+        RIG_OPTIONAL + ("typestore", "image", "message_definitions"),
     )
     if not isinstance(raw["topics"], dict) or not raw["topics"]:
         raise InputError(path, "'topics' must map topic names to what they feed")
@@ -151,20 +180,24 @@ def load_rosbag_mapping(path: Path | str) -> RosMapping:
     store = raw.get("typestore", Stores.ROS2_HUMBLE.value)
     if store not in [s.value for s in Stores]:
         problems.add(f"typestore must be one of {[s.value for s in Stores]}, got {store!r}")
+    definitions = problems.check(parse_definitions, path, raw.get("message_definitions", {}))
     problems.raise_any()
-    return RosMapping(path, rig, topics, image, store)
+    return RosMapping(path, rig, topics, image, store, definitions)
 
 
 # --- reading a bag ---------------------------------------------------------------------------
 
 
 @contextmanager
-def open_bag(path: Path, typestore) -> Iterator[AnyReader]:
+def open_bag(path: Path, typestore, definitions: dict | None = None) -> Iterator[AnyReader]:
     """An open AnyReader; a file that is not a bag, or one damaged inside, is an InputError naming it.
-    `typestore` supplies the message definitions of ROS 2 bags that carry none."""
+    `typestore` supplies the message definitions of ROS 2 bags that carry none, `definitions` those of
+    custom types a bag lacks (the mapping's message_definitions)."""
     try:
         reader = AnyReader([path], default_typestore=typestore)
         reader.open()
+        if definitions:
+            reader.typestore.register({k: v for k, v in definitions.items() if k not in reader.typestore.types})
     except (*BAG_ERRORS, OSError) as err:
         raise InputError(path, f"not a readable ROS 1 or ROS 2 bag ({err})") from err
     try:
@@ -359,7 +392,7 @@ def camera_frames(reader: AnyReader, bag: Path, spec: TopicSpec, ref_ns: int) ->
 
 def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> None:
     bag = entry.path
-    with open_bag(bag, mapping.typestore) as reader:
+    with open_bag(bag, mapping.typestore, mapping.definitions) as reader:
         check_bag(reader, bag, mapping)
         ref_ns = reader.start_time
         series = read_signals(reader, bag, mapping, ref_ns, entry.span_s)
