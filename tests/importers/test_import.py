@@ -4,6 +4,13 @@ The bags are written with rosbags' own writers. Every signal is a known function
 so interpolation is exact), the camera shows the object at a known pose, and the tests check the
 imported values, the quaternion -> yaw/pitch/roll conversion, the labels and the windows.
 
+No bag recorded on a real robot is kept as a fixture (none small enough with a licence that allows
+it was within reach of this machine): the bags are written with rosbags' writers and copy the layouts
+that robot drivers write: WrenchStamped and PoseStamped with header stamps, Float32MultiArray without
+a header, JointState with named joints, TFMessage with several transforms per message and pairs that
+come and go, a camera stamped on another clock, ROS 1, ROS 2 SQLite and MCAP storage, a bag without
+the definition of a type.
+
 `write_example_inputs` is public: it writes bags and stills at the paths that
 config/import/recordings.example.yaml names, for workflow-level tests of an imported dataset.
 """
@@ -873,6 +880,19 @@ def test_every_problem_of_a_mapping_and_a_bag_is_named_at_once(tmp_path):
     bag = write_bag(tmp_path / "rec", topics, False)
     message = expect_import_error(tmp_path, bag, ["2 problems", "'/tactile/forces'", "'/mic/rms'"])
     assert message.count("is not in the bag") == 2
+
+
+def test_a_quaternion_from_four_scalar_fields_equals_the_quaternion_field(tmp_path):
+    from xmodal.importers import import_rosbag
+
+    def as_scalars(mapping):
+        feed = mapping["topics"]["/ee_pose"]["quaternion"]
+        feed["fields"] = [f"pose.orientation.{c}" for c in "xyzw"]
+        del feed["field"]
+
+    bag = write_bag(tmp_path / "rec", Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood")), False)
+    import_rosbag(edited_mapping(tmp_path, as_scalars), one_recording(tmp_path, bag), tmp_path / "raw")
+    check_recording(sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000", 0, "prism_wood")
 
 
 def test_duplicate_yaml_keys_fail(tmp_path):

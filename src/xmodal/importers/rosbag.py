@@ -112,11 +112,20 @@ def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
             )
         )
     if "quaternion" in block:
-        spec = check_keys(path, block["quaternion"], f"{context}.quaternion", ("field", "channels"), ("centre_deg",))
+        spec = check_keys(
+            path, block["quaternion"], f"{context}.quaternion", ("channels",), ("field", "fields", "centre_deg")
+        )
+        if ("field" in spec) == ("fields" in spec):
+            raise InputError(
+                path, f"{context}.quaternion needs field (a Quaternion) or fields (its x, y, z, w as four scalars)"
+            )
+        fields = spec.get("fields")
+        if fields is not None and (not isinstance(fields, list) or len(fields) != 4):
+            raise InputError(path, f"{context}.quaternion.fields must list the x, y, z and w fields, got {fields!r}")
         feeds.append(
             Feed(
                 "quaternion",
-                str(spec["field"]),
+                str(spec["field"]) if fields is None else tuple(map(str, fields)),
                 channel_list(path, spec["channels"], f"{context}.quaternion.channels", 3),
                 centre_deg=parse_centre(path, spec, f"{context}.quaternion"),
             )
@@ -304,6 +313,8 @@ def field(msg: object, dotted: str) -> object:
 
 
 def raw_values(feed: Feed, msg: object) -> np.ndarray:
+    if isinstance(feed.source, tuple):  # a quaternion stored as four scalar fields
+        return np.array([float(field(msg, part)) for part in feed.source])
     value = field(msg, feed.source)
     if feed.kind == "scalar":
         return np.array([float(value)])
