@@ -101,6 +101,24 @@ def ablation_sections(ablations: dict, figs: Path) -> list[str]:
     return lines
 
 
+def efficiency_section(efficiency: dict | None, figs: Path) -> list[str]:
+    """The data-efficiency axis (collect_data_efficiency's claims, table and figure), when included."""
+    if not efficiency:
+        return ["Not included: run `snakemake --cores 2 data_efficiency` and set `include_data_efficiency_in_paper`."]
+    shutil.copy(efficiency["figure"], figs / "data_efficiency.png")
+    table = Path(efficiency["table"]).with_suffix(".md")
+    return [
+        "Recognition against training sequences per object (one of them held out for validation), the",
+        "paired transfer − scratch differences, and the claims at every size under one Holm correction.",
+        "",
+        "![data efficiency](figures/data_efficiency.png)",
+        "",
+        table.read_text(),
+        "",
+        Path(efficiency["claims"]).read_text(),
+    ]
+
+
 def write_paper(
     evaluation_dir,
     claims_md,
@@ -112,6 +130,7 @@ def write_paper(
     methods_md,
     online_md,
     ablations: dict,
+    efficiency: dict | None,
     out_dir,
     command: str,
     settings: dict,
@@ -208,6 +227,10 @@ def write_paper(
         "## Ablations",
         "",
         *ablation_sections(ablations, figs),
+        "",
+        "## Data efficiency",
+        "",
+        *efficiency_section(efficiency, figs),
         "",
         "## What differs from the paper, and why",
         "",

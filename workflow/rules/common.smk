@@ -194,9 +194,10 @@ ABLATION_EXPERIMENTS = sorted({name for names in ABLATIONS.values() for name in 
 # the axes paper/ shows: include_ablations_in_paper is true (every axis), false, or a list of axes
 _IN_PAPER = config["include_ablations_in_paper"]
 PAPER_ABLATIONS = list(ABLATIONS) if _IN_PAPER is True else [a for a in ABLATIONS if a in (_IN_PAPER or [])]
-PAPER_COMMAND = "snakemake --cores 2" + (
-    "" if not _IN_PAPER else " --config include_ablations_in_paper=" + ("True" if _IN_PAPER is True else f"'[{', '.join(PAPER_ABLATIONS)}]'")
+_PAPER_CONFIG = ([] if not _IN_PAPER else ["include_ablations_in_paper=" + ("True" if _IN_PAPER is True else f"'[{', '.join(PAPER_ABLATIONS)}]'")]) + (
+    ["include_data_efficiency_in_paper=True"] if config["include_data_efficiency_in_paper"] else []
 )
+PAPER_COMMAND = "snakemake --cores 2" + (" --config " + " ".join(_PAPER_CONFIG) if _PAPER_CONFIG else "")
 
 
 # --- sharing through DVC (rules in dvc.smk) ---

@@ -71,11 +71,15 @@ rule write_paper:
         online_figures=expand(f"{RESULTS}/{REPRODUCTION}/figures/{{name}}.png", name=ONLINE_FIGURES),
         ablations=expand(f"{RESULTS}/ablations/{{axis}}.md", axis=PAPER_ABLATIONS),
         ablation_plots=expand(f"{RESULTS}/ablations/{{axis}}.png", axis=PAPER_ABLATIONS),
+        efficiency=[f"{RESULTS}/data_efficiency/{name}" for name in ("claims.md", "by_size.csv", "data_efficiency.png")]
+        if config["include_data_efficiency_in_paper"]
+        else [],
     output:
         document=f"{PAPER}/reproduction.md",
         methods=f"{PAPER}/methods.md",
         figures=expand(f"{PAPER}/figures/{{name}}.png", name=FIGURES + ONLINE_FIGURES + ["label_audit"]),
         ablation_plots=expand(f"{PAPER}/figures/ablation_{{axis}}.png", axis=PAPER_ABLATIONS),
+        efficiency_plot=[f"{PAPER}/figures/data_efficiency.png"] if config["include_data_efficiency_in_paper"] else [],
     params:
         evaluation_dir=lambda w, input: str(Path(input.evaluation).parent),
         figure_dir=lambda w, input: str(Path(input.figures[0]).parent),

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: xmodal workflow configuration. Unknown keys are errors, so typos fail before any job runs.
 type: object
 additionalProperties: false
-required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, experiments, reproduce, paper_dir, ablations, include_ablations_in_paper, data_efficiency]
+required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, experiments, reproduce, paper_dir, ablations, include_ablations_in_paper, include_data_efficiency_in_paper, data_efficiency]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonneg: {type: number, minimum: 0}
@@ -283,6 +283,7 @@ properties:
       type: array
       items: {type: string}
     propertyNames: {enum: [alpha, beta, window, strategy, shape_loss, modality]}
+  include_data_efficiency_in_paper: {type: boolean}   # paper/ shows the data-efficiency axis
   include_ablations_in_paper:    # true: every axis; or a list of the axes paper/ shows
     oneOf:
       - {type: boolean}

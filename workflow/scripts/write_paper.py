@@ -16,6 +16,7 @@ run_step(
         i.methods,
         i.online,
         dict(zip(p.ablation_axes, zip(i.ablations, i.ablation_plots))),
+        dict(zip(("claims", "table", "figure"), i.efficiency)) or None,
         p.out_dir,
         p.command,
         p.settings,
