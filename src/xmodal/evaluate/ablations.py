@@ -95,6 +95,8 @@ def ablation_figure(rows: pd.DataFrame, axis: str):
         )
         ax.set_xlabel(axis)
         ax.set_ylabel(label)
+        if max(len(s) for s in order) > 6:  # names, not numbers: tilted so that neighbours do not overlap
+            ax.tick_params(axis="x", labelrotation=25)
         if ax is not axs[-1] and ax.get_legend():
             ax.get_legend().remove()
     if axs[-1].get_legend():
