@@ -10,18 +10,19 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from xmodal.core.channels import TIME_COLUMN
 from xmodal.core.errors import InputError
+from xmodal.ingest.signals import SHARD_COLUMNS
 
 log = logging.getLogger("xmodal.ingest.scaling")
 SPIKE_SHARE = 0.02
-INGESTED_COLUMNS = ("recording", "source", "step", "time_s")  # ingest.signals.ingest_shard's own columns
 
 
 def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float, high: float) -> dict:
     """Per-channel min and max over the training split only; saved for every later stage. The channels
     are the ingested tables' own (the dataset's, in its order)."""
     tables = [pd.read_parquet(path) for path in train_paths]
-    channels = [c for c in tables[0].columns if c not in INGESTED_COLUMNS]
+    channels = [c for c in tables[0].columns if c not in (*SHARD_COLUMNS, TIME_COLUMN)]
     values = np.concatenate([table[channels].to_numpy() for table in tables])
     mins, maxs = values.min(axis=0), values.max(axis=0)
     warn_about_ranges(channels, values, mins, maxs)

@@ -19,6 +19,7 @@ from xmodal.raw.metadata import DatasetMetadata
 log = logging.getLogger("xmodal.ingest.signals")
 RATE_TOLERANCE = 0.05  # measured rate may differ from the declared one by 5 %
 MAX_GAP_PERIODS = 3  # a pause longer than 3 sample periods is a gap, not jitter
+SHARD_COLUMNS = ("recording", "source", "step")  # what an ingested table holds beside time_s and the channels
 
 
 def read_signals(path: Path, channels: list[str]) -> pd.DataFrame:
@@ -172,7 +173,7 @@ def ingest_shard(
             read_label_table(rec / LABEL_TABLE, meta.object(Path(shard).name, shard).is_sphere)
         else:
             validate_frames_index(rec)
-        out.insert(0, "step", np.arange(len(out)))
+        out.insert(0, "step", np.arange(len(out)))  # SHARD_COLUMNS, in that order
         out.insert(0, "source", str(signals_path))
         out.insert(0, "recording", rec.name)
         parts.append(out)

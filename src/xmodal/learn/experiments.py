@@ -34,6 +34,7 @@ SHARED_WITH_REFERENCES = (
 # transfer strategies that read the visual latent of every training window (transfer artifact)
 LATENT_STRATEGIES = ("distill", "init_state")
 DATA_EFFICIENCY_PREFIX = "train_seq_"
+TWIN_CHANNELS = [(c["name"], c["group"]) for c in CHANNELS]  # (name, group): the twin records all 30
 
 
 def experiment_overrides(config: dict) -> dict:
@@ -151,8 +152,7 @@ def check_experiments(config: dict) -> None:
                 f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})",
             )
         if config["data"]["source"] == "simulate":  # a recorded dataset's channels are known once it is read
-            pairs = [(c["name"], c["group"]) for c in CHANNELS]
-            select_channels(pairs, exp["phase2"]["channels"], f"{where}.channels")
+            select_channels(TWIN_CHANNELS, exp["phase2"]["channels"], f"{where}.channels")
         uses_transfer = any(parse_run(run)[1] in TRANSFER_STRATEGIES for run in exp["strategies"])
         if needs_pool(config, exp):
             simulated = config["simulation"]["sequences_per_object"]["train"]

@@ -76,9 +76,8 @@ def training_sets(windows: dict, params: dict, meta: DatasetMetadata) -> tuple[d
     sets, train_rows = training_windows(
         {split: np.load(path) for split, path in windows.items()}, params.get("train_sequences")
     )
-    names = [str(c) for c in sets["train"]["channels"]]
-    groups = dict(meta.channel_groups)
-    chosen = select_channels([(n, groups.get(n, "")) for n in names], params["channels"], "config: channels")
+    names = [str(c) for c in sets["train"]["channels"]]  # the dataset's channels: windows are cut from them
+    chosen = select_channels(meta.channel_groups, params["channels"], "config: channels")
     if chosen != names:
         columns = [names.index(c) for c in chosen]
         sets = {split: {**d, "X": d["X"][:, :, columns], "channels": np.array(chosen)} for split, d in sets.items()}

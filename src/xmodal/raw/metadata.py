@@ -111,7 +111,7 @@ class DatasetMetadata:
 
     @property
     def channel_groups(self) -> list[tuple[str, str]]:
-        """(name, group) of each channel, for core.channels.select_channels."""
+        """(name, group) of each channel, for select_channels."""
         return [(c.name, c.group) for c in self.channels]
 
     @property
