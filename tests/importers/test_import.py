@@ -860,6 +860,87 @@ def test_a_bag_with_two_trials_is_cut_into_two_recordings_by_span(tmp_path):
         assert abs(t0 - starts) < 0.03, (name, t0)  # where its span does, to a sample of the 40 Hz pads
 
 
+def test_a_bag_with_two_trials_is_cut_at_its_pause_by_trial_index(tmp_path):
+    """`trial: k` takes the k-th stretch between pauses longer than max_gap_s: no spans to look up."""
+    from xmodal.importers import import_rosbag
+    from xmodal.importers.inspect import inspect_log
+
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=7.0)
+    for _, items in topics.values():
+        items[:] = [(r, m) for r, m in items if not 3.0 <= (r - T0_NS) / 1e9 <= 5.0]
+    bag = write_bag(tmp_path / "rec", topics, False)
+    recordings = one_recording(tmp_path, bag)
+    spec = yaml.safe_load(recordings.read_text())
+    first = spec["sequences"][0]
+    assert (inspect_log(bag)["pauses_over_0.1_s"] == 1).all()  # where to look for trials
+    spec["sequences"] = [{**first, "trial": 1, "name": "second"}, {**first, "trial": 0, "name": "first"}]
+    recordings.write_text(yaml.safe_dump(spec))
+    import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
+    shard = sequence_shard(tmp_path / "raw", "train", "prism_wood")
+    for name, (start, end) in (("first", (SPAN_START, 3.0)), ("second", (5.0, 7.0))):
+        signals = pd.read_parquet(shard / name / "signals.parquet")
+        assert abs(signals["time_s"].iloc[-1] - (end - start)) < 0.06, name
+        t0 = (signals["ft_fx"].iloc[0] - expected("ft_fx", 0.0)) / (expected("ft_fx", 1.0) - expected("ft_fx", 0.0))
+        assert start - 0.01 < t0 < start + 0.05, (name, t0)  # where every source has samples again
+    spec["sequences"] = [{**first, "trial": 2}]
+    recordings.write_text(yaml.safe_dump(spec))
+    with pytest.raises(
+        InputError, match=r"trial 2: the log holds 2 trial\(s\) between pauses .*0: -?0\.\d+-2\.9\d+ s, 1: 5\.0"
+    ):
+        import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw2")
+    assert not (tmp_path / "raw2").exists()
+
+
+@pytest.mark.parametrize(
+    ("part", "words"),
+    [({"trial": 0, "span_s": [0, 1]}, "not both"), ({"trial": -1}, "trial index"), ({"trial": "1"}, "trial index")],
+)
+def test_a_bad_trial_names_the_entry(tmp_path, part, words):
+    from xmodal.importers.recordings import load_recordings
+
+    bag = write_bag(
+        tmp_path / "rec", Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), 1.0), False
+    )
+    recordings = one_recording(tmp_path, bag)
+    spec = yaml.safe_load(recordings.read_text())
+    spec["sequences"][0].update(part)
+    recordings.write_text(yaml.safe_dump(spec))
+    with pytest.raises(InputError, match=rf"{recordings}: sequences\[0\].*{words}"):
+        load_recordings(recordings)
+
+
+def test_a_csv_log_with_three_trials_is_cut_at_its_pauses(tmp_path):
+    from xmodal.importers import import_csv
+
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    write_csv_recording(logs / "run.csv", load_objects(OBJECTS_FILE).get("prism_wood"), 0, seconds=9.0)
+    table = pd.read_csv(logs / "run.csv")
+    since_start = table["t"] - table["t"].iloc[0]
+    table[~since_start.between(3.0, 4.0) & ~since_start.between(6.0, 6.5)].to_csv(logs / "run.csv", index=False)
+    mapping = yaml.safe_load(CSV_MAPPING.read_text())
+    mapping.pop("camera")
+    (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
+    entries = [
+        {
+            "split": "train",
+            "object": "prism_wood",
+            "path": "logs/run.csv",
+            "trial": k,
+            "pose": {"x_mm": k, "y_mm": 0, "theta_deg": 0},
+        }
+        for k in range(3)
+    ]
+    recordings = tmp_path / "recordings.yaml"
+    recordings.write_text(yaml.safe_dump({"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": entries}))
+    import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw")
+    shard = sequence_shard(tmp_path / "raw", "train", "prism_wood")
+    durations = [
+        pd.read_parquet(shard / f"train-prism_wood-{k:03d}" / "signals.parquet")["time_s"].iloc[-1] for k in range(3)
+    ]
+    assert np.allclose(durations, [3.0, 2.0, 2.5], atol=0.06), durations
+
+
 def test_every_problem_of_a_mapping_and_a_bag_is_named_at_once(tmp_path):
     from xmodal.importers.rosbag import load_rosbag_mapping
 
@@ -880,6 +961,17 @@ def test_every_problem_of_a_mapping_and_a_bag_is_named_at_once(tmp_path):
     bag = write_bag(tmp_path / "rec", topics, False)
     message = expect_import_error(tmp_path, bag, ["2 problems", "'/tactile/forces'", "'/mic/rms'"])
     assert message.count("is not in the bag") == 2
+    # field problems found while reading: every topic is read to its end, and each is named
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=1.0)
+    for topic, size in (("/tactile/forces", 12), ("/mic/rms", 3)):
+        for _, msg in topics[topic][1][5:]:
+            msg.data = msg.data[:size] if size < len(msg.data) else np.resize(msg.data, size)
+    bag = write_bag(tmp_path / "rec2", topics, False)
+    expect_import_error(
+        tmp_path,
+        bag,
+        ["2 problems", "'/tactile/forces'", "holds 12 values, the mapping lists 16", "'/mic/rms'", "holds 3 values"],
+    )
 
 
 def test_a_quaternion_from_four_scalar_fields_equals_the_quaternion_field(tmp_path):

@@ -26,7 +26,7 @@ from xmodal.importers.mapping import (
     positive,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
-from xmodal.importers.series import Series, check_series, resample, select_frames, within
+from xmodal.importers.series import Series, cut_log, resample, select_frames
 from xmodal.importers.writer import write_dataset
 from xmodal.raw.format import read_image, write_sequence
 
@@ -151,9 +151,8 @@ def csv_frames(folder: Path, mapping: CsvMapping, origin: float) -> Iterator[tup
 
 def import_csv_recording(entry: SequenceEntry, directory: Path, mapping: CsvMapping) -> None:
     series, origin = csv_series(entry.path, mapping)
-    series = within(series, entry.span_s)
-    check_series(series, mapping.rig.max_gap_s)
-    start, end, signals = resample([series], mapping.rig, entry.path)
+    cut = cut_log([series], entry.span_s, entry.trial, mapping.rig.max_gap_s, entry.path)
+    start, end, signals = resample(cut, mapping.rig, entry.path)
     if entry.labelled_by_table:  # label times are on the log's clock, scaled like its time column
         labels = entry.label_table(origin + start, float(signals["time_s"].iloc[-1]))
         write_sequence(directory, signals, [], None, labels)

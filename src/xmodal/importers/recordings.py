@@ -36,6 +36,7 @@ class SequenceEntry:
     pose: dict | None = None  # or the object's pose for the whole recording: x_mm, y_mm, theta_deg
     sphere: bool = False  # the object has no orientation
     span_s: tuple[float, float] | None = None  # one trial of a longer log: seconds from the log's start
+    trial: int | None = None  # or the trial-th stretch of the log between pauses longer than max_gap_s
 
     @property
     def labelled_by_table(self) -> bool:
@@ -109,7 +110,7 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
     base, out, names, counts, used = path.parent, [], {}, {}, {}
     for i, entry in enumerate(entries):
         context = f"sequences[{i}]"
-        optional = ("name", "labels", "pose", "span_s") + (("frames",) if csv_frames else ())
+        optional = ("name", "labels", "pose", "span_s", "trial") + (("frames",) if csv_frames else ())
         check_keys(path, entry, context, ("split", "object", "path"), optional)
         split, object_id = entry["split"], str(entry["object"])
         check_object(path, objects, split, object_id, context, SPLITS)
@@ -135,9 +136,19 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
         names[(split, name)] = context
         if used.setdefault(source, split) != split:  # the same log in two splits: training meets its test
             log.warning("%s: %s is used in the %s and the %s split", path, source, used[source], split)
-        span = parse_span(path, entry.get("span_s"), f"{context}.span_s")
-        out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere, span))
+        span, trial = parse_part(path, entry, context)
+        out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere, span, trial))
     return tuple(out)
+
+
+def parse_part(path: Path, entry: dict, context: str) -> tuple[tuple[float, float] | None, int | None]:
+    """Which part of the log is the recording: `span_s` (seconds), `trial` (between pauses) or all."""
+    if "span_s" in entry and "trial" in entry:
+        raise InputError(path, f"{context}: give span_s (seconds) or trial (between pauses), not both")
+    trial = entry.get("trial")
+    if trial is not None and (isinstance(trial, bool) or not isinstance(trial, int) or trial < 0):
+        raise InputError(path, f"{context}.trial must be a trial index 0, 1, ... (in time order), got {trial!r}")
+    return parse_span(path, entry.get("span_s"), f"{context}.span_s"), trial
 
 
 def parse_span(path: Path, value: object, context: str) -> tuple[float, float] | None:

@@ -36,7 +36,7 @@ from xmodal.importers.mapping import (
     scale,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
-from xmodal.importers.series import Series, check_series, resample, select_frames, within
+from xmodal.importers.series import Series, cut_log, resample, select_frames
 from xmodal.importers.writer import write_dataset
 from xmodal.raw.format import write_sequence
 
@@ -339,33 +339,56 @@ def topic_series(spec: TopicSpec, bag: Path, times: list[int], samples: list[lis
     return Series(bag, where, (np.array(times, dtype=np.int64) - ref_ns) / 1e9, values, channels)
 
 
-def read_signals(
-    reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int, span_s: tuple[float, float] | None = None
-) -> list[Series]:
-    """One pass over the signal topics; times in seconds from ref_ns (ns arithmetic keeps the precision)."""
+def feed_values(spec: TopicSpec, msg: object, failed: dict[str, str]) -> list[np.ndarray] | None:
+    """Each feed's raw values from one message, or None: a feed failed (its first problem goes into
+    `failed`, by feed, so that every wrong field of a topic is named) or its element is absent here."""
+    values = []
+    for feed in spec.feeds:
+        try:
+            values.append(raw_values(feed, msg))
+        except (AttributeError, TypeError, ValueError) as err:
+            what = ", ".join(feed.channels)
+            failed.setdefault(
+                f"{spec.topic}:{what}", f"topic '{spec.topic}' ({spec.msgtype}), channel(s) {what}: {err}"
+            )
+    return values if len(values) == len(spec.feeds) else None
+
+
+def read_signals(reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int) -> list[Series]:
+    """One pass over the signal topics; times in seconds from ref_ns (ns arithmetic keeps the precision).
+    Every topic is read to the end, and every problem found is named in one error."""
     specs = {s.topic: s for s in mapping.topics}
     times: dict[str, list[int]] = {t: [] for t in specs}
     samples: dict[str, list[list[np.ndarray]]] = {t: [] for t in specs}
     connections = [c for c in reader.connections if c.topic in specs]
     absent: dict[str, str] = {}
+    failed: dict[str, str] = {}  # by topic and feed: its first problem
     for connection, receive_ns, data in reader.messages(connections=connections):
         spec = specs[connection.topic]
         msg = reader.deserialize(data, connection.msgtype)
         try:
-            values = [raw_values(feed, msg) for feed in spec.feeds]
+            values = feed_values(spec, msg, failed)
+            stamp = stamp_ns(msg, receive_ns, spec, bag)
         except AbsentElement as err:
             absent[spec.topic] = str(err)
             continue
-        except (AttributeError, TypeError, ValueError) as err:
-            raise InputError(bag, f"topic '{spec.topic}' ({spec.msgtype}): {err}") from err
-        samples[spec.topic].append(values)
-        times[spec.topic].append(stamp_ns(msg, receive_ns, spec, bag))
+        except InputError as err:
+            failed.setdefault(f"{spec.topic}:stamp", err.problem)
+            continue
+        if values is not None:
+            samples[spec.topic].append(values)
+            times[spec.topic].append(stamp)
+    problems = Problems(bag)
+    for problem in failed.values():
+        problems.add(problem)
     for topic, reason in absent.items():
         if not times[topic]:
-            raise InputError(bag, f"topic '{topic}': {reason} in any of its messages")
-    series = [within(topic_series(specs[t], bag, times[t], samples[t], ref_ns), span_s) for t in specs]
-    for s in series:
-        check_series(s, mapping.rig.max_gap_s)
+            problems.add(f"topic '{topic}': {reason} in any of its messages")
+    broken = {key.split(":", 1)[0] for key in failed} | {t for t in absent if not times[t]}
+    series = [
+        problems.check(topic_series, specs[t], bag, times[t], samples[t], ref_ns) for t in specs if t not in broken
+    ]
+    problems.raise_any()
     return series
 
 
@@ -406,7 +429,8 @@ def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> No
     with open_bag(bag, mapping.typestore, mapping.definitions) as reader:
         check_bag(reader, bag, mapping)
         ref_ns = reader.start_time
-        series = read_signals(reader, bag, mapping, ref_ns, entry.span_s)
+        log_series = read_signals(reader, bag, mapping, ref_ns)
+        series = cut_log(log_series, entry.span_s, entry.trial, mapping.rig.max_gap_s, bag)
         start, end, signals = resample(series, mapping.rig, bag)
         if entry.labelled_by_table:  # label times are on the bag's clock, in seconds
             labels = entry.label_table(ref_ns / 1e9 + start, float(signals["time_s"].iloc[-1]))

@@ -37,10 +37,44 @@ def within(series: Series, span_s: tuple[float, float] | None) -> Series:
     if keep.sum() < 2:
         raise InputError(
             series.where,
-            f"{series.what}: span_s {list(span_s)} holds {int(keep.sum())} sample(s); "
+            f"{series.what}: the span {[round(t, 3) for t in span_s]} s holds {int(keep.sum())} sample(s); "
             f"the source runs {series.times[0]:.3f}-{series.times[-1]:.3f} s from the log's start",
         )
     return Series(series.where, series.what, series.times[keep], series.values[keep], series.channels)
+
+
+def trial_spans(series: list[Series], max_gap_s: float) -> list[tuple[float, float]]:
+    """A log's trials: the stretches between its pauses, a pause being a gap longer than max_gap_s in
+    any source (a recorder paused between trials). Seconds from the log's start, in time order."""
+    pauses = sorted(
+        (float(s.times[i]), float(s.times[i + 1])) for s in series for i in np.flatnonzero(np.diff(s.times) > max_gap_s)
+    )
+    begin, spans = min(float(np.min(s.times)) for s in series), []
+    for pause_start, pause_end in pauses:  # overlapping pauses of several sources merge into one
+        if pause_start > begin:
+            spans.append((begin, pause_start))
+        begin = max(begin, pause_end)
+    return [*spans, (begin, max(float(np.max(s.times)) for s in series))]
+
+
+def cut_log(
+    series: list[Series], span_s: tuple[float, float] | None, trial: int | None, max_gap_s: float, where: Path
+) -> list[Series]:
+    """A recording's part of a log (a span, the trial-th stretch between pauses, or all of it), checked."""
+    if trial is not None:
+        spans = trial_spans(series, max_gap_s)
+        if trial >= len(spans):
+            listed = ", ".join(f"{k}: {a:.3f}-{b:.3f} s" for k, (a, b) in enumerate(spans))
+            raise InputError(
+                where,
+                f"trial {trial}: the log holds {len(spans)} trial(s) between pauses longer than "
+                f"max_gap_s ({max_gap_s} s): {listed}",
+            )
+        span_s = spans[trial]
+    cut = [within(s, span_s) for s in series]
+    for s in cut:
+        check_series(s, max_gap_s)
+    return cut
 
 
 def check_series(series: Series, max_gap_s: float) -> None:
