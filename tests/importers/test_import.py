@@ -4,9 +4,9 @@ The bags are written with rosbags' own writers. Every signal is a known function
 so interpolation is exact), the camera shows the object at a known pose, and the tests check the
 imported values, the quaternion -> yaw/pitch/roll conversion, the labels and the windows.
 
-No bag recorded on a real robot is kept as a fixture (none small enough with a licence that allows
-it was within reach of this machine): the bags are written with rosbags' writers and copy the layouts
-that robot drivers write: WrenchStamped and PoseStamped with header stamps, Float32MultiArray without
+The bags here are written with rosbags' writers (test_real_bag.py imports one recorded on a real
+arm; no small public bag with a wrist force/torque sensor was found). They copy the layouts that
+robot drivers write: WrenchStamped and PoseStamped with header stamps, Float32MultiArray without
 a header, JointState with named joints, TFMessage with several transforms per message and pairs that
 come and go, a camera stamped on another clock, ROS 1, ROS 2 SQLite and MCAP storage, a bag without
 the definition of a type.
@@ -1175,3 +1175,20 @@ def test_a_name_cannot_write_outside_the_output_folder(tmp_path, where):
     with pytest.raises(InputError, match="may hold only"):
         import_rosbag(ROS_MAPPING, recordings, tmp_path / "out/raw")
     assert not list(tmp_path.rglob("escaped*")) and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("part", "other", "shared"),
+    [
+        (([0.0, 5.0], None), ([5.0, 9.0], None), False),
+        (([0.0, 5.1], None), ([5.0, 9.0], None), True),
+        ((None, 1), (None, 2), False),
+        ((None, 1), (None, 1), True),
+        ((None, None), ([0.0, 1.0], None), True),
+        (([0.0, 1.0], None), (None, 0), True),
+    ],
+)
+def test_a_log_in_two_splits_warns_only_where_the_parts_may_share_samples(part, other, shared):
+    from xmodal.importers.recordings import overlap
+
+    assert overlap(part, other) is shared

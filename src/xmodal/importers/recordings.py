@@ -134,11 +134,25 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
                 path, f"{context}: recording name {name!r} is also used by {names[(split, name)]} in the {split} split"
             )
         names[(split, name)] = context
-        if used.setdefault(source, split) != split:  # the same log in two splits: training meets its test
-            log.warning("%s: %s is used in the %s and the %s split", path, source, used[source], split)
         span, trial = parse_part(path, entry, context)
+        for other_split, other_span, other_trial in used.setdefault(source, []):
+            # the same stretch of a log in two splits: training meets its test
+            if other_split != split and overlap((span, trial), (other_span, other_trial)):
+                log.warning("%s: %s is used in the %s and the %s split", path, source, other_split, split)
+        used[source].append((split, span, trial))
         out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere, span, trial))
     return tuple(out)
+
+
+def overlap(part: tuple, other: tuple) -> bool:
+    """Whether two parts of one log, each (span_s, trial), may share samples: spans are compared,
+    trials by index; the whole log, or a span against a trial, may."""
+    (span, trial), (other_span, other_trial) = part, other
+    if span is not None and other_span is not None:
+        return span[0] < other_span[1] and other_span[0] < span[1]
+    if trial is not None and other_trial is not None:
+        return trial == other_trial
+    return True
 
 
 def parse_part(path: Path, entry: dict, context: str) -> tuple[tuple[float, float] | None, int | None]:

@@ -1,0 +1,142 @@
+"""A bag recorded on a real robot (tests/fixtures/real_bags: a KUKA LWR's joint states) through the
+importer and the whole DAG: no camera, no sensor of the twin, labels from tables.
+
+The arm's measured joint torques and joint angles become 14 channels of the lab's own, picked from
+the JointState by joint name and as an array; the 41 s bag is cut into seven recordings by span.
+No object was in a box when it was recorded, so the labels are made up: the test checks the flow
+(import, windows, training of the baseline and the references, evaluation), not what is learnt.
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from rosbags.highlevel import AnyReader
+
+from helpers.workflow import REPO, copy_workflow, snakemake, tree_digest
+from xmodal.raw.format import sequence_shard
+from xmodal.raw.metadata import read_metadata
+
+BAG = REPO / "tests/fixtures/real_bags/kuka_lwr_joint_states.bag"
+SHA256 = "3faeed9e494e68b57ed4b9516444795387c008d7dc232adb9e309ce2c4a99022"
+JOINTS = [f"lwr_arm_{j}_joint" for j in range(7)]
+# trained objects: two train recordings each (one is held out for validation) and one test recording
+SPLITS = [
+    ("train", "prism_wood"),
+    ("train", "sphere_small"),
+    ("train", "prism_wood"),
+    ("train", "sphere_small"),
+    ("test", "prism_wood"),
+    ("test", "sphere_small"),
+    ("untrained", "u_sphere_medium"),
+]
+SPAN_S = 4.0  # seconds per recording, from 5 s (the arm rests before)
+
+
+def mapping() -> dict:
+    torques = [f"tau_{j}" for j in range(7)]
+    own = {f"q_{j}": {"unit": "rad", "group": "joint_position"} for j in range(7)}
+    own |= {name: {"unit": "N m", "group": "joint_torque"} for name in torques}
+    return {
+        "rate_hz": 50,
+        "frame_rate_hz": 10,
+        "box": {"inner_mm": [87.4, 107.4, 57.4]},
+        "own_channels": own,
+        "topics": {
+            "/joint_states": {
+                "type": "sensor_msgs/JointState",  # the ROS 1 spelling
+                "fields": {f"q_{j}": f"position[{joint}]" for j, joint in enumerate(JOINTS)},
+                "array": {"field": "effort", "channels": torques},
+            }
+        },
+    }
+
+
+def pose_table(start_s: float, theta: bool) -> pd.DataFrame:
+    """A made-up object pose over the whole bag, on the header stamps' clock (seconds)."""
+    t = np.arange(0.0, 42.0, 0.5)
+    table = pd.DataFrame({"time_s": start_s + t, "x_mm": 10 + 5 * np.sin(t), "y_mm": -5 + 3 * np.cos(t)})
+    return table.assign(theta_deg=20 + 10 * np.sin(0.3 * t) if theta else np.nan)
+
+
+def write_inputs(root) -> tuple:
+    with AnyReader([BAG]) as reader:
+        start_s = reader.start_time / 1e9
+    sequences = []
+    for k, (split, obj) in enumerate(SPLITS):
+        entry = {"split": split, "object": obj, "path": str(BAG), "span_s": [5 + SPAN_S * k, 5 + SPAN_S * (k + 1)]}
+        if k % 2:  # every other recording: a table over time, the rest a fixed pose
+            sphere = "sphere" in obj
+            entry["labels"] = f"labels_{k}.csv"
+            pose_table(start_s, not sphere).to_csv(root / entry["labels"], index=False)
+        else:
+            entry["pose"] = {"x_mm": 4.0 * k, "y_mm": -3.0, **({} if "sphere" in obj else {"theta_deg": 30.0})}
+        sequences.append(entry)
+    (root / "mapping.yaml").write_text(yaml.safe_dump(mapping(), sort_keys=False))
+    recordings = {"name": "kuka", "objects_file": str(REPO / "config/objects.yaml"), "sequences": sequences}
+    (root / "recordings.yaml").write_text(yaml.safe_dump(recordings, sort_keys=False))
+    return root / "mapping.yaml", root / "recordings.yaml", start_s
+
+
+def test_the_fixture_is_the_published_bag():
+    assert hashlib.sha256(BAG.read_bytes()).hexdigest() == SHA256
+
+
+def test_a_real_arms_joint_states_import_as_own_channels(tmp_path, caplog):
+    import logging
+
+    from xmodal.importers import import_rosbag
+
+    mapping_path, recordings, _ = write_inputs(tmp_path)
+    with caplog.at_level(logging.WARNING, logger="xmodal.importers"):
+        import_rosbag(mapping_path, recordings, tmp_path / "raw")
+    assert "split" not in caplog.text  # one log in three splits, but disjoint spans of it: no warning
+    meta = read_metadata(tmp_path / "raw/dataset.yaml")
+    assert meta.camera is None and len(meta.channel_names) == 14
+    assert {group for _, group in meta.channel_groups} == {"joint_position", "joint_torque"}
+    rec = sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000"
+    signals = pd.read_parquet(rec / "signals.parquet")
+    assert signals["time_s"].iloc[-1] == pytest.approx(SPAN_S, abs=0.03)
+    # the imported values are the bag's, interpolated at 50 Hz from its 100 Hz header stamps
+    with AnyReader([BAG]) as reader:
+        messages = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()]
+        start_ns = reader.start_time
+    stamps = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec - start_ns for m in messages]) / 1e9
+    bag = np.array([(0.0, *m.position, *m.effort) for m in messages])
+    first = stamps[stamps >= 5.0][0]  # the span starts at its first message
+    for j in range(7):
+        assert np.allclose(signals[f"q_{j}"], np.interp(first + signals["time_s"], stamps, bag[:, 1 + j]), atol=1e-9)
+        assert np.allclose(signals[f"tau_{j}"], np.interp(first + signals["time_s"], stamps, bag[:, 8 + j]))
+    assert signals["tau_1"].std() > 1.0  # the arm moves: a real, varying torque (N m)
+    labels = pd.read_csv(
+        sequence_shard(tmp_path / "raw", "train", "sphere_small") / "train-sphere_small-000/labels.csv"
+    )
+    assert labels["time_s"].iloc[0] < 0 < labels["time_s"].iloc[-1]  # moved onto the recording's clock
+
+
+@pytest.mark.slow
+def test_a_real_bag_without_camera_runs_the_whole_dag(tmp_path):
+    from xmodal.cli import main
+
+    mapping_path, recordings, _ = write_inputs(tmp_path)
+    out = tmp_path / "raw"
+    args = ["import-rosbag", "--mapping", str(mapping_path), "--recordings", str(recordings), "--out", str(out)]
+    assert main(args) == 0
+    workdir = copy_workflow(tmp_path / "wf")
+    lab = tmp_path / "lab.yaml"
+    data = {"source": "path", "path": str(out), "objects": [obj for _, obj in SPLITS[-3:]]}
+    lab.write_text(yaml.safe_dump({"dataset": "kuka", "data": data}))
+    before, bag_before = tree_digest(out), hashlib.sha256(BAG.read_bytes()).hexdigest()
+    result = snakemake(workdir, "--cores", "2", "all", "--configfile", "config/quick.yaml", str(lab))
+    assert result.returncode == 0, result.stderr[-4000:]
+    assert "phase 1 and the runs" in result.stderr
+    assert tree_digest(out) == before and hashlib.sha256(BAG.read_bytes()).hexdigest() == bag_before == SHA256
+    windows = np.load(workdir / "data/processed/kuka/windows/L100_S50/train.npz", allow_pickle=False)
+    assert windows["X"].shape[1:] == (100, 14) and list(windows["channels"])[:2] == ["q_0", "q_1"]
+    overall = pd.read_csv(workdir / "results/kuka/reproduction/evaluation/overall.csv")
+    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference"}
+    assert overall[["position_error_mm"]].notna().all().all()
