@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -125,6 +126,9 @@ def main(argv: list[str] | None = None) -> int:
         args.run(args)
     except InputError as err:
         print(f"xmodal: bad input: {err}", file=sys.stderr)
+        return 1
+    except BrokenPipeError:  # the reader stopped early (`xmodal inspect LOG | head`): no traceback
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
     return 0
 
