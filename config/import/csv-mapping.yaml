@@ -7,6 +7,7 @@
 rate_hz: 50
 frame_rate_hz: 10        # camera frames are kept about this far apart
 max_gap_s: 0.1           # optional (default 0.1): a longer pause between rows is an error
+pause_s: 1.0             # optional (default 1.0): a longer silence separates two trials of one log (trial: k)
 
 # Camera and box, exactly as in dataset.yaml (docs/raw-format.md).
 camera: {model: pinhole, width_px: 96, height_px: 96, fovy_deg: 30, height_mm: 250}

@@ -11,7 +11,7 @@ objects_file: ../objects.yaml      # the object set (ids, shapes, sizes): gives 
 # a ROS 1 .bag file, or a ROS 2 bag folder (or its .db3 / .mcap file).
 # Untrained objects (set: untrained in the objects file) go into the untrained split, and only there.
 # The recording folder is named <split>-<object>-<index> unless the entry gives `name`.
-# Optional per entry: trial: k (the k-th stretch of a longer log between pauses longer than max_gap_s)
+# Optional per entry: trial: k (the k-th stretch of a longer log between pauses longer than pause_s)
 # or span_s: [start, end] (one trial of a longer log, seconds from its start);
 # labels: table.csv or pose: {x_mm, y_mm, theta_deg} (labels without a camera, docs/import.md).
 # For import-csv, `path` is the CSV log; its frames sit in a folder of the same name without

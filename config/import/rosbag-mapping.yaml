@@ -7,6 +7,7 @@
 rate_hz: 50              # the signals are interpolated onto a uniform grid at this rate
 frame_rate_hz: 10        # camera frames are kept about this far apart (a faster camera is thinned)
 max_gap_s: 0.1           # optional (default 0.1): a signal topic silent for longer is an error, not interpolated
+pause_s: 1.0             # optional (default 1.0): a longer silence separates two trials of one log (trial: k)
 
 # The camera and the box, exactly as in dataset.yaml (docs/raw-format.md): a pinhole camera above the
 # centre of the inner floor, looking straight down; image columns grow with box +x, rows with box -y.

@@ -124,12 +124,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         args.run(args)
+        sys.stdout.flush()  # here, not at exit, so that a closed pipe is caught below
     except InputError as err:
         print(f"xmodal: bad input: {err}", file=sys.stderr)
         return 1
     except BrokenPipeError:  # the reader stopped early (`xmodal inspect LOG | head`): no traceback
+        # Python flushes stdout again at exit: point it at devnull so that flush cannot fail too
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 1
+        return 141  # 128 + SIGPIPE, as a shell command cut off by its reader ends
     return 0
 
 

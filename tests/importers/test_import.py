@@ -872,7 +872,7 @@ def test_a_bag_with_two_trials_is_cut_at_its_pause_by_trial_index(tmp_path):
     recordings = one_recording(tmp_path, bag)
     spec = yaml.safe_load(recordings.read_text())
     first = spec["sequences"][0]
-    assert (inspect_log(bag)["pauses_over_0.1_s"] == 1).all()  # where to look for trials
+    assert (inspect_log(bag)["pauses_over_1_s"] == 1).all()  # where to look for trials
     spec["sequences"] = [{**first, "trial": 1, "name": "second"}, {**first, "trial": 0, "name": "first"}]
     recordings.write_text(yaml.safe_dump(spec))
     import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
@@ -882,13 +882,65 @@ def test_a_bag_with_two_trials_is_cut_at_its_pause_by_trial_index(tmp_path):
         assert abs(signals["time_s"].iloc[-1] - (end - start)) < 0.06, name
         t0 = (signals["ft_fx"].iloc[0] - expected("ft_fx", 0.0)) / (expected("ft_fx", 1.0) - expected("ft_fx", 0.0))
         assert start - 0.01 < t0 < start + 0.05, (name, t0)  # where every source has samples again
-    spec["sequences"] = [{**first, "trial": 2}]
+    spec["sequences"] = [{**first, "trial": 2, "name": "third"}]
     recordings.write_text(yaml.safe_dump(spec))
     with pytest.raises(
-        InputError, match=r"trial 2: the log holds 2 trial\(s\) between pauses .*0: -?0\.\d+-2\.9\d+ s, 1: 5\.0"
+        InputError, match=r"trial 2: the log holds 2 trial\(s\) between pauses .*0: \[-?0\.\d+, 2\.9\d+\] s, 1: \[5\.0"
     ):
         import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw2")
     assert not (tmp_path / "raw2").exists()
+
+
+def paused_bag(tmp_path: Path, edit) -> tuple[Path, Path]:
+    """The recorder paused from 3 to 5 s, and `edit(topics)` applied; its recordings file takes trial 1."""
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=7.0)
+    for _, items in topics.values():
+        items[:] = [(r, m) for r, m in items if not 3.0 <= (r - T0_NS) / 1e9 <= 5.0]
+    edit(topics)
+    bag = write_bag(tmp_path / "rec", topics, False)
+    recordings = one_recording(tmp_path, bag)
+    spec = yaml.safe_load(recordings.read_text())
+    spec["sequences"][0]["trial"] = 1
+    recordings.write_text(yaml.safe_dump(spec))
+    return bag, recordings
+
+
+def drop_out(topics: dict) -> None:
+    """The force/torque sensor is silent for 0.3 s in the first trial: longer than max_gap_s."""
+    items = topics["/ft_sensor/wrench"][1]
+    items[:] = [(r, m) for r, m in items if not 1.0 <= (r - T0_NS) / 1e9 <= 1.3]
+
+
+def stamp_glitch(topics: dict) -> None:
+    """One pose stamped 2 s early: out of order, which must not pass for a pause."""
+    _, msg = topics["/ee_pose"][1][100]
+    msg.header.stamp.sec -= 2
+
+
+@pytest.mark.parametrize(
+    ("edit", "trial", "words"),
+    [
+        (drop_out, 0, ["'/ft_sensor/wrench'", "gap of 0.3", "recording train/train-prism_wood-000"]),
+        (drop_out, 2, ["trial 2: the log holds 2 trial(s)"]),  # the dropout is no pause: trial 1 is still 5-7 s
+        (stamp_glitch, 1, ["'/ee_pose'", "timestamps out of order"]),
+    ],
+    ids=["dropout", "dropout-shifts-nothing", "stamp-glitch"],
+)
+def test_a_dropout_or_a_stamp_glitch_in_a_paused_log_fails_instead_of_moving_the_trials(tmp_path, edit, trial, words):
+    from xmodal.importers import import_rosbag
+
+    bag, recordings = paused_bag(tmp_path, edit)
+    spec = yaml.safe_load(recordings.read_text())
+    spec["sequences"][0]["trial"] = trial
+    recordings.write_text(yaml.safe_dump(spec))
+    with pytest.raises(InputError) as err:
+        import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
+    assert all(w in str(err.value) for w in words), str(err.value)
+    assert not (tmp_path / "raw").exists()
+    if edit is drop_out:  # the second trial, untouched, imports
+        spec["sequences"][0]["trial"] = 1
+        recordings.write_text(yaml.safe_dump(spec))
+        import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
 
 
 @pytest.mark.parametrize(
@@ -917,7 +969,7 @@ def test_a_csv_log_with_three_trials_is_cut_at_its_pauses(tmp_path):
     write_csv_recording(logs / "run.csv", load_objects(OBJECTS_FILE).get("prism_wood"), 0, seconds=9.0)
     table = pd.read_csv(logs / "run.csv")
     since_start = table["t"] - table["t"].iloc[0]
-    table[~since_start.between(3.0, 4.0) & ~since_start.between(6.0, 6.5)].to_csv(logs / "run.csv", index=False)
+    table[~since_start.between(3.0, 4.5) & ~since_start.between(6.0, 7.5)].to_csv(logs / "run.csv", index=False)
     mapping = yaml.safe_load(CSV_MAPPING.read_text())
     mapping.pop("camera")
     (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
@@ -938,7 +990,7 @@ def test_a_csv_log_with_three_trials_is_cut_at_its_pauses(tmp_path):
     durations = [
         pd.read_parquet(shard / f"train-prism_wood-{k:03d}" / "signals.parquet")["time_s"].iloc[-1] for k in range(3)
     ]
-    assert np.allclose(durations, [3.0, 2.0, 2.5], atol=0.06), durations
+    assert np.allclose(durations, [3.0, 1.5, 1.5], atol=0.06), durations
 
 
 def test_every_problem_of_a_mapping_and_a_bag_is_named_at_once(tmp_path):
@@ -972,6 +1024,53 @@ def test_every_problem_of_a_mapping_and_a_bag_is_named_at_once(tmp_path):
         bag,
         ["2 problems", "'/tactile/forces'", "holds 12 values, the mapping lists 16", "'/mic/rms'", "holds 3 values"],
     )
+
+
+def test_a_wrong_field_beside_a_selection_is_named_without_a_false_absence(tmp_path):
+    """/tf holds the pair in every other message; a wrong field of the same topic is the only problem
+    named (not "no transform in any of its messages"), together with a stamp problem of another topic."""
+
+    def wrong_field_and_stamp(mapping):
+        with_joints_and_tf({**ELEMENTS, "tool_y": "transforms[base>tool0].transform.translation.q"})(mapping)
+        mapping["topics"]["/mic/rms"]["stamp"] = "header"  # Float32MultiArray has no header
+
+    bag = write_bag(tmp_path / "rec", joints_and_tf(False), False)
+    message = expect_import_error(
+        tmp_path,
+        bag,
+        ["2 problems", "'/tf'", "has no attribute 'q'", "'/mic/rms'", "no header"],
+        edited_mapping(tmp_path, wrong_field_and_stamp),
+    )
+    assert "in any of its messages" not in message
+
+
+def test_a_pause_shorter_than_the_gap_check_is_refused(tmp_path):
+    from xmodal.importers.rosbag import load_rosbag_mapping
+
+    def short_pause(mapping):
+        mapping["pause_s"] = 0.05
+
+    path = edited_mapping(tmp_path, short_pause)
+    with pytest.raises(InputError, match=r"pause_s \(0\.05\) must be at least max_gap_s \(0\.1\)"):
+        load_rosbag_mapping(path)
+
+
+def test_the_cli_ends_quietly_when_its_reader_stops(tmp_path):
+    """`xmodal inspect LOG | head`: a closed pipe ends the command with 141 and no traceback, also when
+    stdout is buffered (as it is without PYTHONUNBUFFERED)."""
+    import os
+
+    bag = write_bag(tmp_path / "rec", Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood")), False)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    child = subprocess.Popen(
+        [sys.executable, "-m", "xmodal.cli", "inspect", str(bag)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+    )
+    child.stdout.close()  # the reader is gone before the first line
+    _, err = child.communicate(timeout=120)
+    assert child.returncode == 141 and b"Traceback" not in err and b"BrokenPipe" not in err, err
 
 
 def test_a_quaternion_from_four_scalar_fields_equals_the_quaternion_field(tmp_path):
@@ -1180,8 +1279,8 @@ def test_a_name_cannot_write_outside_the_output_folder(tmp_path, where):
 @pytest.mark.parametrize(
     ("part", "other", "shared"),
     [
-        (([0.0, 5.0], None), ([5.0, 9.0], None), False),
-        (([0.0, 5.1], None), ([5.0, 9.0], None), True),
+        (([0.0, 4.9], None), ([5.0, 9.0], None), False),
+        (([0.0, 5.0], None), ([5.0, 9.0], None), True),  # both hold the sample at 5.0
         ((None, 1), (None, 2), False),
         ((None, 1), (None, 1), True),
         ((None, None), ([0.0, 1.0], None), True),

@@ -34,7 +34,7 @@ SPLITS = [
     ("test", "sphere_small"),
     ("untrained", "u_sphere_medium"),
 ]
-SPAN_S = 4.0  # seconds per recording, from 5 s (the arm rests before)
+SPAN_S = 3.9  # seconds per recording, one every 4 s from 5 s on (the arm rests before)
 
 
 def mapping() -> dict:
@@ -68,7 +68,7 @@ def write_inputs(root) -> tuple:
         start_s = reader.start_time / 1e9
     sequences = []
     for k, (split, obj) in enumerate(SPLITS):
-        entry = {"split": split, "object": obj, "path": str(BAG), "span_s": [5 + SPAN_S * k, 5 + SPAN_S * (k + 1)]}
+        entry = {"split": split, "object": obj, "path": str(BAG), "span_s": [5 + 4.0 * k, 5 + 4.0 * k + SPAN_S]}
         if k % 2:  # every other recording: a table over time, the rest a fixed pose
             sphere = "sphere" in obj
             entry["labels"] = f"labels_{k}.csv"
@@ -94,7 +94,7 @@ def test_a_real_arms_joint_states_import_as_own_channels(tmp_path, caplog):
     mapping_path, recordings, _ = write_inputs(tmp_path)
     with caplog.at_level(logging.WARNING, logger="xmodal.importers"):
         import_rosbag(mapping_path, recordings, tmp_path / "raw")
-    assert "split" not in caplog.text  # one log in three splits, but disjoint spans of it: no warning
+    assert "is used in the" not in caplog.text  # one log in three splits, but disjoint spans of it: no warning
     meta = read_metadata(tmp_path / "raw/dataset.yaml")
     assert meta.camera is None and len(meta.channel_names) == 14
     assert {group for _, group in meta.channel_groups} == {"joint_position", "joint_torque"}

@@ -1,7 +1,7 @@
 """`xmodal inspect`: what a bag or a CSV log holds, to write its mapping from.
 
 A bag: per topic its message type, message count, rate, time span (bag receive times) and pauses
-(gaps longer than the default max_gap_s, where `trial: k` in a recordings file cuts the log). A CSV
+(silences longer than the default pause_s, where `trial: k` in a recordings file cuts the log). A CSV
 log: per column its type, count and range; a column that strictly increases (a time candidate) also
 gets its rate in its own unit. Nothing is deserialised or converted.
 """
@@ -16,7 +16,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from xmodal.core.errors import InputError
 from xmodal.importers.csv import read_table
-from xmodal.importers.mapping import DEFAULT_MAX_GAP_S
+from xmodal.importers.mapping import DEFAULT_PAUSE_S
 from xmodal.importers.rosbag import open_bag
 
 
@@ -46,7 +46,7 @@ def inspect_bag(path: Path) -> pd.DataFrame:
                 "rate_hz": (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 and t[-1] > t[0] else np.nan,
                 "first_s": t[0] if len(t) else np.nan,
                 "last_s": t[-1] if len(t) else np.nan,
-                f"pauses_over_{DEFAULT_MAX_GAP_S:g}_s": int((np.diff(t) > DEFAULT_MAX_GAP_S).sum()),
+                f"pauses_over_{DEFAULT_PAUSE_S:g}_s": int((np.diff(t) > DEFAULT_PAUSE_S).sum()),
             }
         )
     return pd.DataFrame(rows)

@@ -18,6 +18,9 @@ from xmodal.core.yamlfile import LimitedLoader, read_yaml
 CAMERA_KEYS = ("model", "width_px", "height_px", "fovy_deg", "height_mm")
 NAME = r"[A-Za-z][A-Za-z0-9_]*"  # a channel or group name (a column of signals.parquet)
 DEFAULT_MAX_GAP_S = 0.1  # a sensor silent for longer than this would be interpolated across: refuse it
+# a silence this long separates two trials of one log (`trial: k`); far above max_gap_s, so that a
+# sensor's dropout fails the gap check instead of shifting every later trial's index
+DEFAULT_PAUSE_S = 1.0
 GIMBAL_LOCK_DEG = 80.0  # |pitch| beyond this: the ZYX angles of a quaternion are refused
 
 
@@ -117,6 +120,7 @@ class Rig:
     camera: dict | None  # None: the rig has no camera; every recording then brings a label table
     box: dict
     max_gap_s: float
+    pause_s: float  # a longer silence in any source separates two trials (`trial: k`)
     channels: tuple[dict, ...]  # {name, unit, group} of each channel the mapping feeds, as dataset.yaml lists them
 
     @property
@@ -125,7 +129,7 @@ class Rig:
 
 
 RIG_REQUIRED = ("rate_hz", "frame_rate_hz", "box")
-RIG_OPTIONAL = ("max_gap_s", "own_channels", "camera")
+RIG_OPTIONAL = ("max_gap_s", "pause_s", "own_channels", "camera")
 
 
 def parse_rig(path: Path, raw: dict, feeds: list[tuple[str, str]]) -> Rig:
@@ -137,12 +141,17 @@ def parse_rig(path: Path, raw: dict, feeds: list[tuple[str, str]]) -> Rig:
         raise InputError(path, f"box.inner_mm must be [x, y, z], got {inner!r}")
     for value in inner:
         positive(path, value, "box.inner_mm")
+    max_gap_s = positive(path, raw.get("max_gap_s", DEFAULT_MAX_GAP_S), "max_gap_s")
+    pause_s = positive(path, raw.get("pause_s", max(DEFAULT_PAUSE_S, max_gap_s)), "pause_s")
+    if pause_s < max_gap_s:
+        raise InputError(path, f"pause_s ({pause_s}) must be at least max_gap_s ({max_gap_s})")
     return Rig(
         rate_hz=positive(path, raw["rate_hz"], "rate_hz"),
         frame_rate_hz=positive(path, raw["frame_rate_hz"], "frame_rate_hz"),
         camera=camera,
         box={"inner_mm": list(inner)},
-        max_gap_s=positive(path, raw.get("max_gap_s", DEFAULT_MAX_GAP_S), "max_gap_s"),
+        max_gap_s=max_gap_s,
+        pause_s=pause_s,
         channels=dataset_channels(path, feeds, parse_own_channels(path, raw.get("own_channels", {}))),
     )
 

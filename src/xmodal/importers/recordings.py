@@ -145,11 +145,11 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
 
 
 def overlap(part: tuple, other: tuple) -> bool:
-    """Whether two parts of one log, each (span_s, trial), may share samples: spans are compared,
-    trials by index; the whole log, or a span against a trial, may."""
+    """Whether two parts of one log, each (span_s, trial), may share samples: spans are compared (both
+    ends belong to a span), trials by index; the whole log, or a span against a trial, may."""
     (span, trial), (other_span, other_trial) = part, other
     if span is not None and other_span is not None:
-        return span[0] < other_span[1] and other_span[0] < span[1]
+        return span[0] <= other_span[1] and other_span[0] <= span[1]
     if trial is not None and other_trial is not None:
         return trial == other_trial
     return True
@@ -157,7 +157,7 @@ def overlap(part: tuple, other: tuple) -> bool:
 
 def parse_part(path: Path, entry: dict, context: str) -> tuple[tuple[float, float] | None, int | None]:
     """Which part of the log is the recording: `span_s` (seconds), `trial` (between pauses) or all."""
-    if "span_s" in entry and "trial" in entry:
+    if entry.get("span_s") is not None and entry.get("trial") is not None:
         raise InputError(path, f"{context}: give span_s (seconds) or trial (between pauses), not both")
     trial = entry.get("trial")
     if trial is not None and (isinstance(trial, bool) or not isinstance(trial, int) or trial < 0):

@@ -339,55 +339,57 @@ def topic_series(spec: TopicSpec, bag: Path, times: list[int], samples: list[lis
     return Series(bag, where, (np.array(times, dtype=np.int64) - ref_ns) / 1e9, values, channels)
 
 
-def feed_values(spec: TopicSpec, msg: object, failed: dict[str, str]) -> list[np.ndarray] | None:
-    """Each feed's raw values from one message, or None: a feed failed (its first problem goes into
-    `failed`, by feed, so that every wrong field of a topic is named) or its element is absent here."""
-    values = []
-    for feed in spec.feeds:
+@dataclass
+class TopicSamples:
+    """What one pass over a bag gathers for one signal topic."""
+
+    spec: TopicSpec
+    times: list[int] = dataclasses.field(default_factory=list)
+    values: list[list[np.ndarray]] = dataclasses.field(default_factory=list)
+    # the first problem of each feed (by its channels) and of the stamp: each wrong field is named once
+    problems: dict[tuple[str, ...], str] = dataclasses.field(default_factory=dict)
+    absent: str | None = None  # why some messages lacked a selected element (they are skipped)
+
+    def add(self, msg: object, receive_ns: int, bag: Path) -> None:
+        values = []
+        for feed in self.spec.feeds:
+            try:
+                values.append(raw_values(feed, msg))
+            except AbsentElement as err:
+                self.absent = str(err)
+                return
+            except (AttributeError, TypeError, ValueError) as err:
+                where = f"topic '{self.spec.topic}' ({self.spec.msgtype}), channel(s) {', '.join(feed.channels)}"
+                self.problems.setdefault(feed.channels, f"{where}: {err}")
         try:
-            values.append(raw_values(feed, msg))
-        except (AttributeError, TypeError, ValueError) as err:
-            what = ", ".join(feed.channels)
-            failed.setdefault(
-                f"{spec.topic}:{what}", f"topic '{spec.topic}' ({spec.msgtype}), channel(s) {what}: {err}"
-            )
-    return values if len(values) == len(spec.feeds) else None
+            stamp = stamp_ns(msg, receive_ns, self.spec, bag)
+        except InputError as err:
+            self.problems.setdefault(("stamp",), err.problem)  # a tuple: no channel can be called so
+            return
+        if len(values) == len(self.spec.feeds):
+            self.values.append(values)
+            self.times.append(stamp)
+
+    def series(self, bag: Path, ref_ns: int, problems: Problems) -> Series | None:
+        for problem in self.problems.values():
+            problems.add(problem)
+        if self.problems:
+            return None
+        if self.absent is not None and not self.times:
+            problems.add(f"topic '{self.spec.topic}': {self.absent} in any of its messages")
+            return None
+        return problems.check(topic_series, self.spec, bag, self.times, self.values, ref_ns)
 
 
 def read_signals(reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int) -> list[Series]:
     """One pass over the signal topics; times in seconds from ref_ns (ns arithmetic keeps the precision).
-    Every topic is read to the end, and every problem found is named in one error."""
-    specs = {s.topic: s for s in mapping.topics}
-    times: dict[str, list[int]] = {t: [] for t in specs}
-    samples: dict[str, list[list[np.ndarray]]] = {t: [] for t in specs}
-    connections = [c for c in reader.connections if c.topic in specs]
-    absent: dict[str, str] = {}
-    failed: dict[str, str] = {}  # by topic and feed: its first problem
+    Every topic is read to its end, and every problem found is named in one error."""
+    topics = {s.topic: TopicSamples(s) for s in mapping.topics}
+    connections = [c for c in reader.connections if c.topic in topics]
     for connection, receive_ns, data in reader.messages(connections=connections):
-        spec = specs[connection.topic]
-        msg = reader.deserialize(data, connection.msgtype)
-        try:
-            values = feed_values(spec, msg, failed)
-            stamp = stamp_ns(msg, receive_ns, spec, bag)
-        except AbsentElement as err:
-            absent[spec.topic] = str(err)
-            continue
-        except InputError as err:
-            failed.setdefault(f"{spec.topic}:stamp", err.problem)
-            continue
-        if values is not None:
-            samples[spec.topic].append(values)
-            times[spec.topic].append(stamp)
+        topics[connection.topic].add(reader.deserialize(data, connection.msgtype), receive_ns, bag)
     problems = Problems(bag)
-    for problem in failed.values():
-        problems.add(problem)
-    for topic, reason in absent.items():
-        if not times[topic]:
-            problems.add(f"topic '{topic}': {reason} in any of its messages")
-    broken = {key.split(":", 1)[0] for key in failed} | {t for t in absent if not times[t]}
-    series = [
-        problems.check(topic_series, specs[t], bag, times[t], samples[t], ref_ns) for t in specs if t not in broken
-    ]
+    series = [t.series(bag, ref_ns, problems) for t in topics.values()]
     problems.raise_any()
     return series
 
@@ -430,7 +432,7 @@ def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> No
         check_bag(reader, bag, mapping)
         ref_ns = reader.start_time
         log_series = read_signals(reader, bag, mapping, ref_ns)
-        series = cut_log(log_series, entry.span_s, entry.trial, mapping.rig.max_gap_s, bag)
+        series = cut_log(log_series, entry.span_s, entry.trial, mapping.rig, bag)
         start, end, signals = resample(series, mapping.rig, bag)
         if entry.labelled_by_table:  # label times are on the bag's clock, in seconds
             labels = entry.label_table(ref_ns / 1e9 + start, float(signals["time_s"].iloc[-1]))

@@ -43,41 +43,48 @@ def within(series: Series, span_s: tuple[float, float] | None) -> Series:
     return Series(series.where, series.what, series.times[keep], series.values[keep], series.channels)
 
 
-def trial_spans(series: list[Series], max_gap_s: float) -> list[tuple[float, float]]:
-    """A log's trials: the stretches between its pauses, a pause being a gap longer than max_gap_s in
-    any source (a recorder paused between trials). Seconds from the log's start, in time order."""
+def trial_spans(series: list[Series], pause_s: float) -> list[tuple[float, float]]:
+    """A log's trials: the stretches between its pauses, a pause being a silence longer than pause_s
+    in any source (a recorder paused between trials). A stretch where some source has fewer than two
+    samples is no trial (a lone message before a pause, a source that starts later). Seconds from the
+    log's start, in time order; the times must be checked (`check_times`)."""
     pauses = sorted(
-        (float(s.times[i]), float(s.times[i + 1])) for s in series for i in np.flatnonzero(np.diff(s.times) > max_gap_s)
+        (float(t[i]), float(t[i + 1])) for t in (s.times for s in series) for i in np.flatnonzero(np.diff(t) > pause_s)
     )
-    begin, spans = min(float(np.min(s.times)) for s in series), []
+    begin, stretches = min(float(s.times[0]) for s in series), []
     for pause_start, pause_end in pauses:  # overlapping pauses of several sources merge into one
-        if pause_start > begin:
-            spans.append((begin, pause_start))
+        if pause_start >= begin:
+            stretches.append((begin, pause_start))
         begin = max(begin, pause_end)
-    return [*spans, (begin, max(float(np.max(s.times)) for s in series))]
+    stretches.append((begin, max(float(s.times[-1]) for s in series)))
+    return [(a, b) for a, b in stretches if all(((s.times >= a) & (s.times <= b)).sum() >= 2 for s in series)]
 
 
 def cut_log(
-    series: list[Series], span_s: tuple[float, float] | None, trial: int | None, max_gap_s: float, where: Path
+    series: list[Series], span_s: tuple[float, float] | None, trial: int | None, rig: Rig, where: Path
 ) -> list[Series]:
     """A recording's part of a log (a span, the trial-th stretch between pauses, or all of it), checked."""
     if trial is not None:
-        spans = trial_spans(series, max_gap_s)
+        for s in series:  # a glitch in the stamps must fail, not pass for a pause
+            check_times(s)
+        spans = trial_spans(series, rig.pause_s)
+        listed = ", ".join(f"{k}: [{a:.3f}, {b:.3f}] s" for k, (a, b) in enumerate(spans))
         if trial >= len(spans):
-            listed = ", ".join(f"{k}: {a:.3f}-{b:.3f} s" for k, (a, b) in enumerate(spans))
             raise InputError(
                 where,
                 f"trial {trial}: the log holds {len(spans)} trial(s) between pauses longer than "
-                f"max_gap_s ({max_gap_s} s): {listed}",
+                f"pause_s ({rig.pause_s} s): {listed}",
             )
         span_s = spans[trial]
+        log.info("%s: trial %d of %s", where, trial, listed)
     cut = [within(s, span_s) for s in series]
     for s in cut:
-        check_series(s, max_gap_s)
+        check_series(s, rig.max_gap_s)
     return cut
 
 
-def check_series(series: Series, max_gap_s: float) -> None:
+def check_times(series: Series) -> None:
+    """At least two samples, at finite and strictly increasing times."""
     t, where, what = series.times, series.where, series.what
     if len(t) < 2:
         raise InputError(where, f"{what}: {len(t)} sample(s); need at least 2")
@@ -91,6 +98,13 @@ def check_series(series: Series, max_gap_s: float) -> None:
             f"{what}: timestamps out of order: sample {i} at {t[i]:.6f} "
             f"s is not after sample {i - 1} at {t[i - 1]:.6f} s",
         )
+
+
+def check_series(series: Series, max_gap_s: float) -> None:
+    """`check_times`, no silence longer than max_gap_s, finite values."""
+    check_times(series)
+    t, where, what = series.times, series.where, series.what
+    dt = np.diff(t)
     if dt.max() > max_gap_s:
         i = int(np.argmax(dt))
         raise InputError(

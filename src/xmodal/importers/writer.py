@@ -101,7 +101,10 @@ def write_dataset(
             directory = inside(
                 scratch, sequence_shard(scratch, entry.split, entry.object) / entry.name, recordings.path
             )
-            import_sequence(entry, directory)
+            try:
+                import_sequence(entry, directory)
+            except InputError as err:  # one log may hold several recordings: say which entry failed
+                raise InputError(err.where, f"{err.problem} (recording {entry.split}/{entry.name})") from err
             labels = LABEL_TABLE if entry.labelled_by_table else FRAME_INDEX
             rows = len(pd.read_csv(directory / labels))
             log.info("%s -> %s/%s/%s: %d rows of %s", entry.path, entry.split, entry.object, entry.name, rows, labels)
