@@ -179,9 +179,10 @@ def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list
 def has_vision(source: str, raw: Path | str) -> bool:
     """Whether phase 1 and the transfer strategies can run: snapshots to train on and camera frames
     for every recording (the transfer latents are the frames' encodings). A recorded dataset may
-    lack both (labels from tables); the twin and DVC copies of it have them."""
+    lack both (labels from tables); the twin has them. A DVC dataset that is not pulled yet is taken
+    to have them: the workflow checks once the pull ran (`pulled_snapshots` in common.smk)."""
     raw = Path(raw)
-    if source != "path":
+    if source == "simulate" or (source == "dvc" and not (raw / "dataset.yaml").is_file()):
         return True
     return (raw / "snapshots").is_dir() and not any((raw / "sequences").glob(f"*/*/*/{LABEL_TABLE}"))
 

@@ -11,10 +11,11 @@ import sys
 import time
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 
-from helpers.workflow import REPO, planned_jobs, snakemake, tree_digest
+from helpers.workflow import REPO, copy_workflow, planned_jobs, snakemake, tree_digest
 
 DVC = [sys.executable, "-m", "dvc"]
 GIT = ["git", "-c", "user.name=xmodal-test", "-c", "user.email=test@xmodal.invalid", "-c", "init.defaultBranch=main"]
@@ -263,3 +264,42 @@ def test_dvc_source_pulls_the_named_dataset(published):
     result = snakemake(clone, "--cores", "1", "pull_dataset", "--configfile", "config/quick.yaml", str(source))
     assert result.returncode == 0, result.stderr[-3000:]
     assert tree_digest(clone / "data/raw/twin-quick") == tree_digest(origin / "data/raw/twin-quick")
+
+
+@pytest.mark.slow
+def test_a_camera_free_dataset_shared_through_dvc_runs_in_a_clone(local_remote, tmp_path):
+    """A lab versions its camera-free dataset with `dvc add`; a colleague's clone reads it with
+    data.source dvc. Before the pull the DAG cannot know that it lacks snapshots: the first run pulls
+    and stops, naming the reason and keeping what it pulled; the second plans without phase 1 and runs."""
+    from helpers.real_bag import SPLITS, write_inputs
+    from xmodal.importers import import_rosbag
+
+    lab = init_repo(copy_workflow(tmp_path / "lab"))
+    for name in (".gitignore", ".dvcignore"):
+        shutil.copy2(REPO / name, lab / name)
+    inputs = tmp_path / "inputs"
+    inputs.mkdir()
+    import_rosbag(*write_inputs(inputs)[:2], lab / "data/raw/kuka")
+    run([*DVC, "add", "data/raw/kuka"], lab)
+    for command in local_remote[0]:
+        run([*DVC, *command], lab)
+    run([*DVC, "push"], lab)
+    run([*GIT, "add", "-A"], lab)
+    run([*GIT, "commit", "-qm", "the lab's dataset"], lab)
+    clone = tmp_path / "clone"
+    run([*GIT, "clone", "-q", str(lab), str(clone)], tmp_path)
+    source = clone / "kuka.yaml"
+    data = {"source": "dvc", "objects": sorted({obj for _, obj in SPLITS})}
+    source.write_text(yaml.safe_dump({"dataset": "kuka", "data": data}))
+    args = ("--cores", "2", "all", "--configfile", "config/quick.yaml", str(source))
+    first = snakemake(clone, *args)
+    assert first.returncode != 0 and "data/raw/kuka, as pulled, has no snapshots" in first.stderr, first.stderr[-3000:]
+    pulled = {p.relative_to(clone): p.read_bytes() for p in (clone / "data/raw/kuka").rglob("*") if p.is_file()}
+    shared = {p.relative_to(lab): p.read_bytes() for p in (lab / "data/raw/kuka").rglob("*") if p.is_file()}
+    assert {p: b for p, b in pulled.items() if p.name != ".snakemake_timestamp"} == shared  # pulled and kept
+    assert not planned(clone, "all", overrides=(source,)).keys() & {"train_vision", "pull_dataset"}
+    second = snakemake(clone, *args)
+    assert second.returncode == 0, second.stderr[-3000:]
+    assert "phase 1 and the runs" in second.stderr
+    overall = pd.read_csv(clone / "results/kuka/reproduction/evaluation/overall.csv")
+    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference"}

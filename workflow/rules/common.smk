@@ -126,6 +126,21 @@ def shard_files(kind):
     return files
 
 
+def pulled_snapshots(w, objects):
+    """The raw snapshot shards of the job's split. A DVC pull's are there only once it ran, and before it
+    HAS_VISION could only assume them: a pulled dataset without them stops the run, keeping what was
+    pulled, so that the next run, seeing the pulled data, plans without phase 1."""
+    if SOURCE == "dvc":
+        checkpoints.pull_dataset.get()
+        if not has_vision("path", RAW):
+            raise WorkflowError(
+                f"{RAW}, as pulled, has no snapshots or holds recordings labelled by tables, so phase 1 "
+                "cannot run: run the same command again; the workflow then sees the pulled data and leaves "
+                "phase 1 and the runs that start from it out"
+            )
+    return [f"{RAW}/snapshots/{w.split}/{o}" for o in objects]
+
+
 def code(rule):
     """The package files the rule's script imports (transitively), as inputs: editing one reruns its consumers."""
     return package_sources(Path(workflow.basedir) / "workflow" / "scripts" / f"{rule}.py", "src")
@@ -202,7 +217,6 @@ PAPER_COMMAND = "snakemake --cores 2" + (" --config " + " ".join(_PAPER_CONFIG) 
 
 # --- sharing through DVC (rules in dvc.smk) ---
 DVC = f"{shlex.quote(sys.executable)} -m dvc"  # the DVC installed beside this Snakemake, activated or not
-RAW_SHARDS = sequence_folders() + SNAPSHOT_FOLDERS
 # the experiments whose models `all` needs, and the folders a colleague pulls instead of recomputing;
 # a raw folder that came from DVC or from a user's own path is not republished
 PUBLISHED_EXPERIMENTS = [REPRODUCTION] + (

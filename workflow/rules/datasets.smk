@@ -26,7 +26,7 @@ rule make_windows:
 rule build_snapshot_set:
     input:
         code=code("build_snapshot_set"),
-        shards=expand(f"{RAW}/snapshots/{{{{split}}}}/{{object}}", object=TRAIN_OBJECTS),
+        shards=lambda w: pulled_snapshots(w, TRAIN_OBJECTS),
         labels=expand(f"{INTERIM}/snapshot_labels/{{{{split}}}}/{{object}}.parquet", object=TRAIN_OBJECTS),
     output:
         f"{PROCESSED}/snapshots/{{split}}.npz",

@@ -20,7 +20,8 @@ if SOURCE == "dvc":
             pointer=f"{RAW}.dvc",
         output:
             metadata=f"{RAW}/dataset.yaml",
-            shards=[directory(p) for p in RAW_SHARDS],
+            # the snapshots too, where the dataset has them (pulled_snapshots): not declared, as it may not
+            shards=[directory(p) for p in sequence_folders()],
         log:
             f"{LOGS}/pull_dataset.log",
         conda:

@@ -24,7 +24,7 @@ rule label_frames:
 rule label_snapshots:
     input:
         code=code("label_snapshots"),
-        shard=f"{RAW}/snapshots/{{split}}/{{object}}",
+        shard=lambda w: pulled_snapshots(w, [w.object])[0],
         files=shard_files("snapshots"),
         metadata=f"{RAW}/dataset.yaml",
     output:
