@@ -26,7 +26,7 @@ SPLITS = [
     ("test", "sphere_small"),
     ("untrained", "u_sphere_medium"),
 ]
-SPAN_S = 3.9  # seconds per recording, one every 4 s from 5 s on (the arm rests before)
+SPAN_S = 4.0  # seconds per recording, contiguous from 5 s on (the arm rests before)
 
 
 def mapping() -> dict:
@@ -61,7 +61,7 @@ def write_inputs(root: Path) -> tuple[Path, Path, float]:
         start_s = reader.start_time / 1e9
     sequences = []
     for k, (split, obj) in enumerate(SPLITS):
-        entry = {"split": split, "object": obj, "path": str(BAG), "span_s": [5 + 4.0 * k, 5 + 4.0 * k + SPAN_S]}
+        entry = {"split": split, "object": obj, "path": str(BAG), "span_s": [5 + SPAN_S * k, 5 + SPAN_S * (k + 1)]}
         if k % 2:  # every other recording: a table over time, the rest a fixed pose
             sphere = "sphere" in obj
             entry["labels"] = f"labels_{k}.csv"

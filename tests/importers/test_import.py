@@ -737,6 +737,10 @@ def test_elements_are_selected_by_index_joint_name_and_frame_pair(tmp_path, ros1
     t = SPAN_START + signals["time_s"]
     assert np.allclose(signals["elbow"], 2 * t, atol=1e-6) and np.allclose(signals["shoulder"], 0.1)
     assert np.allclose(signals["tool_x"], t, atol=1e-6)  # from the /tf messages that hold base > tool0
+    from xmodal.importers.inspect import inspect_log
+
+    named = inspect_log(bag).set_index("topic")["elements"]  # what inspect offers for a mapping's selections
+    assert named["/joint_states"].startswith("shoulder, elbow") and "base>tool0" in named["/tf"].split(", ")
 
 
 @pytest.mark.parametrize(
@@ -798,7 +802,11 @@ def test_the_import_warns_about_upsampling_constant_channels_and_a_log_in_two_sp
         import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
     text = caplog.text
     assert "topic '/tactile/forces' runs at 40.0 Hz and is interpolated up to 50 Hz" in text
-    assert "channel mic_1 is constant (0.25)" in text and "is used in the train and the test split" in text
+    assert "channel mic_1 is constant (0.25) over recording train-prism_wood-000" in text
+    assert (
+        "sequences[0] and sequences[1] take the same stretch" in text
+        and "into the train and one into the test split" in text
+    )
 
 
 def test_a_message_field_can_be_the_time_source(tmp_path):
@@ -1279,8 +1287,8 @@ def test_a_name_cannot_write_outside_the_output_folder(tmp_path, where):
 @pytest.mark.parametrize(
     ("part", "other", "shared"),
     [
-        (([0.0, 4.9], None), ([5.0, 9.0], None), False),
-        (([0.0, 5.0], None), ([5.0, 9.0], None), True),  # both hold the sample at 5.0
+        (([0.0, 5.0], None), ([5.0, 9.0], None), False),  # contiguous: a span holds its start, not its end
+        (([0.0, 5.1], None), ([5.0, 9.0], None), True),
         ((None, 1), (None, 2), False),
         ((None, 1), (None, 1), True),
         ((None, None), ([0.0, 1.0], None), True),

@@ -81,3 +81,50 @@ def test_a_real_bag_without_camera_runs_the_whole_dag(tmp_path):
     overall = pd.read_csv(workdir / "results/kuka/reproduction/evaluation/overall.csv")
     assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference"}
     assert overall[["position_error_mm"]].notna().all().all()
+
+
+def edit_first_table(recordings, edit) -> None:
+    """Rewrite the first recording's label table (a sphere's, see SPLITS) through `edit(table)`."""
+    spec = yaml.safe_load(recordings.read_text())
+    entry = next(e for e in spec["sequences"] if "labels" in e)
+    path = recordings.parent / entry["labels"]
+    edit(pd.read_csv(path)).to_csv(path, index=False)
+
+
+@pytest.mark.parametrize(
+    ("edit", "words"),
+    [
+        (lambda t: t.assign(time_s=t["time_s"] - t["time_s"].iloc[0]), "look like seconds from the log's start"),
+        (lambda t: t[t["time_s"] < t["time_s"].iloc[0] + 10.0], "a table must cover its recording; extend the table"),
+    ],
+    ids=["seconds-from-start", "partial"],
+)
+def test_a_label_table_that_misses_its_recording_names_the_table(tmp_path, edit, words):
+    from xmodal.core.errors import InputError
+    from xmodal.importers import import_rosbag
+
+    mapping_path, recordings, _ = write_inputs(tmp_path)
+    edit_first_table(recordings, edit)
+    with pytest.raises(InputError) as err:
+        import_rosbag(mapping_path, recordings, tmp_path / "raw")
+    assert err.value.where == str(tmp_path / "labels_1.csv") and words in err.value.problem, err.value
+    assert "recording train-sphere_small-000 runs" in err.value.problem and not (tmp_path / "raw").exists()
+
+
+def test_a_spheres_table_may_leave_out_theta_and_a_span_past_the_end_is_warned(tmp_path, caplog):
+    import logging
+
+    from xmodal.importers import import_rosbag
+
+    mapping_path, recordings, _ = write_inputs(tmp_path)
+    edit_first_table(recordings, lambda t: t.drop(columns="theta_deg"))
+    spec = yaml.safe_load(recordings.read_text())
+    spec["sequences"][-1]["span_s"] = [33.0, 50.0]
+    recordings.write_text(yaml.safe_dump(spec))
+    with caplog.at_level(logging.WARNING, logger="xmodal.importers"):
+        import_rosbag(mapping_path, recordings, tmp_path / "raw")
+    assert "span_s [33.0, 50.0] ends after the log, which ends at 41.0" in caplog.text
+    labels = pd.read_csv(
+        sequence_shard(tmp_path / "raw", "train", "sphere_small") / "train-sphere_small-000/labels.csv"
+    )
+    assert labels["theta_deg"].isna().all() and len(labels) > 2

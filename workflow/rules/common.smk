@@ -68,7 +68,7 @@ EXPERIMENTS = {name: resolve(config, name) for name in experiment_overrides(conf
 HAS_VISION = has_vision(SOURCE, RAW)
 if not HAS_VISION:
     left_out = sorted({s for e in EXPERIMENTS.values() for s in e["strategies"]} - {s for e in EXPERIMENTS.values() for s in without_vision(e)["strategies"]})
-    print(f"{RAW} has no snapshots or recordings labelled by tables: phase 1 and the runs {left_out} that start from it are left out", file=sys.stderr)
+    print(f"{RAW} has no snapshots, or has recordings labelled by tables: phase 1 and the runs {left_out} that start from it are left out", file=sys.stderr)
     EXPERIMENTS = {name: without_vision(e) for name, e in EXPERIMENTS.items()}
     if not EXPERIMENTS[config["reproduce"]]["strategies"]:
         raise WorkflowError(f"invalid configuration: the runs of experiment {config['reproduce']!r} all need phase 1; add none, gru_none or trees")

@@ -152,9 +152,9 @@ def csv_frames(folder: Path, mapping: CsvMapping, origin: float) -> Iterator[tup
 def import_csv_recording(entry: SequenceEntry, directory: Path, mapping: CsvMapping) -> None:
     series, origin = csv_series(entry.path, mapping)
     cut = cut_log([series], entry.span_s, entry.trial, mapping.rig, entry.path)
-    start, end, signals = resample(cut, mapping.rig, entry.path)
+    start, end, signals = resample(cut, mapping.rig, entry.path, entry.name)
     if entry.labelled_by_table:  # label times are on the log's clock, scaled like its time column
-        labels = entry.label_table(origin + start, float(signals["time_s"].iloc[-1]))
+        labels = entry.label_table(origin + start, float(signals["time_s"].iloc[-1]), mapping.rig.rate_hz)
         write_sequence(directory, signals, [], None, labels)
         return
     frames = select_frames(

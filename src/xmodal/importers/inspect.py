@@ -1,9 +1,10 @@
 """`xmodal inspect`: what a bag or a CSV log holds, to write its mapping from.
 
-A bag: per topic its message type, message count, rate, time span (bag receive times) and pauses
-(silences longer than the default pause_s, where `trial: k` in a recordings file cuts the log). A CSV
+A bag: per topic its message type, message count, rate, time span (bag receive times), pauses
+(silences longer than the default pause_s, where `trial: k` in a recordings file cuts the log) and
+the elements a mapping selects by name: a JointState's joints, a TFMessage's frame pairs. A CSV
 log: per column its type, count and range; a column that strictly increases (a time candidate) also
-gets its rate in its own unit. Nothing is deserialised or converted.
+gets its rate in its own unit. Nothing is converted.
 """
 
 from __future__ import annotations
@@ -28,12 +29,29 @@ def inspect_log(path: Path | str) -> pd.DataFrame:
     return inspect_csv(path) if path.suffix.lower() == ".csv" else inspect_bag(path)
 
 
+ELEMENT_SAMPLE = 100  # messages per topic read for its elements: transforms come and go between messages
+
+
+def elements(msg: object, seen: dict[str, None]) -> None:
+    """What a mapping can select by name (docs/import.md): a JointState's joints, a TFMessage's
+    `parent>child` frame pairs; added to `seen` in order."""
+    for name in getattr(msg, "name", None) or []:
+        seen.setdefault(str(name))
+    for transform in getattr(msg, "transforms", None) or []:
+        seen.setdefault(f"{transform.header.frame_id.lstrip('/')}>{transform.child_frame_id.lstrip('/')}")
+
+
 def inspect_bag(path: Path) -> pd.DataFrame:
     with open_bag(path, get_typestore(Stores.ROS2_HUMBLE)) as reader:
         stamps: dict[str, list[int]] = {c.topic: [] for c in reader.connections}
         types = {c.topic: c.msgtype for c in reader.connections}
-        for connection, receive_ns, _ in reader.messages():
+        named: dict[str, dict[str, None]] = {topic: {} for topic in stamps}
+        for connection, receive_ns, data in reader.messages():
             stamps[connection.topic].append(receive_ns)
+            if len(stamps[connection.topic]) <= ELEMENT_SAMPLE and connection.msgtype.endswith(
+                ("/JointState", "/TFMessage", "/tfMessage")
+            ):
+                elements(reader.deserialize(data, connection.msgtype), named[connection.topic])
         start = reader.start_time
     rows = []
     for topic in sorted(stamps):
@@ -47,6 +65,7 @@ def inspect_bag(path: Path) -> pd.DataFrame:
                 "first_s": t[0] if len(t) else np.nan,
                 "last_s": t[-1] if len(t) else np.nan,
                 f"pauses_over_{DEFAULT_PAUSE_S:g}_s": int((np.diff(t) > DEFAULT_PAUSE_S).sum()),
+                "elements": ", ".join(named[topic]),
             }
         )
     return pd.DataFrame(rows)

@@ -42,12 +42,27 @@ class SequenceEntry:
     def labelled_by_table(self) -> bool:
         return self.labels is not None or self.pose is not None
 
-    def label_table(self, shift_s: float, duration_s: float) -> pd.DataFrame:
+    def label_table(self, shift_s: float, duration_s: float, rate_hz: float) -> pd.DataFrame:
         """The recording's labels.csv rows: the table's times moved onto the imported recording's clock
-        (log-clock seconds - shift_s), or the fixed pose at its first and last time."""
+        (log-clock seconds - shift_s), or the fixed pose at its first and last time. A table must cover
+        the recording (to half a sample): labels are interpolated, never extrapolated."""
         if self.pose is not None:
             return pd.DataFrame({"time_s": [0.0, duration_s], **{k: [v, v] for k, v in self.pose.items()}})
         table = read_label_table(self.labels, self.sphere)
+        first, last = float(table["time_s"].iloc[0]), float(table["time_s"].iloc[-1])
+        slack = 0.5 / rate_hz
+        if first - shift_s > slack or last - shift_s < duration_s - slack:
+            hint = (
+                "; its times look like seconds from the log's start, but they are read on the log's own clock "
+                f"(where this recording starts at {shift_s:.3f} s)"
+                if abs(shift_s) > 1e6 and abs(first) < 1e6
+                else "; extend the table, or cut the recording to the table's span with span_s"
+            )
+            raise InputError(
+                self.labels,
+                f"the label table runs {first:.3f}-{last:.3f} s on the log's clock, but recording {self.name} "
+                f"runs {shift_s:.3f}-{shift_s + duration_s:.3f} s: a table must cover its recording{hint}",
+            )
         return table.assign(time_s=table["time_s"] - shift_s)
 
 
@@ -135,21 +150,25 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
             )
         names[(split, name)] = context
         span, trial = parse_part(path, entry, context)
-        for other_split, other_span, other_trial in used.setdefault(source, []):
+        for other_context, other_split, other_part in used.setdefault(source, []):
             # the same stretch of a log in two splits: training meets its test
-            if other_split != split and overlap((span, trial), (other_span, other_trial)):
-                log.warning("%s: %s is used in the %s and the %s split", path, source, other_split, split)
-        used[source].append((split, span, trial))
+            if other_split != split and overlap((span, trial), other_part):
+                log.warning(
+                    "%s: %s and %s take the same stretch of %s, one into the %s and one into the %s split",
+                    path, other_context, context, source, other_split, split,
+                )  # fmt: skip
+        used[source].append((context, split, (span, trial)))
         out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere, span, trial))
     return tuple(out)
 
 
 def overlap(part: tuple, other: tuple) -> bool:
-    """Whether two parts of one log, each (span_s, trial), may share samples: spans are compared (both
-    ends belong to a span), trials by index; the whole log, or a span against a trial, may."""
+    """Whether two parts of one log, each (span_s, trial), may share samples: spans are compared (a span
+    holds its start, not its end, so contiguous spans share none), trials by index; the whole log, or a
+    span against a trial, may."""
     (span, trial), (other_span, other_trial) = part, other
     if span is not None and other_span is not None:
-        return span[0] <= other_span[1] and other_span[0] <= span[1]
+        return span[0] < other_span[1] and other_span[0] < span[1]
     if trial is not None and other_trial is not None:
         return trial == other_trial
     return True
@@ -166,7 +185,8 @@ def parse_part(path: Path, entry: dict, context: str) -> tuple[tuple[float, floa
 
 
 def parse_span(path: Path, value: object, context: str) -> tuple[float, float] | None:
-    """`span_s: [start, end]`: the trial's part of the log, in seconds from its start (xmodal inspect shows them)."""
+    """`span_s: [start, end]`: the trial's part of the log, in seconds from its start (xmodal inspect shows
+    them), from start up to, not including, end: contiguous spans share no sample."""
     if value is None:
         return None
     if not isinstance(value, list) or len(value) != 2:

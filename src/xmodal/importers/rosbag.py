@@ -433,9 +433,9 @@ def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> No
         ref_ns = reader.start_time
         log_series = read_signals(reader, bag, mapping, ref_ns)
         series = cut_log(log_series, entry.span_s, entry.trial, mapping.rig, bag)
-        start, end, signals = resample(series, mapping.rig, bag)
+        start, end, signals = resample(series, mapping.rig, bag, entry.name)
         if entry.labelled_by_table:  # label times are on the bag's clock, in seconds
-            labels = entry.label_table(ref_ns / 1e9 + start, float(signals["time_s"].iloc[-1]))
+            labels = entry.label_table(ref_ns / 1e9 + start, float(signals["time_s"].iloc[-1]), mapping.rig.rate_hz)
             write_sequence(directory, signals, [], None, labels)
             return
         frames = camera_frames(reader, bag, mapping.image, ref_ns)

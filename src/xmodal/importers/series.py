@@ -30,10 +30,11 @@ class Series:
 
 
 def within(series: Series, span_s: tuple[float, float] | None) -> Series:
-    """The samples inside a trial's span (seconds on the series' clock, from the log's start); None: all."""
+    """The samples inside a trial's span (seconds on the series' clock, from the log's start), from its
+    start up to, not including, its end; None: all."""
     if span_s is None:
         return series
-    keep = (series.times >= span_s[0]) & (series.times <= span_s[1])
+    keep = (series.times >= span_s[0]) & (series.times < span_s[1])
     if keep.sum() < 2:
         raise InputError(
             series.where,
@@ -75,8 +76,13 @@ def cut_log(
                 f"trial {trial}: the log holds {len(spans)} trial(s) between pauses longer than "
                 f"pause_s ({rig.pause_s} s): {listed}",
             )
-        span_s = spans[trial]
-        log.info("%s: trial %d of %s", where, trial, listed)
+        start, end = spans[trial]
+        log.info("%s: trial %d, [%.3f, %.3f] s (the log's trials: %s)", where, trial, start, end, listed)
+        span_s = (start, float(np.nextafter(end, np.inf)))  # a trial ends with its last sample
+    elif span_s is not None:
+        last = max(float(s.times[-1]) for s in series)
+        if span_s[1] > last:
+            log.warning("%s: span_s %s ends after the log, which ends at %.3f s", where, list(span_s), last)
     cut = [within(s, span_s) for s in series]
     for s in cut:
         check_series(s, rig.max_gap_s)
@@ -116,7 +122,7 @@ def check_series(series: Series, max_gap_s: float) -> None:
         raise InputError(where, f"{what}: NaN/inf value for channel '{series.channels[col]}' at sample {row}")
 
 
-def resample(series: list[Series], rig: Rig, where: Path) -> tuple[float, float, pd.DataFrame]:
+def resample(series: list[Series], rig: Rig, where: Path, recording: str) -> tuple[float, float, pd.DataFrame]:
     """Interpolate every channel onto one grid at the rig's rate over the span all sources cover.
 
     Returns the span (start, end) on the sources' clock and the signals with time_s from the start.
@@ -135,7 +141,8 @@ def resample(series: list[Series], rig: Rig, where: Path) -> tuple[float, float,
         for j, channel in enumerate(s.channels):
             columns[channel] = np.interp(grid, s.times, s.values[:, j])
             if np.ptp(columns[channel]) == 0:
-                log.warning("%s: channel %s is constant (%g) over the recording", where, channel, columns[channel][0])
+                value = columns[channel][0]
+                log.warning("%s: channel %s is constant (%g) over recording %s", where, channel, value, recording)
     return start, end, pd.DataFrame({c: columns[c] for c in [TIME_COLUMN, *rig.channel_names]})
 
 

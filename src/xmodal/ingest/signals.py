@@ -86,11 +86,13 @@ def labelled_by_table(rec: Path) -> bool:
 
 def read_label_table(path: Path, is_sphere: bool) -> pd.DataFrame:
     """A recording's labels.csv, checked: numeric, finite, time strictly increasing, at least two rows
-    (a pose known for the whole recording is its first and last time); theta_deg may be empty for a sphere."""
+    (a pose known for the whole recording is its first and last time); a sphere's theta_deg may be empty or absent."""
     try:
         table = pd.read_csv(path)
     except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
         raise InputError(path, f"cannot read the label table ({err})") from err
+    if is_sphere and "theta_deg" not in table.columns:  # a sphere has no orientation
+        table["theta_deg"] = np.nan
     missing = [c for c in LABEL_TABLE_COLUMNS if c not in table.columns]
     if missing:
         raise InputError(path, f"label table lacks the column(s) {missing}; it needs {list(LABEL_TABLE_COLUMNS)}")
