@@ -30,7 +30,7 @@ def labels_at(labels: pd.DataFrame, times: np.ndarray, frame_period: float, wher
         raise InputError(
             where,
             f"window targets at {times.min():.2f}-{times.max():.2f} s "
-            f"fall outside the labelled frames ({t[0]:.2f}-{t[-1]:.2f} s)",
+            f"fall outside the recording's labels ({t[0]:.2f}-{t[-1]:.2f} s, from its camera frames or label table)",
         )
     out = np.stack([np.interp(times, t, labels[c].to_numpy()) for c in TARGETS], axis=1)
     norm = np.hypot(out[:, 2], out[:, 3])
