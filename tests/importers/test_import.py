@@ -953,9 +953,17 @@ def test_a_dropout_or_a_stamp_glitch_in_a_paused_log_fails_instead_of_moving_the
 
 @pytest.mark.parametrize(
     ("part", "words"),
-    [({"trial": 0, "span_s": [0, 1]}, "not both"), ({"trial": -1}, "trial index"), ({"trial": "1"}, "trial index")],
+    [
+        ({"trial": 0, "span_s": [0, 1]}, "not both"),
+        ({"trial": -1}, "trial index"),
+        ({"trial": True}, "trial index"),
+        (
+            {"pose": {"x_mm": 1, "y_mm": 2, "theta": 3}},
+            r"lacks the key\(s\) \['theta_deg'\] and has unknown key\(s\) \['theta'\]",
+        ),
+    ],
 )
-def test_a_bad_trial_names_the_entry(tmp_path, part, words):
+def test_a_bad_recordings_entry_names_it(tmp_path, part, words):
     from xmodal.importers.recordings import load_recordings
 
     bag = write_bag(

@@ -87,11 +87,12 @@ def check_keys(
     if not isinstance(block, dict):
         raise InputError(path, f"{context} must be a mapping, got {block!r}")
     missing = [k for k in required if k not in block]
-    if missing:
-        raise InputError(path, f"{context} lacks the key(s) {missing}")
     unknown = sorted(str(k) for k in set(block) - set(required) - set(optional))
-    if unknown:
-        raise InputError(path, f"{context} has unknown key(s) {unknown}; allowed: {sorted(required + optional)}")
+    problems = [f"lacks the key(s) {missing}"] if missing else []
+    if unknown:  # a misspelt key shows up as both: name both, so the typo is plain
+        problems.append(f"has unknown key(s) {unknown}; allowed: {sorted(required + optional)}")
+    if problems:
+        raise InputError(path, f"{context} {' and '.join(problems)}")
     return block
 
 
