@@ -957,6 +957,7 @@ def test_a_dropout_or_a_stamp_glitch_in_a_paused_log_fails_instead_of_moving_the
         ({"trial": 0, "span_s": [0, 1]}, "not both"),
         ({"trial": -1}, "trial index"),
         ({"trial": True}, "trial index"),
+        ({"trial": "1"}, "trial index"),
         (
             {"pose": {"x_mm": 1, "y_mm": 2, "theta": 3}},
             r"lacks the key\(s\) \['theta_deg'\] and has unknown key\(s\) \['theta'\]",
@@ -1307,3 +1308,41 @@ def test_a_log_in_two_splits_warns_only_where_the_parts_may_share_samples(part, 
     from xmodal.importers.recordings import overlap
 
     assert overlap(part, other) is shared
+
+
+def test_inspect_lists_a_topic_whose_messages_it_cannot_read_without_its_elements(tmp_path):
+    """A JointState topic with damaged messages, beside a readable topic: inspect lists both."""
+    from rosbags.rosbag2 import Writer
+
+    from xmodal.importers.inspect import inspect_log
+
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    with Writer(tmp_path / "rec", version=8) as writer:
+        joints = writer.add_connection("/joint_states", "sensor_msgs/msg/JointState", typestore=store)
+        other = writer.add_connection("/other", "std_msgs/msg/Float64", typestore=store)
+        value = store.serialize_cdr(store.types["std_msgs/msg/Float64"](1.0), "std_msgs/msg/Float64")
+        for k in range(5):
+            writer.write(joints, T0_NS + k * 10**9, b"\x00\x01\x00\x00\x05\x00")  # cut off after 2 bytes of data
+            writer.write(other, T0_NS + k * 10**9, value)
+    table = inspect_log(tmp_path / "rec").set_index("topic")
+    assert list(table["messages"]) == [5, 5] and table.loc["/joint_states", "elements"] == ""
+
+
+def series_at(times: list[float]):
+    from xmodal.importers.series import Series
+
+    t = np.array(times)
+    return Series(Path("log"), "topic 'a'", t, t[:, None], ("a",))
+
+
+def test_a_span_holds_its_start_not_its_end_and_a_trial_holds_its_last_sample():
+    from xmodal.importers.mapping import Rig
+    from xmodal.importers.series import cut_log, within
+
+    log = series_at([0.0, 0.5, 1.0, 1.5, 2.0, 5.0, 5.5, 6.0])  # a pause from 2 to 5 s
+    assert list(within(log, (0.5, 1.5)).times) == [0.5, 1.0]
+    rig = Rig(50.0, 10.0, None, {"inner_mm": [1, 1, 1]}, max_gap_s=0.6, pause_s=1.0, channels=())
+    assert list(cut_log([log], None, 0, rig, Path("log"))[0].times) == [0.0, 0.5, 1.0, 1.5, 2.0]
+    assert list(cut_log([log], None, 1, rig, Path("log"))[0].times) == [5.0, 5.5, 6.0]
+    with pytest.raises(InputError, match=r"timestamps out of order: sample 3"):
+        cut_log([series_at([0.0, 0.5, 1.0, 0.2, 3.0, 3.5])], None, 1, rig, Path("log"))

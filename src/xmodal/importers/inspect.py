@@ -18,7 +18,7 @@ from rosbags.typesys import Stores, get_typestore
 from xmodal.core.errors import InputError
 from xmodal.importers.csv import read_table
 from xmodal.importers.mapping import DEFAULT_PAUSE_S
-from xmodal.importers.rosbag import open_bag
+from xmodal.importers.rosbag import BAG_ERRORS, open_bag
 
 
 def inspect_log(path: Path | str) -> pd.DataFrame:
@@ -30,6 +30,7 @@ def inspect_log(path: Path | str) -> pd.DataFrame:
 
 
 ELEMENT_SAMPLE = 100  # messages per topic read for its elements: transforms come and go between messages
+NAMED_TYPES = ("sensor_msgs/msg/JointState", "tf2_msgs/msg/TFMessage", "tf/msg/tfMessage")
 
 
 def elements(msg: object, seen: dict[str, None]) -> None:
@@ -46,12 +47,15 @@ def inspect_bag(path: Path) -> pd.DataFrame:
         stamps: dict[str, list[int]] = {c.topic: [] for c in reader.connections}
         types = {c.topic: c.msgtype for c in reader.connections}
         named: dict[str, dict[str, None]] = {topic: {} for topic in stamps}
+        unreadable: set[str] = set()
         for connection, receive_ns, data in reader.messages():
-            stamps[connection.topic].append(receive_ns)
-            if len(stamps[connection.topic]) <= ELEMENT_SAMPLE and connection.msgtype.endswith(
-                ("/JointState", "/TFMessage", "/tfMessage")
-            ):
-                elements(reader.deserialize(data, connection.msgtype), named[connection.topic])
+            topic = connection.topic
+            stamps[topic].append(receive_ns)
+            if connection.msgtype in NAMED_TYPES and len(stamps[topic]) <= ELEMENT_SAMPLE and topic not in unreadable:
+                try:
+                    elements(reader.deserialize(data, connection.msgtype), named[topic])
+                except (*BAG_ERRORS, KeyError, ValueError):  # inspect lists what it can; the import judges
+                    unreadable.add(topic)
         start = reader.start_time
     rows = []
     for topic in sorted(stamps):
