@@ -53,3 +53,24 @@ def test_numbers_are_read_as_decimal_text(given, expected):
 
 def test_a_number_where_a_name_belongs_becomes_the_name():
     assert typed_overrides({"dataset": 123}, SCHEMA)["dataset"] == "123"
+
+
+def test_vision_is_decided_from_the_data_once_they_are_there_in_the_pointers_version(tmp_path):
+    """path: the folder decides. dvc: before the pull, or when the pointer is newer than the pulled
+    copy, phase 1 is assumed (the workflow checks after the pull); the twin always has vision."""
+    import os
+
+    from xmodal.config import has_vision
+
+    raw = tmp_path / "raw/lab"
+    (raw / "sequences/train/cube/train-cube-000").mkdir(parents=True)
+    (raw / "sequences/train/cube/train-cube-000/labels.csv").write_text("time_s,x_mm,y_mm,theta_deg\n")
+    assert has_vision("simulate", raw) and has_vision("dvc", raw)  # not pulled yet: no dataset.yaml
+    (raw / "dataset.yaml").write_text("name: lab\n")
+    pointer = raw.with_name("lab.dvc")
+    pointer.write_text("outs: []\n")
+    os.utime(pointer, (1_000, 1_000))
+    assert not has_vision("path", raw) and not has_vision("dvc", raw)  # labelled by a table
+    os.utime(pointer, None)  # a git pull brought a newer pointer
+    os.utime(raw / "dataset.yaml", (1_000, 1_000))
+    assert has_vision("dvc", raw) and not has_vision("path", raw)

@@ -179,12 +179,19 @@ def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list
 def has_vision(source: str, raw: Path | str) -> bool:
     """Whether phase 1 and the transfer strategies can run: snapshots to train on and camera frames
     for every recording (the transfer latents are the frames' encodings). A recorded dataset may
-    lack both (labels from tables); the twin has them. A DVC dataset that is not pulled yet is taken
-    to have them: the workflow checks once the pull ran (`pulled_snapshots` in common.smk)."""
+    lack both (labels from tables); the twin has them. A DVC dataset that is not pulled yet, or whose
+    pointer is newer than the pulled copy (a `git pull` brought another version), is taken to have
+    them: the workflow checks once the pull ran (`pulled_snapshots` in common.smk)."""
     raw = Path(raw)
-    if source == "simulate" or (source == "dvc" and not (raw / "dataset.yaml").is_file()):
+    if source == "simulate" or (source == "dvc" and not pulled(raw)):
         return True
     return (raw / "snapshots").is_dir() and not any((raw / "sequences").glob(f"*/*/*/{LABEL_TABLE}"))
+
+
+def pulled(raw: Path) -> bool:
+    """Whether the DVC dataset `raw` is on disk in the version its pointer names, as far as times tell."""
+    metadata, pointer = raw / "dataset.yaml", raw.with_name(raw.name + ".dvc")
+    return metadata.is_file() and (not pointer.is_file() or pointer.stat().st_mtime <= metadata.stat().st_mtime)
 
 
 def check_data_source(source: str, raw: Path | str, train_ids: list[str], untrained_ids: list[str]) -> list[str]:
