@@ -264,6 +264,11 @@ def test_dvc_source_pulls_the_named_dataset(published):
     result = snakemake(clone, "--cores", "1", "pull_dataset", "--configfile", "config/quick.yaml", str(source))
     assert result.returncode == 0, result.stderr[-3000:]
     assert tree_digest(clone / "data/raw/twin-quick") == tree_digest(origin / "data/raw/twin-quick")
+    shutil.rmtree(clone / "data/raw/twin-quick/snapshots/train/prism_wood")  # a damaged copy: named, not guessed at
+    result = snakemake(clone, "-n", "all", "--configfile", "config/quick.yaml", str(source))
+    output = result.stdout + result.stderr
+    assert result.returncode != 0 and "lacks the snapshot shard(s)" in output, output[-2000:]
+    assert "'data/raw/twin-quick/snapshots/train/prism_wood'" in output
 
 
 @pytest.mark.slow

@@ -138,7 +138,11 @@ def pulled_snapshots(w, objects):
                 "cannot run: run the same command again; the workflow then sees the pulled data and leaves "
                 "phase 1 and the runs that start from it out"
             )
-    return [f"{RAW}/snapshots/{w.split}/{o}" for o in objects]
+    folders = [f"{RAW}/snapshots/{w.split}/{o}" for o in objects]
+    missing = [f for f in folders if SOURCE == "dvc" and not Path(f).is_dir()]
+    if missing:
+        raise WorkflowError(f"{RAW}, as pulled, lacks the snapshot shard(s) {missing} of the objects the configuration uses")
+    return folders
 
 
 def code(rule):
