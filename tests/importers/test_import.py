@@ -4,8 +4,8 @@ The bags are written with rosbags' own writers. Every signal is a known function
 so interpolation is exact), the camera shows the object at a known pose, and the tests check the
 imported values, the quaternion -> yaw/pitch/roll conversion, the labels and the windows.
 
-The bags here are written with rosbags' writers (test_real_bag.py imports one recorded on a real
-arm; no small public bag with a wrist force/torque sensor was found). They copy the layouts that
+The bags here are written with rosbags' writers (test_real_bag.py imports two recorded on real
+robots; no small public bag with a wrist force/torque sensor was found). They copy the layouts that
 robot drivers write: WrenchStamped and PoseStamped with header stamps, Float32MultiArray without
 a header, JointState with named joints, TFMessage with several transforms per message and pairs that
 come and go, a camera stamped on another clock, ROS 1, ROS 2 SQLite and MCAP storage, a bag without

@@ -1,5 +1,6 @@
-"""A bag recorded on a real robot (tests/fixtures/real_bags: a KUKA LWR's joint states) through the
-importer and the whole DAG: no camera, no sensor of the twin, labels from tables.
+"""Bags recorded on real robots (tests/fixtures/real_bags) through the importer: a KUKA LWR's joint
+states also through the whole DAG (no camera, no sensor of the twin, labels from tables), and a
+PR2's /tf and joint states for the quirks of real drivers.
 
 The arm's measured joint torques and joint angles become 14 channels of the lab's own, picked from
 the JointState by joint name and as an array; the 41 s bag is cut into seven recordings by span.
@@ -18,7 +19,7 @@ import yaml
 from rosbags.highlevel import AnyReader
 
 from helpers.real_bag import BAG, SHA256, SPAN_S, SPLITS, write_inputs
-from helpers.workflow import copy_workflow, snakemake, tree_digest
+from helpers.workflow import REPO, copy_workflow, snakemake, tree_digest
 from xmodal.raw.format import sequence_shard
 from xmodal.raw.metadata import read_metadata
 
@@ -128,3 +129,73 @@ def test_a_spheres_table_may_leave_out_theta_and_a_span_past_the_end_is_warned(t
         sequence_shard(tmp_path / "raw", "train", "sphere_small") / "train-sphere_small-000/labels.csv"
     )
     assert labels["theta_deg"].isna().all() and len(labels) > 2
+
+
+PR2_BAG = BAG.with_name("pr2_tf_joint_states.bag")
+PR2_SHA256 = "f73062d546339e609b455931c2f3c4afec5b5906c3b1aaa1786be9dc74796634"
+PAIR = "transforms[odom_combined>base_footprint]"  # robot_pose_ekf's, one of eleven /tf publishers
+
+
+def test_a_real_pr2s_tf_and_joint_states_import_by_frame_pair_and_joint_name(tmp_path):
+    """The old tf/tfMessage type, frames with a leading slash, publishers whose messages lack the pair
+    (skipped), the pair's own stamp as the time, and joints picked by name from 45."""
+    from xmodal.importers import import_rosbag
+
+    assert hashlib.sha256(PR2_BAG.read_bytes()).hexdigest() == PR2_SHA256
+    mapping = {
+        "rate_hz": 50,
+        "frame_rate_hz": 10,
+        "box": {"inner_mm": [87.4, 107.4, 57.4]},
+        "own_channels": {
+            "base_x": {"unit": "mm", "group": "base"},
+            "torso_effort": {"unit": "N", "group": "joint_effort"},
+            "laser_tilt": {"unit": "rad", "group": "joint_position"},
+        },
+        "topics": {
+            "/tf": {
+                "type": "tf/tfMessage",
+                "stamp": {"field": f"{PAIR}.header.stamp"},
+                "fields": {"base_x": {"field": f"{PAIR}.transform.translation.x", "scale": 1000}},
+            },
+            "/joint_states": {
+                "type": "sensor_msgs/JointState",
+                "fields": {
+                    "torso_effort": "effort[torso_lift_joint]",
+                    "laser_tilt": "position[laser_tilt_mount_joint]",
+                },
+            },
+        },
+    }
+    (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
+    entry = {
+        "split": "train",
+        "object": "prism_wood",
+        "path": str(PR2_BAG),
+        "pose": {"x_mm": 1, "y_mm": 2, "theta_deg": 3},
+    }
+    recordings = {"name": "pr2", "objects_file": str(REPO / "config/objects.yaml"), "sequences": [entry]}
+    (tmp_path / "recordings.yaml").write_text(yaml.safe_dump(recordings))
+    import_rosbag(tmp_path / "mapping.yaml", tmp_path / "recordings.yaml", tmp_path / "raw")
+    signals = pd.read_parquet(
+        sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000/signals.parquet"
+    )
+    # the expected values, read from the bag directly
+    pose, tilt = [], []
+    with AnyReader([PR2_BAG]) as reader:
+        for connection, _, raw in reader.messages():
+            msg = reader.deserialize(raw, connection.msgtype)
+            if connection.topic == "/tf":
+                pose += [
+                    (t.header.stamp.sec * 10**9 + t.header.stamp.nanosec, t.transform.translation.x)
+                    for t in msg.transforms
+                    if (t.header.frame_id, t.child_frame_id) == ("/odom_combined", "/base_footprint")
+                ]
+            elif connection.topic == "/joint_states":
+                stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+                tilt.append((stamp, msg.position[list(msg.name).index("laser_tilt_mount_joint")]))
+    pose, tilt = np.array(pose, dtype=float), np.array(tilt, dtype=float)
+    start = max(pose[0, 0], tilt[0, 0])  # the recording starts where both sources have begun
+    t = start + signals["time_s"].to_numpy() * 1e9
+    assert len(pose) > 100 and np.allclose(signals["base_x"], 1000 * np.interp(t, pose[:, 0], pose[:, 1]), atol=1e-6)
+    assert np.allclose(signals["laser_tilt"], np.interp(t, tilt[:, 0], tilt[:, 1]), atol=1e-6)
+    assert np.ptp(signals["laser_tilt"]) > 1.0  # the tilting laser sweeps: a real, moving joint
