@@ -845,15 +845,27 @@ def test_an_mcap_bag_imports(tmp_path, storage):
     check_recording(sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000", 0, "prism_wood")
 
 
+def paused_bag(tmp_path: Path, edit=None) -> tuple[Path, Path]:
+    """A 7 s bag whose recorder paused from 3 to 5 s, `edit(topics)` applied, and its recordings file."""
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=7.0)
+    for _, items in topics.values():
+        items[:] = [(r, m) for r, m in items if not 3.0 <= (r - T0_NS) / 1e9 <= 5.0]
+    if edit is not None:
+        edit(topics)
+    bag = write_bag(tmp_path / "rec", topics, False)
+    return bag, one_recording(tmp_path, bag)
+
+
+def first_sample_s(signals: pd.DataFrame) -> float:
+    """Where on the log's clock a recording starts, read back from its linear ft_fx channel."""
+    return (signals["ft_fx"].iloc[0] - expected("ft_fx", 0.0)) / (expected("ft_fx", 1.0) - expected("ft_fx", 0.0))
+
+
 def test_a_bag_with_two_trials_is_cut_into_two_recordings_by_span(tmp_path):
     """The robot pauses from 3 to 5 s: as one recording the gap check refuses it; span_s cuts it."""
     from xmodal.importers import import_rosbag
 
-    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=7.0)
-    for _, items in topics.values():
-        items[:] = [(r, m) for r, m in items if not 3.0 <= (r - T0_NS) / 1e9 <= 5.0]
-    bag = write_bag(tmp_path / "rec", topics, False)
-    recordings = one_recording(tmp_path, bag)
+    bag, recordings = paused_bag(tmp_path)
     expect_import_error(tmp_path, bag, ["gap of"])
     spec = yaml.safe_load(recordings.read_text())
     first = spec["sequences"][0]
@@ -864,7 +876,7 @@ def test_a_bag_with_two_trials_is_cut_into_two_recordings_by_span(tmp_path):
     for name, starts in (("train-prism_wood-000", SPAN_START), ("train-prism_wood-001", 5.1)):
         signals = pd.read_parquet(shard / name / "signals.parquet")
         assert abs(signals["time_s"].iloc[-1] - (2.9 - SPAN_START if starts < 1 else 1.9)) < 0.05
-        t0 = (signals["ft_fx"].iloc[0] - expected("ft_fx", 0.0)) / (expected("ft_fx", 1.0) - expected("ft_fx", 0.0))
+        t0 = first_sample_s(signals)
         assert abs(t0 - starts) < 0.03, (name, t0)  # where its span does, to a sample of the 40 Hz pads
 
 
@@ -873,11 +885,7 @@ def test_a_bag_with_two_trials_is_cut_at_its_pause_by_trial_index(tmp_path):
     from xmodal.importers import import_rosbag
     from xmodal.importers.inspect import inspect_log
 
-    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=7.0)
-    for _, items in topics.values():
-        items[:] = [(r, m) for r, m in items if not 3.0 <= (r - T0_NS) / 1e9 <= 5.0]
-    bag = write_bag(tmp_path / "rec", topics, False)
-    recordings = one_recording(tmp_path, bag)
+    bag, recordings = paused_bag(tmp_path)
     spec = yaml.safe_load(recordings.read_text())
     first = spec["sequences"][0]
     assert (inspect_log(bag)["pauses_over_1_s"] == 1).all()  # where to look for trials
@@ -888,7 +896,7 @@ def test_a_bag_with_two_trials_is_cut_at_its_pause_by_trial_index(tmp_path):
     for name, (start, end) in (("first", (SPAN_START, 3.0)), ("second", (5.0, 7.0))):
         signals = pd.read_parquet(shard / name / "signals.parquet")
         assert abs(signals["time_s"].iloc[-1] - (end - start)) < 0.06, name
-        t0 = (signals["ft_fx"].iloc[0] - expected("ft_fx", 0.0)) / (expected("ft_fx", 1.0) - expected("ft_fx", 0.0))
+        t0 = first_sample_s(signals)
         assert start - 0.01 < t0 < start + 0.05, (name, t0)  # where every source has samples again
     spec["sequences"] = [{**first, "trial": 2, "name": "third"}]
     recordings.write_text(yaml.safe_dump(spec))
@@ -897,20 +905,6 @@ def test_a_bag_with_two_trials_is_cut_at_its_pause_by_trial_index(tmp_path):
     ):
         import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw2")
     assert not (tmp_path / "raw2").exists()
-
-
-def paused_bag(tmp_path: Path, edit) -> tuple[Path, Path]:
-    """The recorder paused from 3 to 5 s, and `edit(topics)` applied; its recordings file takes trial 1."""
-    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=7.0)
-    for _, items in topics.values():
-        items[:] = [(r, m) for r, m in items if not 3.0 <= (r - T0_NS) / 1e9 <= 5.0]
-    edit(topics)
-    bag = write_bag(tmp_path / "rec", topics, False)
-    recordings = one_recording(tmp_path, bag)
-    spec = yaml.safe_load(recordings.read_text())
-    spec["sequences"][0]["trial"] = 1
-    recordings.write_text(yaml.safe_dump(spec))
-    return bag, recordings
 
 
 def drop_out(topics: dict) -> None:
