@@ -130,6 +130,7 @@ def pulled_snapshots(w, objects):
     """The raw snapshot shards of the job's split. A DVC pull's are there only once it ran, and before it
     HAS_VISION could only assume them: a pulled dataset without them stops the run, keeping what was
     pulled, so that the next run, seeing the pulled data, plans without phase 1."""
+    folders = [f"{RAW}/snapshots/{w.split}/{o}" for o in objects]
     if SOURCE == "dvc":
         checkpoints.pull_dataset.get()
         if not has_vision("path", RAW):
@@ -138,10 +139,9 @@ def pulled_snapshots(w, objects):
                 "cannot run: run the same command again; the workflow then sees the pulled data and leaves "
                 "phase 1 and the runs that start from it out"
             )
-    folders = [f"{RAW}/snapshots/{w.split}/{o}" for o in objects]
-    missing = [f for f in folders if SOURCE == "dvc" and not Path(f).is_dir()]
-    if missing:
-        raise WorkflowError(f"{RAW}, as pulled, lacks the snapshot shard(s) {missing} of the objects the configuration uses")
+        missing = [f for f in folders if not Path(f).is_dir()]
+        if missing:
+            raise WorkflowError(f"{RAW}, as pulled, lacks the snapshot shard(s) {missing} of the objects the configuration uses")
     return folders
 
 

@@ -26,9 +26,9 @@ from xmodal.importers.mapping import (
     positive,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
-from xmodal.importers.series import Series, cut_log, resample, select_frames
-from xmodal.importers.writer import write_dataset
-from xmodal.raw.format import read_image, write_sequence
+from xmodal.importers.series import Series, select_frames
+from xmodal.importers.writer import write_dataset, write_recording
+from xmodal.raw.format import read_image
 
 FRAME_INDEX = "frames.csv"
 
@@ -151,16 +151,17 @@ def csv_frames(folder: Path, mapping: CsvMapping, origin: float) -> Iterator[tup
 
 def import_csv_recording(entry: SequenceEntry, directory: Path, mapping: CsvMapping) -> None:
     series, origin = csv_series(entry.path, mapping)
-    cut = cut_log([series], entry.span_s, entry.trial, mapping.rig, entry.path)
-    start, end, signals = resample(cut, mapping.rig, entry.path, entry.name)
-    if entry.labelled_by_table:  # label times are on the log's clock, scaled like its time column
-        labels = entry.label_table(origin + start, float(signals["time_s"].iloc[-1]), mapping.rig.rate_hz)
-        write_sequence(directory, signals, [], None, labels)
-        return
-    frames = select_frames(
-        csv_frames(entry.frames, mapping, origin), (start, end), mapping.rig, entry.frames / FRAME_INDEX, "frames"
+    write_recording(
+        entry,
+        directory,
+        [series],
+        mapping.rig,
+        entry.path,
+        origin,  # label tables count on the log's clock, scaled like its time column
+        lambda start, end: select_frames(
+            csv_frames(entry.frames, mapping, origin), (start, end), mapping.rig, entry.frames / FRAME_INDEX, "frames"
+        ),
     )
-    write_sequence(directory, signals, frames, None)
 
 
 def import_csv(mapping_path: Path | str, recordings_path: Path | str, out: Path | str) -> dict:

@@ -36,7 +36,7 @@ class SequenceEntry:
     pose: dict | None = None  # or the object's pose for the whole recording: x_mm, y_mm, theta_deg
     sphere: bool = False  # the object has no orientation
     span_s: tuple[float, float] | None = None  # one trial of a longer log: seconds from the log's start
-    trial: int | None = None  # or the trial-th stretch of the log between pauses longer than max_gap_s
+    trial: int | None = None  # or the trial-th stretch of the log between pauses longer than pause_s
 
     @property
     def labelled_by_table(self) -> bool:

@@ -36,9 +36,8 @@ from xmodal.importers.mapping import (
     scale,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
-from xmodal.importers.series import Series, cut_log, resample, select_frames
-from xmodal.importers.writer import write_dataset
-from xmodal.raw.format import write_sequence
+from xmodal.importers.series import Series, select_frames
+from xmodal.importers.writer import write_dataset, write_recording
 
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
 STAMPS = ("auto", "header", "receive")  # auto: header.stamp when the message has a header
@@ -431,19 +430,20 @@ def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> No
     with open_bag(bag, mapping.typestore, mapping.definitions) as reader:
         check_bag(reader, bag, mapping)
         ref_ns = reader.start_time
-        log_series = read_signals(reader, bag, mapping, ref_ns)
-        series = cut_log(log_series, entry.span_s, entry.trial, mapping.rig, bag)
-        start, end, signals = resample(series, mapping.rig, bag, entry.name)
-        if entry.labelled_by_table:  # label times are on the bag's clock, in seconds
-            labels = entry.label_table(ref_ns / 1e9 + start, float(signals["time_s"].iloc[-1]), mapping.rig.rate_hz)
-            write_sequence(directory, signals, [], None, labels)
-            return
-        frames = camera_frames(reader, bag, mapping.image, ref_ns)
-        write_sequence(
+        write_recording(
+            entry,
             directory,
-            signals,
-            select_frames(frames, (start, end), mapping.rig, bag, f"topic '{mapping.image.topic}'"),
-            None,
+            read_signals(reader, bag, mapping, ref_ns),
+            mapping.rig,
+            bag,
+            ref_ns / 1e9,  # label tables count on the bag's clock, in seconds
+            lambda start, end: select_frames(
+                camera_frames(reader, bag, mapping.image, ref_ns),
+                (start, end),
+                mapping.rig,
+                bag,
+                f"topic '{mapping.image.topic}'",
+            ),
         )
 
 

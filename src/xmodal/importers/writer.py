@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pandas as pd
@@ -12,6 +12,7 @@ from xmodal.core.errors import InputError
 from xmodal.core.names import inside
 from xmodal.importers.mapping import Rig
 from xmodal.importers.recordings import Recordings, SequenceEntry, SnapshotEntry
+from xmodal.importers.series import Series, cut_log, resample
 from xmodal.raw.format import (
     FRAME_INDEX,
     LABEL_TABLE,
@@ -22,6 +23,7 @@ from xmodal.raw.format import (
     snapshot_shard,
     write_image,
     write_metadata,
+    write_sequence,
 )
 from xmodal.raw.metadata import read_metadata
 
@@ -81,6 +83,28 @@ def copy_snapshots(root: Path, entry: SnapshotEntry, rig: Rig) -> None:
                 image_path, f"snapshot is {rgb.shape[1]}x{rgb.shape[0]} px, the camera block says {want[1]}x{want[0]}"
             )
         write_image(shard / f"{image_path.stem}.png", rgb)
+
+
+def write_recording(
+    entry: SequenceEntry,
+    directory: Path,
+    log_series: list[Series],
+    rig: Rig,
+    where: Path,
+    origin_s: float,
+    frames: Callable[[float, float], Iterator],
+) -> None:
+    """One recording from its log's signals: the entry's part of the log on the rig's grid, written with
+    its label table or with the camera frames that `frames(start, end)` yields for that span (seconds
+    on the series' clock). origin_s: where the series' zero lies on the log's own clock, on which
+    label tables count."""
+    series = cut_log(log_series, entry.span_s, entry.trial, rig, where)
+    start, end, signals = resample(series, rig, where, entry.name)
+    if entry.labelled_by_table:
+        labels = entry.label_table(origin_s + start, float(signals["time_s"].iloc[-1]), rig.rate_hz)
+        write_sequence(directory, signals, [], None, labels)
+    else:
+        write_sequence(directory, signals, frames(start, end), None)
 
 
 def write_dataset(
