@@ -123,6 +123,23 @@ learning:
     trees:                     # ExtraTrees on window summary features
       n_estimators: 200
 
+claims:                        # how evaluation decides the paper's claims, declared before any run (docs/methods.md)
+  alpha: 0.05
+  comparisons:                 # [transfer run, the same model from scratch]: each pair is its own family for
+    - [head, none]             # Holm's correction and the adjusted intervals (on the data-efficiency axis,
+    - [distill, none]          # each pair at each size), so that adding a run never moves another's verdict
+    - [init_state, none]
+    - [gru_head, gru_none]
+    - [gru_distill, gru_none]
+  equivalence_margins:         # a paired difference inside +/- margin counts as none (paired TOST)
+    position_error_mm: 2.0
+    orientation_error_deg: 3.0
+    shape_accuracy: 0.03       # 3 points
+    first_epoch_test_error: null   # in model units, with no agreed size: not tested for equivalence
+  bootstrap:                   # intervals that also resample the test sequences, within each object
+    resamples: 2000
+    seed: 0
+
 experiments:                   # name -> overrides; results/<dataset>/<name>/
   reproduction: {}             # the paper's settings
   alpha_0: {alpha: 0, strategies: [head]}

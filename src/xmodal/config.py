@@ -11,6 +11,7 @@ import yaml
 from xmodal.core.errors import InputError, check_finite
 from xmodal.core.yamlfile import expanded_size
 from xmodal.learn.experiments import check_experiments
+from xmodal.learn.runs import parse_run
 from xmodal.raw.format import LABEL_TABLE, sequence_shard, snapshot_shard
 from xmodal.raw.metadata import read_metadata
 from xmodal.raw.objects import ObjectSet
@@ -138,7 +139,19 @@ def check_config(config: dict, objects: ObjectSet) -> None:
             raise InputError("config: data.objects", f"unknown object id(s) {unknown}")
     if not selected_objects(config, objects, "train"):
         raise InputError("config: data.objects", "selects no training object")
+    check_comparisons(config["claims"]["comparisons"])
     check_experiments(config)
+
+
+def check_comparisons(comparisons: list) -> None:
+    """Each declared comparison is a transfer run against the same model trained from scratch."""
+    for treated, control in comparisons:
+        (model, strategy), (control_model, control_strategy) = parse_run(treated), parse_run(control)
+        if model != control_model or strategy == "none" or control_strategy != "none":
+            raise InputError(
+                "config: claims.comparisons",
+                f"[{treated}, {control}] must be a transfer run and the same model from scratch (e.g. [head, none])",
+            )
 
 
 def selected_objects(config: dict, objects: ObjectSet, which: str) -> list[str]:

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from xmodal.evaluate.models import CONSTANT
+
 # a caption per figure of the document, in its order
 FIGURE_TEXT = {
     "latent_pca": "PCA of the phase-1 latent, coloured by shape, orientation and position.",
@@ -37,17 +39,19 @@ def _fmt(value, metric: str) -> str:
 
 
 def reproduction_markdown(repro: pd.DataFrame) -> str:
+    """The reproduction table; the paper's column only where the evaluation wrote one (the twin)."""
+    paper = "paper" in repro
+    dataset = repro["dataset"].iloc[0] if not repro.empty else "dataset"
     rows = [
-        "| model | metric | paper | twin (mean over seeds) | 95 % CI | seeds × n |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| model | metric | " + "paper | " * paper + f"{dataset} (mean over seeds) | 95 % CI | seeds × n |",
+        "| --- " * (5 + paper) + "|",
     ]
     for r in repro.itertuples():
-        ci = (
-            f"{_fmt(r.twin_ci_low, r.metric)} – {_fmt(r.twin_ci_high, r.metric)}" if not pd.isna(r.twin_ci_low) else "–"
-        )
+        ci = f"{_fmt(r.ci_low, r.metric)} – {_fmt(r.ci_high, r.metric)}" if not pd.isna(r.ci_low) else "–"
+        theirs = f"{_fmt(r.paper, r.metric)} | " if paper else ""
         rows.append(
-            f"| {r.model} | {METRIC_NAMES[r.metric]} | {_fmt(r.paper, r.metric)} "
-            f"| {_fmt(r.twin, r.metric)} | {ci} | {r.seeds} × {r.n_per_seed} |"
+            f"| {r.model} | {METRIC_NAMES[r.metric]} | {theirs}{_fmt(r.value, r.metric)} | {ci} "
+            f"| {r.seeds} × {r.n_per_seed} |"
         )
     return "\n".join(rows) + "\n"
 
@@ -72,16 +76,77 @@ def difference_markdown(diff: pd.DataFrame) -> str:
 
 
 def models_markdown(overall: pd.DataFrame) -> str:
-    """Every model of the experiment on the test set, per sequence and per window (mean and 95 % CI)."""
+    """Every model of the experiment on the test set, per sequence and per window (mean and 95 % CI),
+    the constant guess among them; n: answers per seed (orientation: those with an orientation)."""
     test = overall[(overall["split"] == "test") & (overall["unit"].isin(["sequence", "window", "image"]))]
+    collapsed = "collapsed_seeds" in test
     rows = [
         "| model | unit | position [mm] (95 % CI) | orientation [deg] (95 % CI) | shape accuracy (95 % CI) "
-        "| seeds × n |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| seeds × n (orientation n) |" + " seeds with constant predictions |" * collapsed,
+        "| --- " * (6 + collapsed) + "|",
     ]
     for r in test.sort_values(["unit", "model"]).itertuples():
-        rows.append(f"| {r.model} | {r.unit} | {_metric_cells(r)} | {r.seeds} × {r.n_per_seed} |")
+        flag = ""
+        if collapsed:
+            flag = " – |" if pd.isna(r.collapsed_seeds) else f" {int(r.collapsed_seeds)} |"
+        rows.append(
+            f"| {r.model} | {r.unit} | {_metric_cells(r)} | {r.seeds} × {r.n_per_seed} "
+            f"({r.n_orientation_error_deg}) |{flag}"
+        )
     return "\n".join(rows) + "\n"
+
+
+def margins_markdown(margins: pd.DataFrame) -> str:
+    """Each model's margin over the constant guess on the test sequences (negative error: better)."""
+    test = margins[(margins["split"] == "test") & (margins["unit"] == "sequence")]
+    if test.empty:
+        return "No constant-guess row in this experiment.\n"
+    rows = ["| model | metric | constant guess | model − constant (95 % CI) | beats it |", "| --- " * 5 + "|"]
+    for r in test.itertuples():
+        beats = "–" if r.beats_constant is None or pd.isna(r.beats_constant) else ("yes" if r.beats_constant else "no")
+        ci = f" ({_fmt(r.margin_ci_low, r.metric)} – {_fmt(r.margin_ci_high, r.metric)})"
+        rows.append(
+            f"| {r.model} | {METRIC_NAMES[r.metric]} | {_fmt(r.constant, r.metric)} "
+            f"| {_fmt(r.margin, r.metric)}{'' if pd.isna(r.margin_ci_low) else ci} | {beats} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
+def start_markdown(start: pd.DataFrame) -> str:
+    """How much lower each transfer run starts (claims.training_start)."""
+    if start.empty:
+        return "No pair with training histories.\n"
+    rows = [
+        "| pair | first-epoch test error, transfer / scratch | relative difference (95 % CI) "
+        "| mean curves meet at epoch | seeds |",
+        "| --- " * 5 + "|",
+    ]
+    for r in start.itertuples():
+        meet = "not within the shared epochs" if pd.isna(r.curves_meet_epoch) else f"{int(r.curves_meet_epoch)}"
+        ci = (
+            ""
+            if pd.isna(r.relative_ci_low)
+            else f" ({100 * r.relative_ci_low:+.1f} % … {100 * r.relative_ci_high:+.1f} %)"
+        )
+        rows.append(
+            f"| {r.family} | {r.first_epoch_treated:.4f} / {r.first_epoch_control:.4f} "
+            f"| {100 * r.relative_difference:+.1f} %{ci} | {meet} (of {r.epochs_compared}) | {r.seeds} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
+def orientation_sentence(labels: pd.DataFrame) -> str:
+    """What the training windows' orientation labels look like, from their histogram."""
+    if labels.empty or labels["windows"].sum() == 0:
+        return "- No training window has an orientation label."
+    top = labels.sort_values("windows", ascending=False).head(3)
+    bins = ", ".join(f"{r.low_deg:.0f}–{r.high_deg:.0f}° ({100 * r.share:.0f} %)" for r in top.itertuples())
+    return (
+        f"- Orientation labels of the {int(labels['windows'].sum())} training windows with an orientation: "
+        f"the most frequent {labels['high_deg'].iloc[0] - labels['low_deg'].iloc[0]:.0f}° bins are {bins} "
+        f"(a uniform spread would put {100 / len(labels):.0f} % in each); "
+        "evaluation/label_distribution.csv has the whole histogram."
+    )
 
 
 def ablation_sections(ablations: dict, figs: Path) -> list[str]:
@@ -119,6 +184,34 @@ def efficiency_section(efficiency: dict | None, figs: Path) -> list[str]:
     ]
 
 
+def _read_optional(path: Path) -> pd.DataFrame:
+    """A table the evaluation may leave empty (written as a header-less file)."""
+    try:
+        return pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        return pd.DataFrame()
+
+
+def _untrained_sentence(untrained: pd.DataFrame, shares: pd.DataFrame) -> str:
+    """Untrained objects' shape accuracy against the most frequent shape's share of their sequences."""
+    if untrained.empty or ("untrained", "sequence") not in shares.index:
+        return ""
+    majority = shares.loc[("untrained", "sequence"), "majority_share"]
+    learned = untrained[untrained["model"] != CONSTANT]
+    below = learned[learned["shape_accuracy"] < majority]["model"].tolist()
+    text = (
+        f"The most frequent shape holds {100 * majority:.1f} % of the untrained objects' sequences; "
+        f"shape accuracy there ranges {100 * learned['shape_accuracy'].min():.1f}–"
+        f"{100 * learned['shape_accuracy'].max():.1f} % over the models."
+    )
+    if below:
+        text += (
+            f" Below that share: {', '.join(below)}: on objects of the trained shapes but other sizes, masses "
+            "and friction, these models name the shape less often than one answer for every sequence would."
+        )
+    return text
+
+
 def write_paper(
     evaluation_dir,
     claims_md,
@@ -134,7 +227,9 @@ def write_paper(
     out_dir,
     command: str,
     settings: dict,
+    online_run: dict,
 ) -> None:
+    """online_run: {'model', 'seed'}: the run whose model the online table replays."""
     out, figs = Path(out_dir), Path(out_dir) / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     for stem in FIGURE_TEXT:
@@ -144,13 +239,19 @@ def write_paper(
     repro = pd.read_csv(ev / "reproduction.csv")
     diff = pd.read_csv(ev / "paired_difference.csv")
     overall = pd.read_csv(ev / "overall.csv")
+    margins = pd.read_csv(ev / "constant_margins.csv")
+    shares = pd.read_csv(ev / "majority_shares.csv").set_index(["split", "unit"])
+    labels = pd.read_csv(ev / "label_distribution.csv")
+    start = _read_optional(ev / "training_start.csv")
     audit = json.loads(Path(audit_json).read_text())
     learn = json.loads(Path(informativeness_json).read_text())
     physics = json.loads(Path(physics_json).read_text())
     untrained = overall[(overall["split"] == "untrained") & (overall["unit"] == "sequence")]
     frames, snaps = audit["sequence frame"], audit["snapshot"]
     n_images = int(repro.loc[repro["model"].str.startswith("vision"), "n_per_seed"].iloc[0])
-    n_sequences = int(repro.loc[~repro["model"].str.startswith("vision"), "n_per_seed"].iloc[0])
+    haptic = repro[~repro["model"].str.startswith("vision")].set_index("metric")["n_per_seed"]
+    n_sequences, n_oriented = int(haptic["position_error_mm"]), int(haptic["orientation_error_deg"])
+    test_majority = shares.loc[("test", "sequence"), "majority_share"]
     p1, p2 = settings["phase1"], settings["phase2"]
     text = [
         "# Reproduction on the simulated twin",
@@ -162,8 +263,10 @@ def write_paper(
         "",
         f"Test set: {n_images} snapshots for the vision module; "
         f"{n_sequences} test sequences for phase 2, one answer per "
-        f"sequence (its last window). Mean over {len(settings['seeds'])} seeds, with a 95 % t-interval across seeds "
-        "(accuracy intervals clipped to [0, 1]).",
+        f"sequence (its last window), of which {n_oriented} hold an object with an orientation (spheres have "
+        f"none). Mean over {len(settings['seeds'])} seeds, with a 95 % t-interval across seeds "
+        "(accuracy intervals clipped to [0, 1]); these intervals treat the test set as fixed, the claims "
+        "below also resample it.",
         "",
         reproduction_markdown(repro),
         "Paired difference, proposed (head) minus baseline (none), same seed and data (a negative error or a "
@@ -173,21 +276,40 @@ def write_paper(
         "## Every model, references included",
         "",
         "The paper's model beside two references trained on the same windows, validation splits and seeds: "
-        "a GRU with a class loss for shape and ExtraTrees on window summary features (methods.md). "
-        "Per sequence: one answer per test sequence (its last window); per window: every window.",
+        "a GRU with a class loss for shape and ExtraTrees on window summary features (methods.md), and the "
+        "constant guess: one answer for every window from the training labels alone (mean position, the "
+        "angle with the least mean error, the majority shape), what a model that learned nothing scores. "
+        f"The most frequent shape holds {100 * test_majority:.1f} % of the test sequences. "
+        "Per sequence: one answer per test sequence (its last window); per window: every window. "
+        "A seed has constant predictions when, on the test windows, it predicts one shape class or its "
+        "position or orientation outputs spread less than 5 % of the labels' spread.",
         "",
         models_markdown(overall),
+        "Each model's margin over the constant guess, per seed, then mean and 95 % interval (test "
+        "sequences; *beats it*: the interval lies wholly on the better side):",
+        "",
+        margins_markdown(margins),
         "## The paper's claims on the twin",
         "",
-        "Each transfer run against the same model trained from scratch, paired by seed. Verdicts: *supported* "
-        "when a paired t-test rejects no difference at 5 % after Holm's correction over every row, with the "
-        "claimed sign; *not supported* when it rejects it with the opposite sign; *inconclusive* otherwise. "
-        "d_z: mean over standard deviation of the per-seed differences. Test sequences, one answer each; "
-        '"starts training lower": the prediction error after the first epoch on the per-epoch test curve '
-        "(every `curve_every`-th test window). The paper's effect: its proposed minus its baseline, set "
-        "beside head − none only.",
+        "Each transfer run against the same model trained from scratch, paired by seed; each pair is its own "
+        "family of four claims, declared in the config before the run (`claims`). Verdicts, in this order: "
+        "*supported* when a paired t-test rejects no difference after Holm's correction within the family, "
+        "with the claimed sign; *not supported* when it rejects it with the opposite sign; *equivalent* "
+        "when a paired TOST (Holm within the family) places the difference inside the declared margin; "
+        "*paper's effect excluded* when the family-adjusted (Bonferroni, simultaneous) interval excludes "
+        "the paper's own effect (head − none only); *inconclusive* otherwise. The verdict treats the test "
+        "set as fixed; *verdict with test sampling* applies the same rules to a bootstrap that resamples "
+        "seeds and test sequences (within each object). d_z: mean over standard deviation of the "
+        "per-seed differences. *Both arms beat the constant*: both runs' 95 % intervals lie on the better "
+        'side of the constant guess. Test sequences, one answer each; "starts training lower": the '
+        "prediction error after the first epoch on the per-epoch test curve (every `curve_every`-th test "
+        "window), in the models' target units; its size is in the table after this one. Rules: methods.md.",
         "",
         Path(claims_md).read_text(),
+        "How much lower the transfer runs start (first epoch; the relative difference is per seed; the curves "
+        "meet at the first epoch where the transfer run's mean over seeds is no longer below the scratch run's):",
+        "",
+        start_markdown(start),
         "## Figures",
         "",
     ]
@@ -207,7 +329,11 @@ def write_paper(
         "",
         untrained_table,
         "",
+        _untrained_sentence(untrained, shares),
+        "",
         "## Online recognition (10 Hz, all test and untrained sequences)",
+        "",
+        f"One model: {online_run['model']}, seed {online_run['seed']} (the first of the experiment's seeds).",
         "",
         Path(online_md).read_text(),
         "## Data checks",
@@ -216,9 +342,11 @@ def write_paper(
         f"mm / {frames['orientation_error_deg_mean']:.2f}° "
         f"mean error (n = {frames['n']}); snapshots {snaps['position_error_mm_mean']:.2f} mm / "
         f"{snaps['orientation_error_deg_mean']:.2f}° (n = {snaps['n']}).",
-        f"- Learnability (ExtraTrees on window summary features): shape {100 * learn['shape_accuracy']:.1f} % "
-        f"(chance {100 * learn['shape_accuracy_chance']:.0f} %), position {learn['position_error_mm']:.1f} mm "
-        f"(mean guess {learn['position_error_mm_mean_guess']:.1f} mm).",
+        f"- Learnability (ExtraTrees on window summary features, test windows): shape "
+        f"{100 * learn['shape_accuracy']:.1f} % (the most frequent shape holds "
+        f"{100 * shares.loc[('test', 'window'), 'majority_share']:.1f} % of the test windows), position "
+        f"{learn['position_error_mm']:.1f} mm (mean guess {learn['position_error_mm_mean_guess']:.1f} mm).",
+        orientation_sentence(labels),
         f"- Twin physics: {physics['sequences']} sequences, "
         f"{physics['wall_hits_min']}–{physics['wall_hits_max']} wall hits per "
         f"sequence (median {physics['wall_hits_median']:.0f}), "
@@ -242,7 +370,6 @@ def write_paper(
         "5000 / 20000 (config/paper-budget.yaml restores them): a budget for 2 CPU cores.",
         "- Phase 2 standardises its inputs inside the model (methods.md); "
         "the stored windows keep the paper's [0.2, 0.8] scaling.",
-        "- Orientation labels on the twin cluster near 0° and 90°: objects that lie against a wall align with it.",
         "",
     ]
     (out / "reproduction.md").write_text("\n".join(text))

@@ -134,7 +134,7 @@ def test_quick_configuration_end_to_end(quick_run):
     import pandas as pd
 
     repro = pd.read_csv(results / "reproduction/evaluation/reproduction.csv")
-    ours = repro[(repro["model"] == "proposed (head)") & (repro["metric"] == "position_error_mm")]["twin"].iloc[0]
+    ours = repro[(repro["model"] == "proposed (head)") & (repro["metric"] == "position_error_mm")]["value"].iloc[0]
     assert f"{ours:.2f}" in paper  # the document carries the pipeline's own numbers
     online = pd.read_csv(results / "reproduction/online/errors.csv")
     assert set(online["output"]) == {"raw", "lowpass", "tracked"}

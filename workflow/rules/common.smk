@@ -12,6 +12,7 @@ from xmodal.config import check_config, check_config_size, check_data_source, ch
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources, visible_files  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
+from xmodal.evaluate.models import MODEL_NAMES  # noqa: E402
 from xmodal.learn.experiments import data_efficiency_experiments, experiment_overrides, needs_pool, resolve, without_vision  # noqa: E402
 from xmodal.learn.runs import parse_run  # noqa: E402
 from xmodal.raw.objects import parse_objects  # noqa: E402

@@ -13,6 +13,7 @@ rule evaluate_experiment:
         summary=f"{RESULTS}/{{experiment}}/evaluation/summary.json",
         claims=f"{RESULTS}/{{experiment}}/evaluation/claims.md",
         per_seed=f"{RESULTS}/{{experiment}}/evaluation/per_seed.csv",
+        errors=f"{RESULTS}/{{experiment}}/evaluation/errors.parquet",
         **{
             name: report(
                 f"{RESULTS}/{{experiment}}/figures/{name}.png",
@@ -24,6 +25,7 @@ rule evaluate_experiment:
         },
     params:
         seeds=lambda w: EXPERIMENTS[w.experiment]["seeds"],
+        claims=config["claims"],
         runs=experiment_runs,
         predictions=lambda w: phase2_files(w, "predictions.parquet"),
         histories=lambda w: phase2_files(w, "history.csv"),

@@ -32,6 +32,7 @@ rule collect_data_efficiency:
     input:
         code=code("collect_data_efficiency"),
         per_seed=expand(f"{RESULTS}/{{experiment}}/evaluation/per_seed.csv", experiment=DATA_EFFICIENCY),
+        errors=expand(f"{RESULTS}/{{experiment}}/evaluation/errors.parquet", experiment=DATA_EFFICIENCY),
     output:
         claims=f"{RESULTS}/data_efficiency/claims.md",
         table=f"{RESULTS}/data_efficiency/by_size.csv",
@@ -42,6 +43,7 @@ rule collect_data_efficiency:
         ),
     params:
         sizes=[EXPERIMENTS[name]["phase2"]["train_sequences"] for name in DATA_EFFICIENCY],
+        claims=config["claims"],
         out_dir=lambda w, output: str(Path(output.claims).parent),
     log:
         f"{LOGS}/collect_data_efficiency.log",
@@ -87,6 +89,7 @@ rule write_paper:
         settings=EXPERIMENTS[REPRODUCTION],
         ablation_axes=PAPER_ABLATIONS,
         command=PAPER_COMMAND,
+        online_run={"model": MODEL_NAMES[ONLINE_STRATEGY], "seed": EXPERIMENTS[REPRODUCTION]["seeds"][0]},
     log:
         f"{LOGS}/write_paper.log",
     conda:

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: xmodal workflow configuration. Unknown keys are errors, so typos fail before any job runs.
 type: object
 additionalProperties: false
-required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, experiments, reproduce, paper_dir, ablations, include_ablations_in_paper, include_data_efficiency_in_paper, data_efficiency]
+required: [dataset, data, simulation, labelling, windows, normalise, informativeness, learning, claims, experiments, reproduce, paper_dir, ablations, include_ablations_in_paper, include_data_efficiency_in_paper, data_efficiency]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonneg: {type: number, minimum: 0}
@@ -241,6 +241,37 @@ properties:
             required: [n_estimators]
             properties:
               n_estimators: {$ref: "#/$defs/count"}
+  claims:                        # how the claims are decided (xmodal.evaluate.claims.ClaimRules, docs/methods.md)
+    type: object
+    additionalProperties: false
+    required: [alpha, comparisons, equivalence_margins, bootstrap]
+    properties:
+      alpha: {type: number, exclusiveMinimum: 0, maximum: 0.5}
+      comparisons:               # [transfer run, the same model from scratch]; each pair is its own family
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: array
+          minItems: 2
+          maxItems: 2
+          items: {$ref: "#/$defs/strategy"}
+      equivalence_margins:       # a paired difference inside ± margin counts as none (TOST); null: no test
+        type: object
+        additionalProperties: false
+        required: [position_error_mm, orientation_error_deg, shape_accuracy, first_epoch_test_error]
+        properties:
+          position_error_mm: {type: [number, "null"], exclusiveMinimum: 0}
+          orientation_error_deg: {type: [number, "null"], exclusiveMinimum: 0}
+          shape_accuracy: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1}
+          first_epoch_test_error: {type: [number, "null"], exclusiveMinimum: 0}
+      bootstrap:                 # over seeds and test sequences (within each object)
+        type: object
+        additionalProperties: false
+        required: [resamples, seed]
+        properties:
+          resamples: {type: integer, minimum: 100}
+          seed: {type: integer, minimum: 0}
   experiments:
     type: object
     minProperties: 1

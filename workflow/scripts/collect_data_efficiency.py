@@ -1,5 +1,10 @@
 from xmodal.core.logs import run_step
+from xmodal.evaluate.claims import ClaimRules
 from xmodal.evaluate.efficiency import collect_data_efficiency
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
-run_step(sm.log[0], lambda: collect_data_efficiency(sm.input.per_seed, sm.params.sizes, sm.params.out_dir))
+i, p = sm.input, sm.params
+run_step(
+    sm.log[0],
+    lambda: collect_data_efficiency(i.per_seed, p.sizes, p.out_dir, ClaimRules.from_config(p.claims), i.errors),
+)

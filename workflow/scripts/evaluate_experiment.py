@@ -1,4 +1,5 @@
 from xmodal.core.logs import run_step
+from xmodal.evaluate.claims import ClaimRules
 from xmodal.evaluate.evaluation import evaluate_experiment
 from xmodal.evaluate.figures import FIGURES
 from xmodal.raw.metadata import read_metadata
@@ -10,4 +11,9 @@ runs = [
     for (s, seed), pred, hist in zip(p.runs, p.predictions, p.histories)
 ]
 stems = {name: f"{p.figure_dir}/{name}" for name in FIGURES}
-run_step(sm.log[0], lambda: evaluate_experiment(i.latents, p.seeds, runs, read_metadata(i.metadata), p.out_dir, stems))
+run_step(
+    sm.log[0],
+    lambda: evaluate_experiment(
+        i.latents, p.seeds, runs, read_metadata(i.metadata), p.out_dir, stems, ClaimRules.from_config(p.claims)
+    ),
+)

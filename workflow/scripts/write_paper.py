@@ -20,5 +20,6 @@ run_step(
         p.out_dir,
         p.command,
         p.settings,
+        p.online_run,
     ),
 )

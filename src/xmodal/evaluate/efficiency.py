@@ -1,6 +1,6 @@
 """The data-efficiency axis: recognition against the number of training sequences per object, for
 every run, and the paired transfer − scratch difference at each size, with the claims decided at
-each size (Holm's correction over every row of all sizes)."""
+each size (each declared comparison at each size is its own family, evaluate.claims)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 from xmodal.core.plotting import save_figure  # noqa: E402
-from xmodal.evaluate.claims import claims_markdown, claims_table, mean_ci  # noqa: E402
+from xmodal.evaluate.claims import ClaimRules, claims_markdown, claims_table, mean_ci  # noqa: E402
 from xmodal.evaluate.models import MODEL_NAMES, palette  # noqa: E402
 
 METRICS = {
@@ -84,21 +84,29 @@ def efficiency_figure(sizes: pd.DataFrame, differences: pd.DataFrame) -> plt.Fig
     return fig
 
 
-def collect_data_efficiency(per_seed_paths: list, sizes: list[int], out_dir: Path | str) -> pd.DataFrame:
-    """Tables, claims and the figure of the axis from each size's evaluation (per_seed.csv)."""
+def collect_data_efficiency(
+    per_seed_paths: list, sizes: list[int], out_dir: Path | str, rules: ClaimRules, error_paths: list | None = None
+) -> pd.DataFrame:
+    """Tables, claims and the figure of the axis from each size's evaluation (per_seed.csv, and
+    errors.parquet for the bootstrap over test sequences)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     per_seed = pd.concat(
         [pd.read_csv(path).assign(**{SIZE: size}) for path, size in zip(per_seed_paths, sizes)], ignore_index=True
     )
+    errors = None
+    if error_paths:
+        errors = pd.concat(
+            [pd.read_parquet(path).assign(**{SIZE: size}) for path, size in zip(error_paths, sizes)], ignore_index=True
+        )
     by_size = size_table(per_seed)
-    claims = claims_table(per_seed, by=[SIZE])
+    claims = claims_table(per_seed, rules, errors, by=[SIZE])
     differences = difference_table(claims)
     for name, frame in (("by_size", by_size), ("differences", differences), ("claims", claims)):
         frame.to_csv(out / f"{name}.csv", index=False)
     (out / "by_size.md").write_text(by_size.to_markdown(index=False, floatfmt=".3f") + "\n")
     (out / "differences.md").write_text(differences.to_markdown(index=False, floatfmt=".3f") + "\n")
-    (out / "claims.md").write_text(claims_markdown(claims))
+    (out / "claims.md").write_text(claims_markdown(claims, rules))
     sns.set_theme(style="whitegrid", context="paper", font_scale=0.9)
     save_figure(efficiency_figure(by_size, differences), out / "data_efficiency")
     return claims

@@ -1,9 +1,11 @@
 """Recognition metrics of an experiment: per object, per seed and overall, with 95 % confidence
-intervals across seeds, and the paired difference between a transfer strategy and the baseline."""
+intervals across seeds, the constant guess from the training labels beside every model, each model's
+margin over it, flags for models whose predictions are constant, and the claims."""
 
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -11,13 +13,30 @@ import pandas as pd
 
 from xmodal.core import targets as tg
 from xmodal.evaluate import figures
-from xmodal.evaluate.claims import claims_markdown, claims_table, first_epoch_errors, mean_ci
-from xmodal.evaluate.models import MODEL_NAMES, VISION
+from xmodal.evaluate.claims import (
+    ClaimRules,
+    claims_markdown,
+    claims_table,
+    first_epoch_errors,
+    mean_ci,
+    training_start,
+)
+from xmodal.evaluate.models import CONSTANT, MODEL_NAMES, VISION
 from xmodal.raw.metadata import DatasetMetadata
+
+log = logging.getLogger("xmodal.evaluate")
 
 RUN_OF = {name: run for run, name in MODEL_NAMES.items()}  # display name -> run key
 METRICS = {"position_error_mm": "mean", "orientation_error_deg": "mean", "shape_correct": "mean"}
 # the paper's offline test results (Saito et al., Results section)
+# the metric each target is scored by, and the per-answer column it averages
+METRIC_OF = {"position": "position_error_mm", "orientation": "orientation_error_deg", "shape": "shape_accuracy"}
+# a model's predictions count as constant when their spread over the test windows is below this share
+# of the labels' spread (position: x and y; orientation: sin 2θ and cos 2θ; shape: one class predicted)
+COLLAPSE_SPREAD = 0.05
+# the paper's offline test results (Saito et al., Results section); shown only for the paper's set-up,
+# the simulated twin (dataset.yaml source: simulate)
+PAPER_SOURCE = "simulate"
 PAPER = {
     "vision (phase 1)": {"position_error_mm": None, "orientation_error_deg": None, "shape_accuracy": 0.639},
     "proposed (head)": {"position_error_mm": 23.80, "orientation_error_deg": 11.84, "shape_accuracy": 0.711},
@@ -44,33 +63,125 @@ def vision_errors(latent_paths: list, seeds: list, meta: DatasetMetadata) -> pd.
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
 
 
-def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
+def _answers(pred: pd.DataFrame, model: str, seed: int, predicted: np.ndarray, meta: DatasetMetadata) -> list:
     """Per window, and per sequence (its last window: one answer per recording, as the paper counts)."""
+    pred = pred.assign(**{f"pred_{c}": predicted[:, i] for i, c in enumerate(tg.TARGETS)})
+    pred = pred[pred["split"] != "train"]
+    last = pred["end_step"] == pred.groupby(["split", "object", "recording"])["end_step"].transform("max")
+    parts = []
+    for unit, rows in (("window", pred), ("sequence", pred[last])):
+        part = _errors(
+            rows[[f"true_{c}" for c in tg.TARGETS]].to_numpy(),
+            rows[[f"pred_{c}" for c in tg.TARGETS]].to_numpy(),
+            rows["object"].to_numpy(),
+            meta,
+        )
+        part.insert(0, "seed", seed)
+        part.insert(0, "model", model)
+        part["recording"] = rows["recording"].to_numpy()
+        part["split"], part["unit"] = rows["split"].to_numpy(), unit
+        parts.append(part)
+    return parts
+
+
+def haptic_errors(prediction_paths: list, strategies: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
+    """Every run's errors per window and per sequence, and those of the constant guess (one set)."""
     parts = []
     for path, strategy, seed in zip(prediction_paths, strategies, seeds):
         pred = pd.read_parquet(path)
-        pred = pred[pred["split"] != "train"]
-        last = pred["end_step"] == pred.groupby(["split", "object", "recording"])["end_step"].transform("max")
-        for unit, rows in (("window", pred), ("sequence", pred[last])):
-            part = _errors(
-                rows[[f"true_{c}" for c in tg.TARGETS]].to_numpy(),
-                rows[[f"pred_{c}" for c in tg.TARGETS]].to_numpy(),
-                rows["object"].to_numpy(),
-                meta,
-            )
-            part.insert(0, "seed", seed)
-            part.insert(0, "model", MODEL_NAMES[strategy])
-            part["split"], part["unit"] = rows["split"].to_numpy(), unit
-            parts.append(part)
+        parts += _answers(pred, MODEL_NAMES[strategy], seed, pred[[f"pred_{c}" for c in tg.TARGETS]].to_numpy(), meta)
+    if prediction_paths:  # every run of an experiment trains on the same training windows
+        pred = pd.read_parquet(prediction_paths[0])
+        guess = constant_guess(pred[pred["split"] == "train"], meta)
+        parts += _answers(pred, CONSTANT, 0, np.tile(guess, (len(pred), 1)), meta)
     return pd.concat(parts, ignore_index=True)
 
 
+def constant_guess(train: pd.DataFrame, meta: DatasetMetadata) -> np.ndarray:
+    """One answer for every window from the training windows' labels alone: the mean position, the
+    angle with the least mean orientation error (0.1° grid; spheres have none), the majority shape."""
+    y = train[[f"true_{c}" for c in tg.TARGETS]].to_numpy(dtype=float)
+    guess = np.empty(len(tg.TARGETS))
+    guess[:2] = y[:, :2].mean(axis=0)
+    oriented = ~meta.is_sphere(train["object"].to_numpy())
+    candidates = np.arange(0.0, 180.0, 0.1)
+    if oriented.any():
+        theta = tg.theta_deg(y[oriented, 2], y[oriented, 3])
+        error = np.abs((candidates[:, None] - theta[None, :] + 90.0) % 180.0 - 90.0).mean(axis=1)
+        best = np.radians(2 * candidates[int(np.argmin(error))])
+    else:
+        best = 0.0
+    guess[2:4] = np.sin(best), np.cos(best)
+    classes = tg.shape_class(y[:, 4], meta.shape_values)
+    values = np.sort(np.asarray(meta.shape_values, dtype=float))
+    guess[4] = values[np.bincount(classes, minlength=len(values)).argmax()]
+    return guess
+
+
+def collapse_flags(prediction_paths: list, strategies: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
+    """Per (model, seed): whether its test-window predictions are constant, per target (COLLAPSE_SPREAD)."""
+    rows = []
+    for path, strategy, seed in zip(prediction_paths, strategies, seeds):
+        pred = pd.read_parquet(path)
+        test = pred[pred["split"] == "test"]
+        oriented = test[~meta.is_sphere(test["object"].to_numpy())]
+        classes = tg.shape_class(test["pred_shape_label"].to_numpy(), meta.shape_values)
+        rows.append(
+            {
+                "model": MODEL_NAMES[strategy],
+                "seed": seed,
+                "collapsed_position": _flat(test, ["x_mm", "y_mm"]),
+                "collapsed_orientation": _flat(oriented, ["sin2t", "cos2t"]),
+                "collapsed_shape": bool(len(np.unique(classes)) == 1 and len(test) > 1),
+            }
+        )
+    flags = pd.DataFrame(rows, columns=["model", "seed", *(f"collapsed_{t}" for t in METRIC_OF)])
+    flags["collapsed"] = flags[[f"collapsed_{t}" for t in METRIC_OF]].any(axis=1)
+    for r in flags[flags["collapsed"]].itertuples():
+        which = [t for t in METRIC_OF if getattr(r, f"collapsed_{t}")]
+        log.warning("%s, seed %d: constant test predictions for %s", r.model, r.seed, ", ".join(which))
+    return flags
+
+
+def _flat(rows: pd.DataFrame, columns: list[str]) -> bool:
+    """Whether the predictions of `columns` spread less than COLLAPSE_SPREAD of the labels' spread."""
+    if len(rows) < 2:
+        return False
+    spread = lambda frame: float(np.sqrt(((frame - frame.mean()) ** 2).sum(axis=1).mean()))  # noqa: E731
+    truth = spread(rows[[f"true_{c}" for c in columns]])
+    return bool(truth > 0 and spread(rows[[f"pred_{c}" for c in columns]]) < COLLAPSE_SPREAD * truth)
+
+
+def constant_targets(errors: pd.DataFrame, prediction_paths: list, meta: DatasetMetadata) -> list[str]:
+    """The targets whose label is the same in every window of the dataset (say, recordings labelled
+    with one fixed pose): no model can be scored on them."""
+    if not prediction_paths:
+        return []
+    pred = pd.read_parquet(prediction_paths[0])
+    oriented = pred[~meta.is_sphere(pred["object"].to_numpy())]
+    fixed = []
+    for target, rows, columns in (
+        ("position", pred, ["x_mm", "y_mm"]),
+        ("orientation", oriented, ["sin2t", "cos2t"]),
+        ("shape", pred, ["shape_label"]),
+    ):
+        values = rows[[f"true_{c}" for c in columns]].to_numpy(dtype=float)
+        if len(values) and np.allclose(values, values[0]):
+            fixed.append(target)
+    return fixed
+
+
 def per_seed(errors: pd.DataFrame, by: list[str]) -> pd.DataFrame:
+    """Per (by, seed): each metric's mean and the number of answers it averages (n_<metric>; spheres
+    have no orientation)."""
     agg = errors.groupby(by + ["seed"]).agg(
         n=("position_error_mm", "size"),
         position_error_mm=("position_error_mm", "mean"),
         orientation_error_deg=("orientation_error_deg", "mean"),
         shape_accuracy=("shape_correct", "mean"),
+        n_position_error_mm=("position_error_mm", "count"),
+        n_orientation_error_deg=("orientation_error_deg", "count"),
+        n_shape_accuracy=("shape_correct", "count"),
     )
     return agg.reset_index()
 
@@ -81,10 +192,44 @@ def with_ci(seeds: pd.DataFrame, by: list[str]) -> pd.DataFrame:
         row = dict(zip(by, key if isinstance(key, tuple) else (key,)))
         row["seeds"] = int(grp["seed"].nunique())
         row["n_per_seed"] = int(grp["n"].iloc[0])
-        for metric in ("position_error_mm", "orientation_error_deg", "shape_accuracy"):
+        for metric in METRIC_OF.values():
             bounds = (0.0, 1.0) if metric == "shape_accuracy" else None
             row[metric], row[f"{metric}_ci_low"], row[f"{metric}_ci_high"] = mean_ci(grp[metric].to_numpy(), bounds)
+            row[f"n_{metric}"] = int(grp[f"n_{metric}"].iloc[0])
         rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def constant_margins(seeds: pd.DataFrame) -> pd.DataFrame:
+    """Each model's margin over the constant guess on the same split and unit, per seed, then its mean
+    and 95 % interval; 'beats' when the interval lies wholly on the better side (lower error, higher
+    accuracy)."""
+    guess = seeds[seeds["model"] == CONSTANT].set_index(["split", "unit"])
+    rows = []
+    for (model, split, unit), grp in seeds[~seeds["model"].isin([CONSTANT, VISION])].groupby(
+        ["model", "split", "unit"]
+    ):
+        if (split, unit) not in guess.index:
+            continue
+        reference = guess.loc[(split, unit)]
+        for metric in METRIC_OF.values():
+            margin = grp[metric].to_numpy() - float(reference[metric])
+            mean, low, high = mean_ci(margin)
+            better = high < 0 if metric != "shape_accuracy" else low > 0
+            rows.append(
+                {
+                    "model": model,
+                    "split": split,
+                    "unit": unit,
+                    "metric": metric,
+                    "constant": float(reference[metric]),
+                    "margin": mean,
+                    "margin_ci_low": low,
+                    "margin_ci_high": high,
+                    "beats_constant": None if np.isnan(mean) else bool(better),
+                    "seeds": len(grp),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -110,8 +255,10 @@ def paired_difference(seeds: pd.DataFrame, treated: str, control: str, by: list[
     return pd.DataFrame(rows)
 
 
-def reproduction_table(overall: pd.DataFrame) -> pd.DataFrame:
-    """Our test numbers (per sequence for phase 2, per image for vision) beside the paper's."""
+def reproduction_table(overall: pd.DataFrame, meta: DatasetMetadata, left_out: list[str]) -> pd.DataFrame:
+    """The dataset's test numbers for the paper's three models (per sequence for phase 2, per image
+    for vision), with the paper's beside them only where the dataset is the paper's set-up (the twin);
+    metrics of targets in `left_out` (constant across the dataset) are not reported."""
     rows = []
     for model, paper in PAPER.items():
         unit = "image" if model.startswith("vision") else "sequence"
@@ -119,19 +266,55 @@ def reproduction_table(overall: pd.DataFrame) -> pd.DataFrame:
         if ours.empty:
             continue
         ours = ours.iloc[0]
-        for metric in ("position_error_mm", "orientation_error_deg", "shape_accuracy"):
-            rows.append(
-                {
-                    "model": model,
-                    "metric": metric,
-                    "paper": paper[metric],
-                    "twin": ours[metric],
-                    "twin_ci_low": ours[f"{metric}_ci_low"],
-                    "twin_ci_high": ours[f"{metric}_ci_high"],
-                    "seeds": ours["seeds"],
-                    "n_per_seed": ours["n_per_seed"],
-                }
-            )
+        for target, metric in METRIC_OF.items():
+            if target in left_out:
+                continue
+            row = {
+                "model": model,
+                "metric": metric,
+                "dataset": meta.name,
+                "value": ours[metric],
+                "ci_low": ours[f"{metric}_ci_low"],
+                "ci_high": ours[f"{metric}_ci_high"],
+                "seeds": ours["seeds"],
+                "n_per_seed": ours[f"n_{metric}"],
+            }
+            if meta.source == PAPER_SOURCE:
+                row["paper"] = paper[metric]
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def label_distribution(prediction_paths: list, meta: DatasetMetadata, bin_deg: float = 10.0) -> pd.DataFrame:
+    """The training windows' orientation labels (objects with an orientation) in bins of bin_deg."""
+    if not prediction_paths:
+        return pd.DataFrame(columns=["low_deg", "high_deg", "windows", "share"])
+    pred = pd.read_parquet(prediction_paths[0])
+    train = pred[(pred["split"] == "train") & ~meta.is_sphere(pred["object"].to_numpy())]
+    theta = tg.theta_deg(train["true_sin2t"].to_numpy(), train["true_cos2t"].to_numpy())
+    edges = np.arange(0.0, 180.0 + bin_deg, bin_deg)
+    counts, _ = np.histogram(theta, bins=edges)
+    return pd.DataFrame(
+        {"low_deg": edges[:-1], "high_deg": edges[1:], "windows": counts, "share": counts / max(1, counts.sum())}
+    )
+
+
+def majority_shares(errors: pd.DataFrame) -> pd.DataFrame:
+    """Per split and unit: the share of the most frequent true shape class (the constant guess's
+    accuracy if it guessed with hindsight), beside 1 / classes present."""
+    answers = errors[(errors["model"] == CONSTANT)]
+    rows = []
+    for (split, unit), grp in answers.groupby(["split", "unit"]):
+        counts = grp["shape_true"].value_counts()
+        rows.append(
+            {
+                "split": split,
+                "unit": unit,
+                "majority_share": float(counts.iloc[0] / counts.sum()),
+                "classes": int(len(counts)),
+                "answers": int(counts.sum()),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -143,67 +326,124 @@ def evaluate(
     vision_errors_df: pd.DataFrame,
     haptic_errors_df: pd.DataFrame,
     out_dir: Path | str,
+    meta: DatasetMetadata,
+    rules: ClaimRules,
     starts: pd.DataFrame | None = None,
+    collapsed: pd.DataFrame | None = None,
+    left_out: list[str] | None = None,
+    labels: pd.DataFrame | None = None,
+    curves: pd.DataFrame | None = None,
 ) -> dict:
-    """The experiment's tables. starts: each (model, seed)'s first-epoch test error (claims.first_epoch_errors)."""
+    """The experiment's tables. starts: each (model, seed)'s first-epoch test error
+    (claims.first_epoch_errors); collapsed: collapse_flags; left_out: targets constant across the
+    dataset (constant_targets), not scored; labels: label_distribution; curves: claims.training_start."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    left_out = left_out or []
     errors = pd.concat([f for f in (vision_errors_df, haptic_errors_df) if not f.empty], ignore_index=True)
+    for target in left_out:  # no model can be scored on a target that never varies
+        errors[METRIC_OF[target].replace("shape_accuracy", "shape_correct")] = np.nan
     errors.to_parquet(out / "errors.parquet", index=False)
     seeds = per_seed(errors, ["model", "split", "unit"])
     if starts is not None and not starts.empty:
         seeds = seeds.merge(starts, on=["model", "seed"], how="left")
-    claims = claims_table(seeds)
+    if collapsed is not None and not collapsed.empty:
+        seeds = seeds.merge(collapsed, on=["model", "seed"], how="left")
+    claims = claims_table(seeds, rules, errors)
     overall = with_ci(seeds, ["model", "split", "unit"])
+    if collapsed is not None and not collapsed.empty:
+        counts = collapsed.groupby("model")["collapsed"].sum().rename("collapsed_seeds").reset_index()
+        overall = overall.merge(counts, on="model", how="left")
     by_object = with_ci(per_seed(errors, ["model", "split", "unit", "object"]), ["model", "split", "unit", "object"])
     diff = paired_difference(seeds, "proposed (head)", "baseline (none)", ["split", "unit"])
-    repro = reproduction_table(overall)
-    for name, frame in (
-        ("per_seed", seeds),
-        ("overall", overall),
-        ("per_object", by_object),
-        ("paired_difference", diff),
-        ("reproduction", repro),
-    ):
+    repro = reproduction_table(overall, meta, left_out)
+    margins = constant_margins(seeds)
+    shares = majority_shares(errors)
+    tables = {
+        "per_seed": seeds,
+        "overall": overall,
+        "per_object": by_object,
+        "paired_difference": diff,
+        "reproduction": repro,
+        "constant_margins": margins,
+        "majority_shares": shares,
+        "label_distribution": labels if labels is not None else pd.DataFrame(),
+        "training_start": curves if curves is not None else pd.DataFrame(),
+    }
+    for name, frame in tables.items():
         frame.to_csv(out / f"{name}.csv", index=False)
-        (out / f"{name}.md").write_text(to_markdown(frame))
+        (out / f"{name}.md").write_text(to_markdown(frame) if not frame.empty else "(none)\n")
     claims.to_csv(out / "claims.csv", index=False)
-    (out / "claims.md").write_text(claims_markdown(claims))
+    (out / "claims.md").write_text(claims_markdown(claims, rules))
     summary = {
+        "dataset": meta.name,
+        "left_out_targets": {
+            target: "the label is the same in every window of the dataset (a fixed pose): no model can be scored on it"
+            for target in left_out
+        },
+        "collapsed_runs": [] if collapsed is None else collapsed[collapsed["collapsed"]].to_dict(orient="records"),
         "reproduction": repro.to_dict(orient="records"),
         "paired_difference": diff.to_dict(orient="records"),
         "claims": claims.to_dict(orient="records"),
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_plain))
     return summary
 
 
+def _plain(value):
+    """JSON for numpy scalars."""
+    return value.item() if hasattr(value, "item") else float(value)
+
+
 def evaluate_experiment(
-    vision_latents: list, vision_seeds: list, runs: list[dict], meta: DatasetMetadata, out_dir, figure_stems: dict
+    vision_latents: list,
+    vision_seeds: list,
+    runs: list[dict],
+    meta: DatasetMetadata,
+    out_dir,
+    figure_stems: dict,
+    rules: ClaimRules,
 ) -> dict:
     """runs: [{strategy, seed, predictions, history}]. Writes tables to out_dir and the figures; without
     phase 1 (vision_latents empty: a dataset without snapshots) there is no vision row and no latent PCA."""
     shape_names = meta.shape_names
-    vis = vision_errors(vision_latents, vision_seeds, meta)
-    hap = haptic_errors(
-        [r["predictions"] for r in runs], [r["strategy"] for r in runs], [r["seed"] for r in runs], meta
+    paths, strategies, seeds = (
+        [r["predictions"] for r in runs],
+        [r["strategy"] for r in runs],
+        [r["seed"] for r in runs],
     )
-    summary = evaluate(vis, hap, out_dir, first_epoch_errors(runs))
-    errors = pd.concat([f for f in (vis, hap) if not f.empty], ignore_index=True)
-    order = [VISION] * bool(vision_latents) + [MODEL_NAMES[s] for s in dict.fromkeys(r["strategy"] for r in runs)]
-    if vision_latents:
-        figures.latent_pca(vision_latents[0], meta.shape_classes, figure_stems["latent_pca"])
+    vis = vision_errors(vision_latents, vision_seeds, meta)
+    hap = haptic_errors(paths, strategies, seeds, meta)
+    left_out = constant_targets(hap, paths, meta)
+    for target in left_out:
+        log.warning("%s is the same in every window of dataset %s: left out of every table", target, meta.name)
     histories: dict[str, list] = {}
     for r in runs:
         if r["history"] is not None:  # the trees reference has no epochs
             histories.setdefault(MODEL_NAMES[r["strategy"]], []).append(r["history"])
+    summary = evaluate(
+        vis,
+        hap,
+        out_dir,
+        meta,
+        rules,
+        starts=first_epoch_errors(runs),
+        collapsed=collapse_flags(paths, strategies, seeds, meta),
+        left_out=left_out,
+        labels=label_distribution(paths, meta),
+        curves=training_start(runs, rules),
+    )
+    errors = pd.concat([f for f in (vis, hap) if not f.empty], ignore_index=True)
+    order = [VISION] * bool(vision_latents) + [MODEL_NAMES[s] for s in dict.fromkeys(strategies)]
+    if vision_latents:
+        figures.latent_pca(vision_latents[0], meta.shape_classes, figure_stems["latent_pca"])
     figures.training_curves(histories, figure_stems["training_curves"])
-    figures.error_boxplots(errors, order, figure_stems["error_boxplots"])
+    figures.error_boxplots(errors, order + [CONSTANT], figure_stems["error_boxplots"])
     tables = figures.confusion_tables(errors, order, shape_names, figure_stems["shape_confusion"])
     for model, table in tables.items():
         frame = pd.DataFrame(
             table, index=[f"true {s}" for s in shape_names], columns=[f"pred {s}" for s in shape_names]
         )
         frame.to_csv(Path(out_dir) / f"confusion_{RUN_OF.get(model, 'vision')}.csv")  # one file per run
-    figures.untrained_results(errors, [m for m in order if m != VISION], figure_stems["untrained"])
+    figures.untrained_results(errors, [m for m in order if m != VISION] + [CONSTANT], figure_stems["untrained"])
     return summary

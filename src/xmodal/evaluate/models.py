@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 VISION = "vision (phase 1)"
+# one answer for every window, from the training labels: what a model that learned nothing scores
+CONSTANT = "constant guess (training labels)"
 MODEL_NAMES = {
     "head": "proposed (head)",
     "none": "baseline (none)",
@@ -24,6 +26,7 @@ MODEL_COLOURS = {
     MODEL_NAMES["gru_head"]: "#da8bc3",
     MODEL_NAMES["gru_distill"]: "#8c8c8c",
     MODEL_NAMES["trees"]: "#ccb974",
+    CONSTANT: "#b0b0b0",
 }
 
 

@@ -1,0 +1,155 @@
+"""An experiment's tables from hand-made predictions: the constant guess from the training labels, the
+collapse flag, targets a dataset never varies, and a lab dataset's tables without the paper's column."""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from helpers.metadata import small_metadata
+from xmodal.core import targets as tg
+from xmodal.evaluate.claims import ClaimRules
+from xmodal.evaluate.evaluation import (
+    CONSTANT,
+    collapse_flags,
+    constant_guess,
+    constant_targets,
+    evaluate,
+    haptic_errors,
+    label_distribution,
+)
+from xmodal.evaluate.models import MODEL_NAMES
+
+META = small_metadata({"box_a": "box", "box_b": "box", "ball": "sphere"})
+SHAPES = {"box_a": 0.2, "box_b": 0.35, "ball": 0.5}
+
+
+def predictions(path, rng, predict, objects=("box_a", "box_b", "ball"), thetas=None, fixed_pose=False):
+    """Windows of 3 recordings per object and split (4 windows each), truth drawn at random; the
+    prediction is predict(truth) (n, 5)."""
+    rows = []
+    for split in ("train", "test"):
+        for obj in objects:
+            for rec in range(3):
+                for step in range(4):
+                    x, y = (0.0, 0.0) if fixed_pose else rng.uniform(-30, 30, 2)
+                    theta = rng.choice(thetas) if thetas is not None else rng.uniform(0, 180)
+                    angle = np.radians(2 * theta)
+                    sin2t, cos2t = (0.0, 0.0) if obj == "ball" else (np.sin(angle), np.cos(angle))
+                    rows.append(
+                        {
+                            "split": split,
+                            "recording": f"{split}-{obj}-{rec:03d}",
+                            "object": obj,
+                            "end_step": 250 + 50 * step,
+                            "true": [x, y, sin2t, cos2t, SHAPES[obj]],
+                        }
+                    )
+    truth = np.array([r.pop("true") for r in rows])
+    frame = pd.DataFrame(rows)
+    predicted = predict(truth)
+    for i, c in enumerate(tg.TARGETS):
+        frame[f"true_{c}"], frame[f"pred_{c}"] = truth[:, i], predicted[:, i]
+    frame.to_parquet(path, index=False)
+    return path
+
+
+def trained(truth):
+    rng = np.random.default_rng(len(truth))
+    return truth + np.column_stack(
+        [rng.normal(0, 2, (len(truth), 2)), rng.normal(0, 0.05, (len(truth), 2)), np.zeros(len(truth))]
+    )
+
+
+def constant(truth):
+    return np.tile([1.0, -1.0, 0.0, 1.0, 0.2], (len(truth), 1))
+
+
+def test_the_constant_guess_comes_from_the_training_labels_only(tmp_path):
+    rng = np.random.default_rng(1)
+    path = predictions(
+        tmp_path / "p.parquet", rng, trained, objects=("box_a", "box_a", "box_b", "ball"), thetas=[10.0, 12.0, 100.0]
+    )
+    pred = pd.read_parquet(path)
+    train = pred[pred["split"] == "train"]
+    guess = constant_guess(train, META)
+    assert guess[:2] == pytest.approx(train[["true_x_mm", "true_y_mm"]].mean().to_numpy())
+    # two thirds of the angles sit near 10-12°: the best single angle lies there, not at their mean
+    assert 9.5 <= tg.theta_deg(np.array([guess[2]]), np.array([guess[3]]))[0] <= 12.5
+    assert guess[4] == 0.2  # box_a is listed twice: the majority shape
+    errors = haptic_errors([path], ["none"], [0], META)
+    guessed = errors[errors["model"] == CONSTANT]
+    assert set(guessed["split"]) == {"test"} and set(guessed["unit"]) == {"window", "sequence"}
+    assert guessed["shape_pred"].nunique() == 1
+
+
+def test_the_collapse_flag_fires_on_a_constant_model_and_not_on_a_trained_one(tmp_path):
+    rng = np.random.default_rng(2)
+    good = predictions(tmp_path / "good.parquet", rng, trained)
+    flat = predictions(tmp_path / "flat.parquet", rng, constant)
+    flags = collapse_flags([good, flat], ["head", "none"], [0, 0], META).set_index("model")
+    assert not flags.loc[MODEL_NAMES["head"], "collapsed"]
+    stuck = flags.loc[MODEL_NAMES["none"]]
+    assert stuck["collapsed"] and stuck["collapsed_position"] and stuck["collapsed_orientation"]
+    assert stuck["collapsed_shape"]
+
+
+def test_a_fixed_pose_dataset_leaves_position_and_orientation_out(tmp_path):
+    rng = np.random.default_rng(3)
+    path = predictions(tmp_path / "p.parquet", rng, constant, thetas=[0.0], fixed_pose=True)
+    errors = haptic_errors([path], ["none"], [0], META)
+    assert constant_targets(errors, [path], META) == ["position", "orientation"]
+
+
+def run_evaluate(tmp_path, meta, left_out=()):
+    rng = np.random.default_rng(4)
+    paths, strategies, seeds = [], [], []
+    for seed in range(3):
+        for strategy in ("head", "none"):
+            paths.append(predictions(tmp_path / f"{strategy}{seed}.parquet", rng, trained))
+            strategies.append(strategy)
+            seeds.append(seed)
+    errors = haptic_errors(paths, strategies, seeds, meta)
+    out = tmp_path / "evaluation"
+    summary = evaluate(
+        pd.DataFrame(),
+        errors,
+        out,
+        meta,
+        ClaimRules(bootstrap_resamples=200),
+        collapsed=collapse_flags(paths, strategies, seeds, meta),
+        left_out=list(left_out),
+        labels=label_distribution(paths, meta),
+    )
+    return out, summary
+
+
+def test_the_twin_is_set_beside_the_paper_and_every_table_has_the_constant_guess(tmp_path):
+    out, summary = run_evaluate(tmp_path, META)
+    repro = pd.read_csv(out / "reproduction.csv")
+    assert "paper" in repro and set(repro["dataset"]) == {"test"}
+    orientation = repro[repro["metric"] == "orientation_error_deg"]
+    assert (orientation["n_per_seed"] == 6).all()  # the ball's sequences have no orientation
+    assert set(repro.loc[repro["metric"] == "position_error_mm", "n_per_seed"]) == {9}
+    overall = pd.read_csv(out / "overall.csv")
+    assert CONSTANT in set(overall["model"]) and (overall["collapsed_seeds"].fillna(0) == 0).all()
+    margins = pd.read_csv(out / "constant_margins.csv")
+    test = margins[(margins["split"] == "test") & (margins["unit"] == "sequence")].set_index(["model", "metric"])
+    assert test.loc[(MODEL_NAMES["head"], "position_error_mm"), "beats_constant"]
+    assert {r["family"] for r in summary["claims"]} == {"head - none"}
+    assert json.loads((out / "summary.json").read_text())["dataset"] == "test"
+    shares = pd.read_csv(out / "majority_shares.csv").set_index(["split", "unit"])
+    assert shares.loc[("test", "sequence"), "majority_share"] == pytest.approx(1 / 3)
+    assert pd.read_csv(out / "label_distribution.csv")["windows"].sum() == 2 * 3 * 4
+
+
+def test_a_lab_dataset_has_no_paper_column_and_leaves_fixed_targets_out(tmp_path):
+    lab = replace(META, name="lab", source="rosbag")
+    out, summary = run_evaluate(tmp_path, lab, left_out=["orientation"])
+    repro = pd.read_csv(out / "reproduction.csv")
+    assert "paper" not in repro and set(repro["dataset"]) == {"lab"}
+    assert "orientation_error_deg" not in set(repro["metric"])
+    assert "orientation" in summary["left_out_targets"]
+    assert pd.read_csv(out / "overall.csv")["orientation_error_deg"].isna().all()
