@@ -16,6 +16,7 @@ from xmodal.learn.loop import Interrupted
 from xmodal.learn.models.haptic import EncoderGates, HapticLSTM, SigmoidLSTMRecurrence
 from xmodal.learn.models.vision import VisionVAE, vae_loss
 from xmodal.learn.runs import parse_run
+from xmodal.learn.settings import HapticSettings
 from xmodal.learn.transfer import MATCHING_LAYERS
 from xmodal.learn.vision import load_vision, train_vision
 
@@ -49,6 +50,7 @@ P2 = {
     "curve_every": 1,
     "threads": 1,
 }
+ARCH = HapticSettings.parse(P2).architecture
 
 
 def targets(rng, n, objects):
@@ -138,7 +140,7 @@ def phase2_seeds(tiny, out_dir, strategy, transfer, seeds, stop_after=None, **ov
         [transfer] * len(seeds),
         strategy,
         META,
-        {**P2, **over},
+        {**(GRU if over.get("model") == "gru" else P2), **over},
         list(seeds),
         outs,
         checkpoint=out_dir / "checkpoint",
@@ -223,9 +225,9 @@ def test_head_transfer_copies_the_intended_tensors(tiny, tmp_path):
     transfer, vision = fake_transfer(tiny, tmp_path)
     artifact = torch.load(transfer, weights_only=True)
     torch.manual_seed(0)
-    proposed = build_model(30, P2, "head", artifact, SHAPE_VALUES)
+    proposed = build_model(30, ARCH, "head", artifact, SHAPE_VALUES)
     torch.manual_seed(0)
-    baseline = build_model(30, P2, "none", artifact, SHAPE_VALUES)
+    baseline = build_model(30, ARCH, "none", artifact, SHAPE_VALUES)
     source = vision.state_dict()
     for dst, src in MATCHING_LAYERS.items():
         assert torch.equal(proposed.state_dict()[dst], source[src]), dst
@@ -377,7 +379,8 @@ def test_a_constant_channel_adds_nothing_to_the_model_input():
 
 # --- the references and the class loss (issue: decide the paper's claims) ---
 
-GRU = {**P2, "model": "gru", "shape_loss": "class", "units": 16}
+# the GRU has no per-step encoder: its settings name units instead (learn.settings refuses the other)
+GRU = {**{k: v for k, v in P2.items() if k != "encoder_hidden"}, "model": "gru", "shape_loss": "class", "units": 16}
 CLASS_LSTM = {**P2, "shape_loss": "class"}
 
 
@@ -403,9 +406,9 @@ def test_head_transfer_into_a_class_head_copies_position_and_orientation_rows(ti
     transfer, vision = fake_transfer(tiny, tmp_path)
     artifact = torch.load(transfer, weights_only=True)
     torch.manual_seed(0)
-    proposed = build_model(30, params, "head", artifact, SHAPE_VALUES).state_dict()
+    proposed = build_model(30, HapticSettings.parse(params).architecture, "head", artifact, SHAPE_VALUES).state_dict()
     torch.manual_seed(0)
-    baseline = build_model(30, params, "none", artifact, SHAPE_VALUES).state_dict()
+    baseline = build_model(30, HapticSettings.parse(params).architecture, "none", artifact, SHAPE_VALUES).state_dict()
     source = vision.state_dict()
     assert proposed["head.weight"].shape == (4 + len(SHAPE_VALUES), 15)
     for name in ("head.weight", "head.bias"):
@@ -602,3 +605,21 @@ def test_the_twin_checks_channel_names_before_any_job(config):
     config["experiments"]["modality_pose"]["channels"] = ["poses"]
     with pytest.raises(InputError, match=r"experiments.modality_pose.channels.*\['poses'\]"):
         check_experiments(config)
+
+
+# --- typed run settings (learn.settings) ----------------------------------------------------------
+
+
+def test_run_settings_refuse_a_misspelt_or_missing_field_naming_it(tiny, tmp_path):
+    with pytest.raises(InputError, match=r"unknown setting\(s\) \['patiense'\]"):
+        phase2(tiny, tmp_path / "typo", patiense=3)  # before any window is read or model built
+    settings = {k: v for k, v in P2.items() if k != "batch_size"}
+    with pytest.raises(InputError, match=r"missing setting\(s\) \['batch_size'\]"):
+        HapticSettings.parse(settings)
+    with pytest.raises(InputError, match=r"unknown setting\(s\) \['encoder_hidden'\] for a gru run"):
+        HapticSettings.parse({**GRU, "encoder_hidden": 128})  # a GRU has no per-step encoder
+    with pytest.raises(InputError, match=r"run settings: lr.*not a positive number"):
+        HapticSettings.parse({**P2, "lr": "3e-3"})
+    parsed = HapticSettings.parse({**P2, "channels": ["mic_1", "force_torque"]})
+    assert parsed.channels == ("mic_1", "force_torque") and parsed.train_sequences is None
+    assert HapticSettings.parse(parsed.to_dict()) == parsed  # what a model file records reads back

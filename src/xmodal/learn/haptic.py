@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,7 @@ from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM
 from xmodal.learn.models.outputs import prediction_error, recognition_loss
 from xmodal.learn.models.reference import FunctionalStack, GRUReference
 from xmodal.learn.runs import parse_run
+from xmodal.learn.settings import Architecture, HapticSettings
 from xmodal.learn.transfer import MATCHING_LAYERS, transferred_state
 from xmodal.raw.metadata import DatasetMetadata, select_channels
 
@@ -70,14 +72,15 @@ def training_windows(sets: dict, per_object: int | None) -> tuple[dict, np.ndarr
     return sets, (np.flatnonzero(keep) if from_train else None)
 
 
-def training_sets(windows: dict, params: dict, meta: DatasetMetadata) -> tuple[dict, np.ndarray | None]:
-    """The window sets a run trains and is scored on: rows cut by training_windows, inputs cut to the
-    channels it reads (params['channels']: 'all', or channel and group names of the dataset)."""
-    sets, train_rows = training_windows(
-        {split: np.load(path) for split, path in windows.items()}, params.get("train_sequences")
-    )
+def training_sets(
+    windows: dict, channels: str | list[str], train_sequences: int | None, meta: DatasetMetadata
+) -> tuple[dict, np.ndarray | None]:
+    """The window sets a run trains and is scored on: rows cut by training_windows (train_sequences
+    per object, None: all), inputs cut to the channels it reads ('all', or channel and group names
+    of the dataset)."""
+    sets, train_rows = training_windows({split: np.load(path) for split, path in windows.items()}, train_sequences)
     names = [str(c) for c in sets["train"]["channels"]]  # the dataset's channels: windows are cut from them
-    chosen = select_channels(meta.channel_groups, params["channels"], "config: channels")
+    chosen = select_channels(meta.channel_groups, channels, "config: channels")
     if chosen != names:
         columns = [names.index(c) for c in chosen]
         sets = {split: {**d, "X": d["X"][:, :, columns], "channels": np.array(chosen)} for split, d in sets.items()}
@@ -99,30 +102,29 @@ def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object
     return np.isin(keys, list(held))
 
 
-def new_model(n_channels: int, params: dict, shape_values: list[float]) -> torch.nn.Module:
-    """An untrained model of params['model']: the paper's LSTM (its shape loss from params) or the GRU."""
-    if params["model"] == "gru":
-        return GRUReference(n_channels, params["units"], params["hidden"], shape_values)
-    values = shape_values if params["shape_loss"] == "class" else None
-    return HapticLSTM(n_channels, params["encoder_hidden"], params["hidden"], values)
+def new_model(n_channels: int, arch: Architecture, shape_values: list[float]) -> torch.nn.Module:
+    """An untrained model of arch.model: the paper's LSTM (under its shape loss) or the GRU."""
+    if arch.model == "gru":
+        return GRUReference(n_channels, arch.units, arch.hidden, shape_values)
+    values = shape_values if arch.shape_loss == "class" else None
+    return HapticLSTM(n_channels, arch.encoder_hidden, arch.hidden, values)
 
 
 def build_model(
-    n_channels: int, params: dict, strategy: str, transfer: dict | None, shape_values: list[float]
+    n_channels: int, arch: Architecture, strategy: str, transfer: dict | None, shape_values: list[float]
 ) -> torch.nn.Module:
-    model = new_model(n_channels, params, shape_values)
+    model = new_model(n_channels, arch, shape_values)
     if strategy == "none":
         return model
     if transfer is None:
         raise InputError("config: learning.strategies", f"strategy {strategy!r} needs the phase-1 transfer artifact")
-    if transfer["latent_dim"] != params["hidden"]:
+    if transfer["latent_dim"] != arch.hidden:
         raise InputError(
             "config: learning.phase2.hidden",
-            f"phase-1 latent size {transfer['latent_dim']} does not fit the "
-            f"phase-2 model ({params['hidden']} latent units)",
+            f"phase-1 latent size {transfer['latent_dim']} does not fit the phase-2 model ({arch.hidden} latent units)",
         )
     # the GRU has no layer of the phase-1 encoder's shape: only the head transfers
-    layers = MATCHING_LAYERS if params["model"] == "lstm" else {k: v for k, v in MATCHING_LAYERS.items() if "head" in k}
+    layers = MATCHING_LAYERS if arch.model == "lstm" else {k: v for k, v in MATCHING_LAYERS.items() if "head" in k}
     own = model.state_dict()
     state = transferred_state(own, transfer["state"], layers)
     model.load_state_dict(state)
@@ -130,11 +132,11 @@ def build_model(
     return model
 
 
-def new_stack(params: dict, states: list[dict]) -> torch.nn.Module:
+def new_stack(arch: Architecture, states: list[dict]) -> torch.nn.Module:
     """K models of one architecture as one trainable stack."""
-    if params["model"] == "gru":
+    if arch.model == "gru":
         return FunctionalStack(
-            new_model(len(states[0]["input_mean"]), params, states[0]["shape_values"].tolist()), states
+            new_model(len(states[0]["input_mean"]), arch, states[0]["shape_values"].tolist()), states
         )
     return StackedHapticLSTM(states)
 
@@ -185,12 +187,40 @@ def seed_outputs(folder: Path | str, seed: int) -> dict:
     return {key: str(Path(folder) / f"seed{seed}" / name) for key, name in SEED_FILES.items()}
 
 
+@dataclass(frozen=True)
+class RunData:
+    """What every seed group of a run reads: the window sets, their tensors on the device, the rows of
+    the train split they hold (None: some come from the pool), the files they came from (the
+    checkpoint's digest) and the dataset's description."""
+
+    sets: dict
+    x: dict  # split -> windows (N, T, C)
+    y: dict  # split -> targets in the model's scale (N, 5)
+    classes: dict  # split -> shape class indices (N,)
+    train_rows: np.ndarray | None
+    files: list
+    meta: DatasetMetadata
+    device: torch.device
+
+
+@dataclass(frozen=True)
+class SeedGroup:
+    """Seeds that train as one stack (same number of training windows): each seed's validation mask,
+    transfer artifact (None for none) and output files, and the group's checkpoint."""
+
+    seeds: list[int]
+    masks: list[np.ndarray]
+    transfers: list
+    outs: list[dict]
+    checkpoint: Path
+
+
 def train_haptic(
     windows: dict,
     transfers: list,
     strategy: str,
     meta: DatasetMetadata,
-    params: dict,
+    params: dict | HapticSettings,
     seeds: list[int],
     outs: list[dict],
     *,
@@ -202,88 +232,70 @@ def train_haptic(
     """Train one phase-2 model per seed under one run (strategy), the seeds as one batched computation.
 
     strategy: a run name of learn.runs.RUNS other than 'trees': the paper's LSTM under a transfer
-    strategy, or the GRU reference (params['model'] says which, with its own settings).
+    strategy, or the GRU reference (params' model says which, with its own settings).
     windows: {'train', 'test', optional 'untrained'} npz paths. transfers: the transfer artifact of
-    each seed (None for the baseline). params: epochs, patience, batch_size, lr, encoder_hidden,
-    hidden, val_sequences_per_object, distill_weight, curve_every, threads. outs: each seed's model, history,
-    metrics and predictions paths. window (length, stride) and the scalers file the windows were
-    cut with are recorded in the model files (learn.model_file). Seeds whose validation split
-    leaves the same number of training windows train together; other counts train as own groups.
+    each seed (None for the baseline). params: the run's settings (learn.settings.HapticSettings, or
+    a mapping it checks). outs: each seed's model, history, metrics and predictions paths. window
+    (length, stride) and the scalers file the windows were cut with are recorded in the model files
+    (learn.model_file). Seeds whose validation split leaves the same number of training windows
+    train together; other counts train as own groups.
     """
-    model, transfer_strategy = parse_run(strategy)
-    if model != params["model"]:
+    settings = HapticSettings.parse(params)
+    model, _ = parse_run(strategy)
+    if model != settings.model:
         raise InputError(
-            f"config: learning.strategies: {strategy}", f"is a {model} run, its settings are for {params['model']}"
+            f"config: learning.strategies: {strategy}", f"is a {model} run, its settings are for {settings.model}"
         )
-    device = configure_torch(seeds[0], params["threads"])
-    sets, train_rows = training_sets(windows, params, meta)
+    device = configure_torch(seeds[0], settings.threads)
+    channels = settings.channels if isinstance(settings.channels, str) else list(settings.channels)
+    sets, train_rows = training_sets(windows, channels, settings.train_sequences, meta)
     train = sets["train"]
     masks = [
-        validation_sequences(train["recording"], train["object"], params["val_sequences_per_object"], seed)
+        validation_sequences(train["recording"], train["object"], settings.val_sequences_per_object, seed)
         for seed in seeds
     ]
     groups: dict[int, list[int]] = {}
     for k, mask in enumerate(masks):
         groups.setdefault(int((~mask).sum()), []).append(k)
-    inputs = {
-        "x": {s: torch.from_numpy(d["X"]).to(device) for s, d in sets.items()},
-        "y": {s: torch.from_numpy(tg.to_model(d["y"], meta.box_inner_mm)).to(device) for s, d in sets.items()},
-        "class": {
+    data = RunData(
+        sets=sets,
+        x={s: torch.from_numpy(d["X"]).to(device) for s, d in sets.items()},
+        y={s: torch.from_numpy(tg.to_model(d["y"], meta.box_inner_mm)).to(device) for s, d in sets.items()},
+        classes={
             s: torch.from_numpy(tg.shape_class(d["y"][:, 4], meta.shape_values)).to(device) for s, d in sets.items()
         },
-    }
+        train_rows=train_rows,
+        files=list(windows.values()),
+        meta=meta,
+        device=device,
+    )
+    info = HapticModelInfo.describe(strategy, window, meta, train["channels"], train["targets"], scalers)
     metrics = [None] * len(seeds)
     for number, members in enumerate(groups.values()):
-        group_checkpoint = Path(checkpoint) if len(groups) == 1 else Path(f"{checkpoint}.group{number}")
-        results = _train_group(
-            list(windows.values()),
-            sets,
-            inputs,
-            [masks[k] for k in members],
-            [transfers[k] for k in members],
-            strategy,
-            transfer_strategy,
-            meta,
-            params,
-            [seeds[k] for k in members],
-            [outs[k] for k in members],
-            train_rows=train_rows,
-            window=window,
-            scalers=scalers,
-            checkpoint=group_checkpoint,
-            stop_after=stop_after,
-            device=device,
+        group = SeedGroup(
+            seeds=[seeds[k] for k in members],
+            masks=[masks[k] for k in members],
+            transfers=[transfers[k] for k in members],
+            outs=[outs[k] for k in members],
+            checkpoint=Path(checkpoint) if len(groups) == 1 else Path(f"{checkpoint}.group{number}"),
         )
-        for k, result in zip(members, results):
+        for k, result in zip(members, _train_group(data, group, settings, info, stop_after)):
             metrics[k] = result
     return metrics
 
 
 def _train_group(
-    window_files,
-    sets,
-    inputs,
-    masks,
-    transfer_paths,
-    run,
-    strategy,
-    meta,
-    params,
-    seeds,
-    outs,
-    *,
-    train_rows,
-    window,
-    scalers,
-    checkpoint,
-    stop_after,
-    device,
+    data: RunData, group: SeedGroup, settings: HapticSettings, info: HapticModelInfo, stop_after: int | None
 ) -> list[dict]:
-    x, y, cls = inputs["x"], inputs["y"], inputs["class"]
-    transfers = [load_tensors(path, "transfer artifact") if path else None for path in transfer_paths]
-    fit_idx = torch.stack([torch.from_numpy(np.flatnonzero(~m)) for m in masks]).to(device)
-    val_idx = torch.stack([torch.from_numpy(np.flatnonzero(m)) for m in masks]).to(device)
-    curve_idx = torch.from_numpy(curve_windows(sets["test"], params["curve_every"])).to(device)
+    """Train one group's seeds as one stack and write each seed's files; info names the run."""
+    run, sets, meta, device = info.strategy, data.sets, data.meta, data.device
+    _, strategy = parse_run(run)
+    x, y, cls, train_rows = data.x, data.y, data.classes, data.train_rows
+    arch, seeds = settings.architecture, group.seeds
+    transfers = [load_tensors(path, "transfer artifact") if path else None for path in group.transfers]
+    fit_idx = torch.stack([torch.from_numpy(np.flatnonzero(~m)) for m in group.masks]).to(device)
+    val_idx = torch.stack([torch.from_numpy(np.flatnonzero(m)) for m in group.masks]).to(device)
+    curve_idx = torch.from_numpy(curve_windows(sets["test"], settings.curve_every)).to(device)
     if strategy in ("init_state", "distill") and train_rows is None:
         raise InputError(
             "config: train_sequences", f"{strategy} needs visual latents, which the pool's training sequences lack"
@@ -300,11 +312,11 @@ def _train_group(
     def initial_state(k: int) -> dict:
         torch.manual_seed(seeds[k])  # each model starts as it would alone
         # class k of shape_class() is the k-th smallest label value
-        model = build_model(sets["train"]["X"].shape[2], params, strategy, transfers[k], sorted(meta.shape_values))
+        model = build_model(sets["train"]["X"].shape[2], arch, strategy, transfers[k], sorted(meta.shape_values))
         model.set_input_scaling(x["train"][fit_idx[k]])
         return model.state_dict()
 
-    stack = new_stack(params, [initial_state(k) for k in range(len(seeds))]).to(device)
+    stack = new_stack(arch, [initial_state(k) for k in range(len(seeds))]).to(device)
 
     def step(batch, models):
         idx = _per_model(fit_idx[models], batch)
@@ -315,7 +327,7 @@ def _train_group(
         result = {"loss": loss, "prediction": prediction_error(out["prediction"], y["train"][idx])}
         if aim is not None:
             align = ((out["hidden"] - _per_model(aim[models], idx)) ** 2).sum(-1).mean(-1)
-            result["loss"] = loss + params["distill_weight"] * align
+            result["loss"] = loss + settings.distill_weight * align
             result["distill"] = align
         return result
 
@@ -333,27 +345,26 @@ def _train_group(
 
     states = fit(
         stack,
-        lambda parameters: torch.optim.Adam(parameters, lr=params["lr"], fused=True),  # one kernel per tensor
+        lambda parameters: torch.optim.Adam(parameters, lr=settings.lr, fused=True),  # one kernel per tensor
         fit_idx.shape[1],
-        params["batch_size"],
+        settings.batch_size,
         step,
         evaluate,
-        params["epochs"],
-        params["patience"],
+        settings.epochs,
+        settings.patience,
         seeds,
-        checkpoint,
-        {**params, "strategy": run},
+        group.checkpoint,
+        {**settings.to_dict(), "strategy": run},
         stop_after=stop_after,
-        inputs=[*window_files, *(p for p in transfer_paths if p)],
+        inputs=[*data.files, *(p for p in group.transfers if p)],
     )
     # a resumed run's earlier best states were read back on the CPU
-    best = new_stack(params, [{k: v.to(device) for k, v in state.best_model.items()} for state in states]).eval()
+    best = new_stack(arch, [{k: v.to(device) for k, v in state.best_model.items()} for state in states]).eval()
     with torch.no_grad():
         raw = {split: predict(best, x[split], h0.get(split))["prediction"].cpu().numpy() for split in sets}
     predictions = {split: [tg.from_model(p, meta.box_inner_mm) for p in raw[split]] for split in sets}
-    info = HapticModelInfo.describe(run, window, meta, sets["train"]["channels"], sets["train"]["targets"], scalers)
     results = []
-    for k, (state, out) in enumerate(zip(states, outs)):
+    for k, (state, out) in enumerate(zip(states, group.outs)):
         Path(out["model"]).parent.mkdir(parents=True, exist_ok=True)
         metrics = {
             "strategy": run,
@@ -361,7 +372,7 @@ def _train_group(
             "best_epoch": state.best_epoch,
             "epochs_run": state.epoch,
             "resumed_at": state.resumed_at,
-            "train_sequences_per_object": params.get("train_sequences"),
+            "train_sequences_per_object": settings.train_sequences,
             "train_windows": int(fit_idx.shape[1]),
             "val_windows": int(val_idx.shape[1]),
             **{
@@ -370,7 +381,11 @@ def _train_group(
             },
         }
         save_haptic(
-            out["model"], state.best_model, {**params, "seed": state.seed}, int(sets["train"]["X"].shape[2]), info
+            out["model"],
+            state.best_model,
+            {**settings.to_dict(), "seed": state.seed},
+            int(sets["train"]["X"].shape[2]),
+            info,
         )
         pd.DataFrame(state.history).to_csv(out["history"], index=False)
         prediction_table(sets, predictions, k).to_parquet(out["predictions"], index=False)
@@ -410,10 +425,10 @@ def load_haptic(path) -> tuple[torch.nn.Module, HapticModelInfo]:
     """A trained phase-2 model (the paper's LSTM or the GRU reference) from its model.pt, with what it
     needs to be used."""
     saved = read_haptic(path)
-    params = {"model": "lstm", "shape_loss": "regression", **saved["params"]}  # files from before references
     values = saved["model"].get("shape_values")
     try:
-        model = new_model(saved["n_channels"], params, [] if values is None else values.tolist())
+        arch = Architecture.of_saved(saved["params"])
+        model = new_model(saved["n_channels"], arch, [] if values is None else values.tolist())
         model.load_state_dict(saved["model"])
     except (KeyError, RuntimeError) as err:
         raise InputError(path, f"its weights do not fit the model it describes ({err})") from err

@@ -27,7 +27,7 @@ def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[
     """One ExtraTrees reference per seed (random_state = seed, its own validation split held out).
 
     params: n_estimators, val_sequences_per_object, train_sequences (None: all), channels."""
-    sets, _ = training_sets(windows, params, meta)
+    sets, _ = training_sets(windows, params["channels"], params.get("train_sequences"), meta)
     features = {split: summary_features(d["X"]) for split, d in sets.items()}
     train = sets["train"]
     values = np.sort(meta.shape_values)

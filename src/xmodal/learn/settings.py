@@ -1,0 +1,128 @@
+"""The settings a phase-2 run (the paper's LSTM or the GRU reference) trains with, as one typed,
+frozen object checked once where a run starts.
+
+They arrive as a plain mapping (a rule's params, built by learn.experiments.run_settings from
+learning.phase2 and learning.references.gru; or a test's or benchmark's dict). The config schema
+checks the config, but training is also started from code that bypasses it, and a misspelt key in
+a dict used to be read as "not set" somewhere deep in the loop. Here an unknown or missing field
+fails before any data is read, naming the field.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
+
+from xmodal.core.errors import InputError
+from xmodal.learn.models.outputs import SHAPE_LOSSES
+
+MODELS = ("lstm", "gru")
+# the architecture field each model has and the other lacks
+OWN_FIELDS = {"lstm": "encoder_hidden", "gru": "units"}
+
+
+@dataclass(frozen=True)
+class Architecture:
+    """What building an untrained model needs (and all a model file must record to be rebuilt)."""
+
+    model: str
+    shape_loss: str
+    hidden: int  # the latent-sized layer: the LSTM's units, the GRU's projection
+    encoder_hidden: int | None = None  # the LSTM's per-step encoder
+    units: int | None = None  # the GRU's
+
+    @classmethod
+    def of_saved(cls, params: Mapping) -> Architecture:
+        """The architecture a model file's params describe. Files from before the references record
+        neither model nor shape loss: they hold the paper's regression LSTM."""
+        model = params.get("model", "lstm")
+        return cls(
+            model=model,
+            shape_loss=params.get("shape_loss", "regression"),
+            hidden=int(params["hidden"]),
+            **{OWN_FIELDS[model]: int(params[OWN_FIELDS[model]])},
+        )
+
+
+@dataclass(frozen=True)
+class HapticSettings:
+    model: str  # lstm | gru
+    shape_loss: str  # regression | class (the GRU: always class)
+    channels: str | tuple[str, ...]  # 'all', or channel and group names of the dataset
+    hidden: int
+    epochs: int
+    patience: int | None  # None: no early stop
+    batch_size: int
+    lr: float
+    val_sequences_per_object: int
+    distill_weight: float  # only read by the distill strategies
+    curve_every: int
+    threads: int
+    encoder_hidden: int | None = None  # the LSTM's (required for it, refused for the GRU)
+    units: int | None = None  # the GRU's (required for it, refused for the LSTM)
+    train_sequences: int | None = None  # None: every training sequence
+
+    @classmethod
+    def parse(cls, raw: Mapping, where: str = "run settings") -> HapticSettings:
+        """Check a mapping of settings and return them typed; a wrong field fails naming it."""
+        if isinstance(raw, HapticSettings):
+            return raw
+        model = raw.get("model")
+        if model not in MODELS:
+            raise InputError(f"{where}: model", f"{model!r} is not a phase-2 model; choose from {list(MODELS)}")
+        own = OWN_FIELDS[model]
+        defaulted = {"train_sequences"}
+        allowed = {f.name for f in fields(cls)} - {name for name in OWN_FIELDS.values() if name != own}
+        required = allowed - defaulted
+        unknown = sorted(set(raw) - allowed)
+        if unknown:
+            raise InputError(where, f"unknown setting(s) {unknown} for a {model} run; known: {sorted(allowed)}")
+        missing = sorted(required - set(raw))
+        if missing:
+            raise InputError(where, f"missing setting(s) {missing} for a {model} run")
+        values = dict(raw)
+        if not isinstance(values["channels"], str):
+            values["channels"] = tuple(values["channels"])
+        settings = cls(**values)
+        settings._check(where)
+        return settings
+
+    def _check(self, where: str) -> None:
+        def fail(name: str, problem: str):
+            raise InputError(f"{where}: {name}", f"{getattr(self, name)!r} {problem}")
+
+        if self.shape_loss not in SHAPE_LOSSES:
+            fail("shape_loss", f"is not a shape loss; choose from {list(SHAPE_LOSSES)}")
+        if self.model == "gru" and self.shape_loss != "class":
+            fail("shape_loss", "is not the GRU reference's: it is trained with the class loss")
+        counts = ["hidden", "epochs", "batch_size", "val_sequences_per_object", "curve_every", "threads"]
+        counts.append(OWN_FIELDS[self.model])
+        for name in counts:
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                fail(name, "is not a positive integer")
+        for name, low in (("patience", 1), ("train_sequences", 2)):
+            value = getattr(self, name)
+            if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < low):
+                fail(name, f"is neither null nor an integer of at least {low}")
+        if not isinstance(self.lr, int | float) or isinstance(self.lr, bool) or not self.lr > 0:
+            fail("lr", "is not a positive number")
+        if not isinstance(self.distill_weight, int | float) or self.distill_weight < 0:
+            fail("distill_weight", "is not a non-negative number")
+        if isinstance(self.channels, str) and self.channels != "all":
+            fail("channels", "is neither 'all' nor a list of channel and group names")
+
+    @property
+    def architecture(self) -> Architecture:
+        return Architecture(
+            self.model, self.shape_loss, self.hidden, encoder_hidden=self.encoder_hidden, units=self.units
+        )
+
+    def to_dict(self) -> dict:
+        """Plain values, as a model file and the checkpoint digest record them (only this model's
+        architecture field)."""
+        other = {name for model, name in OWN_FIELDS.items() if model != self.model}
+        out = {k: v for k, v in asdict(self).items() if k not in other}
+        if isinstance(out["channels"], tuple):
+            out["channels"] = list(out["channels"])
+        return out
