@@ -102,9 +102,12 @@ learning:
     hidden: 15                 # LSTM units: the visual latent's size, for transfer
     encoder_hidden: 128
     epochs: 100                # the paper trains 20000; see config/paper-budget.yaml
+    min_epochs: 0              # patience may stop a model only after this many epochs (0: from the first)
     patience: 25
     batch_size: 64
     lr: 0.003
+    loss_balance: none         # the paper's unweighted sum; chance: each target's loss over its constant
+                               # predictor's; uncertainty: learned weights (Kendall et al. 2018); docs/methods.md
     val_sequences_per_object: 1  # whole training sequences held out for model selection
     distill_weight: 1.0        # only for the distill strategy
     curve_every: 4             # the per-epoch test curve (history test_prediction) reads every 4th test window of
@@ -117,9 +120,11 @@ learning:
     gru:                       # GRU -> sigmoid layer of the latent's size -> head; class loss for shape
       units: 64
       epochs: 60
+      min_epochs: 0
       patience: 15
       batch_size: 64
       lr: 0.003
+      loss_balance: none       # as learning.phase2.loss_balance
     trees:                     # ExtraTrees on window summary features
       n_estimators: 200
 

@@ -40,9 +40,11 @@ P2 = {
     "shape_loss": "regression",
     "channels": "all",
     "epochs": 6,
+    "min_epochs": 0,
     "patience": None,
     "batch_size": 8,
     "lr": 3e-3,
+    "loss_balance": "none",
     "encoder_hidden": 128,
     "hidden": 15,
     "val_sequences_per_object": 1,
@@ -386,7 +388,16 @@ CLASS_LSTM = {**P2, "shape_loss": "class"}
 
 @pytest.mark.parametrize(
     "strategy, params",
-    [("none", CLASS_LSTM), ("head", CLASS_LSTM), ("gru_none", GRU), ("gru_head", GRU), ("gru_distill", GRU)],
+    [
+        ("none", CLASS_LSTM),
+        ("head", CLASS_LSTM),
+        ("gru_none", GRU),
+        ("gru_head", GRU),
+        ("gru_distill", GRU),
+        ("none", {**CLASS_LSTM, "loss_balance": "chance"}),
+        ("gru_none", {**GRU, "loss_balance": "uncertainty"}),
+        ("gru_distill", {**GRU, "loss_balance": "chance"}),
+    ],
 )
 def test_each_new_model_and_strategy_trains_and_its_loss_decreases(tiny, tmp_path, strategy, params):
     import pandas as pd
@@ -623,3 +634,184 @@ def test_run_settings_refuse_a_misspelt_or_missing_field_naming_it(tiny, tmp_pat
     parsed = HapticSettings.parse({**P2, "channels": ["mic_1", "force_torque"]})
     assert parsed.channels == ("mic_1", "force_torque") and parsed.train_sequences is None
     assert HapticSettings.parse(parsed.to_dict()) == parsed  # what a model file records reads back
+
+
+# --- one scale for every target (loss_balance) and a minimum epoch count ---------------------------
+
+
+def labels(n=40, seed=0):
+    """Model-scale targets (A=2 models, n windows, 5) and shape classes of 3 values."""
+    gen = torch.Generator().manual_seed(seed)
+    classes = torch.randint(0, 3, (2, n), generator=gen)
+    y = 0.2 + 0.6 * torch.rand(2, n, 5, generator=gen)
+    y[..., 4] = torch.tensor([0.2, 0.5, 0.8])[classes]
+    return y, classes
+
+
+@pytest.mark.parametrize("shape_loss", ["regression", "class"])
+def test_the_constant_predictor_scores_one_on_every_term_under_the_chance_balance(shape_loss):
+    from xmodal.learn.models.outputs import balanced_loss, chance_losses, chance_scaled, loss_terms
+
+    y, classes = labels()
+    n_classes = 3 if shape_loss == "class" else None
+    chance = chance_losses(y, classes, n_classes)
+    # the best constant: the labels' mean; under the class loss, logits giving the class frequencies
+    out = {"prediction": y.mean(-2, keepdim=True).expand_as(y)}
+    if n_classes:
+        freq = torch.nn.functional.one_hot(classes, 3).float().mean(-2, keepdim=True)
+        out["shape_logits"] = freq.log().expand(*classes.shape, 3)
+    terms = loss_terms(out, y, classes)
+    torch.testing.assert_close(chance_scaled(terms, chance), torch.ones(2, 3))
+    torch.testing.assert_close(balanced_loss(terms, chance), torch.ones(2))
+    # any other constant does worse on every term
+    worse = {**out, "prediction": out["prediction"] + 0.05}
+    if n_classes:
+        worse["shape_logits"] = torch.zeros(*classes.shape, 3) + torch.tensor([1.0, 0.0, 0.0])
+    assert (chance_scaled(loss_terms(worse, y, classes), chance) > 1).all()
+
+
+def test_a_target_that_does_not_vary_leaves_the_balanced_loss():
+    """A fixed pose (every window at one position): nothing to learn there, and no division by ~0."""
+    from xmodal.learn.models.outputs import balanced_loss, chance_losses, chance_scaled, loss_terms
+
+    y, classes = labels()
+    y[..., 0:2] = 0.5
+    chance = chance_losses(y, classes, None)
+    assert (chance[:, 0] == 0).all() and (chance[:, 1:] > 0).all()
+    out = {"prediction": y.mean(-2, keepdim=True).expand_as(y) + torch.tensor([0.1, 0.1, 0, 0, 0])}
+    terms = loss_terms(out, y, classes)
+    assert torch.isnan(chance_scaled(terms, chance)[:, 0]).all()
+    torch.testing.assert_close(balanced_loss(terms, chance), torch.ones(2))  # the mean of the other two
+    log_var = torch.zeros(2, 3, requires_grad=True)
+    balanced_loss(terms, chance, log_var).sum().backward()
+    assert (log_var.grad[:, 0] == 0).all() and torch.isfinite(log_var.grad).all()
+
+
+def test_the_uncertainty_weights_are_learned_per_model():
+    from xmodal.learn.models.haptic import StackedHapticLSTM
+    from xmodal.learn.models.outputs import balanced_loss, chance_losses, loss_terms
+    from xmodal.learn.models.stack import LossWeighted
+
+    torch.manual_seed(0)
+    stack = LossWeighted(StackedHapticLSTM([HapticLSTM(n_channels=4).state_dict() for _ in range(2)]), 3)
+    y, classes = labels(n=6)
+    x = torch.rand(2, 6, 5, 4)
+    chance = chance_losses(y, classes, None)
+
+    def gradient(x):
+        stack.zero_grad()
+        balanced_loss(loss_terms(stack(x), y, classes), chance, stack.log_var).sum().backward()
+        return stack.log_var.grad.clone()
+
+    first = gradient(x)
+    other = x.clone()
+    other[1] = torch.rand(6, 5, 4)  # model 1's windows only
+    second = gradient(other)
+    assert torch.equal(first[0], second[0]) and not torch.equal(first[1], second[1])  # row j: model j's loss
+    before = stack.log_var.detach().clone()
+    optimizer = torch.optim.Adam(stack.parameters(), lr=0.01)
+    optimizer.zero_grad()
+    gradient(x)
+    optimizer.step()
+    learned = stack.log_var.detach().clone()
+    assert (learned != before).all()
+    stack.select([1])  # a model that stops takes its weights with it
+    assert stack.log_var.shape == (1, 3) and torch.equal(stack.log_var.detach()[0], learned[1])
+    assert stack.model_state(0).keys() == HapticLSTM(n_channels=4).state_dict().keys()  # no weights in the model
+
+
+@pytest.mark.parametrize("balance", ["chance", "uncertainty"])
+def test_balanced_runs_select_on_the_balanced_validation_loss_and_batch_like_alone(tiny, tmp_path, balance):
+    import pandas as pd
+
+    over = {"epochs": 10, "patience": 2, "loss_balance": balance}
+    together = phase2(tiny, tmp_path / "together", seeds=(0, 1, 2), **over)
+    alone = [phase2(tiny, tmp_path / f"alone{seed}", seeds=(seed,), **over) for seed in (0, 1, 2)]
+    assert len({m["epochs_run"] for m in together}) > 1, "the test should see models stop at different epochs"
+    for seed, ours, theirs in zip((0, 1, 2), together, alone):
+        assert_same_numbers(ours, theirs)
+        history = pd.read_csv(tmp_path / f"together/seed{seed}/history")
+        scaled = history[["val_position", "val_orientation", "val_shape"]]
+        np.testing.assert_allclose(history["val_score"], scaled.mean(axis=1), rtol=1e-5)  # the chance-scaled mean
+        assert ours["best_epoch"] == int(history.loc[history["val_score"].idxmin(), "epoch"])
+        if balance == "uncertainty":
+            weights = history[["weight_position", "weight_orientation", "weight_shape"]]
+            assert (weights.iloc[-1] != 1).all()  # learned
+
+
+def test_loss_balance_none_keeps_the_papers_loss_and_history(tiny, tmp_path):
+    import pandas as pd
+
+    from xmodal.learn.haptic import load_haptic
+
+    phase2(tiny, tmp_path, epochs=3)
+    history = pd.read_csv(tmp_path / "history")
+    assert list(history.columns) == [
+        "epoch",
+        "train_loss",
+        "train_prediction",
+        "val_score",
+        "val_prediction",
+        "test_prediction",
+        "seconds",
+    ]
+    # the regression head's loss is the paper's prediction error, train and validation
+    np.testing.assert_array_equal(history["train_loss"], history["train_prediction"])
+    np.testing.assert_array_equal(history["val_score"], history["val_prediction"])
+    model, _ = load_haptic(tmp_path / "model")
+    assert not any("log_var" in name for name in model.state_dict())
+
+
+def test_patience_stops_a_model_only_after_min_epochs(tmp_path):
+    from xmodal.learn.loop import fit
+    from xmodal.learn.models.stack import SingleModel
+
+    def run(min_epochs):
+        stack = SingleModel(torch.nn.Linear(1, 1))
+        scores = iter([1.0, 0.5] + [0.6] * 20)  # best at epoch 2, then a plateau
+
+        def step(batch, models):
+            return {"loss": stack(torch.ones(1, 1)).sum().reshape(1)}
+
+        states = fit(
+            stack,
+            lambda p: torch.optim.SGD(p, lr=0.0),
+            4,
+            4,
+            step,
+            lambda models: {"val_score": torch.tensor([next(scores)])},
+            20,
+            3,
+            [0],
+            tmp_path / f"ckpt{min_epochs}",
+            {"min_epochs": min_epochs},
+            min_epochs=min_epochs,
+        )
+        return states[0]
+
+    assert run(0).epoch == 5  # 3 epochs without improvement after the best
+    late = run(12)
+    assert late.epoch == 12 and late.best_epoch == 2 and late.stopped  # the first epoch it may stop at
+    assert run(30).epoch == 20  # a minimum beyond the budget: no early stop
+
+
+def test_min_epochs_reaches_the_training_loop(tiny, tmp_path):
+    over = {"epochs": 10, "patience": 2}
+    stopped = phase2(tiny, tmp_path / "a", seeds=(0, 1, 2), **over)
+    assert min(m["epochs_run"] for m in stopped) < 10
+    held = phase2(tiny, tmp_path / "b", seeds=(0, 1, 2), min_epochs=10, **over)
+    assert [m["epochs_run"] for m in held] == [10, 10, 10]
+
+
+def test_every_configured_run_reads_as_typed_settings(config):
+    """What the rules pass (learn.experiments.run_settings, plus threads) is what HapticSettings
+    knows: a setting added to the config but not to the settings, or the reverse, fails here."""
+    cfg = json.loads(json.dumps(config))
+    cfg["experiments"]["balanced"] = {"loss_balance": "chance", "strategies": ["none", "gru_none"]}
+    for name in cfg["experiments"]:
+        for run, settings in resolve(cfg, name)["runs"].items():
+            if settings["model"] != "trees":
+                HapticSettings.parse({**settings, "threads": 1}, f"{name}: {run}")
+    balanced = resolve(cfg, "balanced")["runs"]
+    assert balanced["none"]["loss_balance"] == "chance"  # the override is the paper's model's
+    assert balanced["gru_none"]["loss_balance"] == cfg["learning"]["references"]["gru"]["loss_balance"]

@@ -24,6 +24,7 @@ $defs:
       - {type: array, items: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$"}, minItems: 1, uniqueItems: true}
   epochs: {type: integer, minimum: 1}
   patience: {type: [integer, "null"], minimum: 1}
+  loss_balance: {enum: [none, chance, uncertainty]}
   range2:
     type: array
     items: {type: number, minimum: 0}
@@ -207,9 +208,11 @@ properties:
       phase2:
         type: object
         additionalProperties: false
-        required: [hidden, encoder_hidden, epochs, patience, batch_size, lr, val_sequences_per_object, distill_weight, curve_every, shape_loss, channels]
+        required: [hidden, encoder_hidden, epochs, min_epochs, patience, batch_size, lr, loss_balance, val_sequences_per_object, distill_weight, curve_every, shape_loss, channels]
         properties:
           shape_loss: {enum: [regression, class]}
+          loss_balance: {$ref: "#/$defs/loss_balance"}
+          min_epochs: {type: integer, minimum: 0}
           channels: {$ref: "#/$defs/channels"}
           hidden: {$ref: "#/$defs/count"}
           encoder_hidden: {$ref: "#/$defs/count"}
@@ -228,10 +231,12 @@ properties:
           gru:
             type: object
             additionalProperties: false
-            required: [units, epochs, patience, batch_size, lr]
+            required: [units, epochs, min_epochs, patience, batch_size, lr, loss_balance]
             properties:
               units: {$ref: "#/$defs/count"}
               epochs: {$ref: "#/$defs/epochs"}
+              min_epochs: {type: integer, minimum: 0}
+              loss_balance: {$ref: "#/$defs/loss_balance"}
               patience: {$ref: "#/$defs/patience"}
               batch_size: {$ref: "#/$defs/count"}
               lr: {$ref: "#/$defs/positive"}
@@ -261,6 +266,7 @@ properties:
         phase1_epochs: {$ref: "#/$defs/epochs"}
         phase2_epochs: {$ref: "#/$defs/epochs"}
         shape_loss: {enum: [regression, class]}
+        loss_balance: {$ref: "#/$defs/loss_balance"}
         train_sequences: {type: integer, minimum: 2}
         channels: {$ref: "#/$defs/channels"}
   data_efficiency:

@@ -19,6 +19,7 @@ PHASE2_OVERRIDES = {
     "hidden": "hidden",
     "phase2_epochs": "epochs",
     "shape_loss": "shape_loss",
+    "loss_balance": "loss_balance",
     "train_sequences": "train_sequences",
     "channels": "channels",
 }

@@ -19,8 +19,18 @@ from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.learn.model_file import HapticModelInfo, read_haptic, save_haptic
 from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM
-from xmodal.learn.models.outputs import prediction_error, recognition_loss
+from xmodal.learn.models.outputs import (
+    CHANCE_FLOOR,
+    TERMS,
+    balanced_loss,
+    chance_losses,
+    chance_scaled,
+    loss_terms,
+    prediction_error,
+    recognition_loss,
+)
 from xmodal.learn.models.reference import FunctionalStack, GRUReference
+from xmodal.learn.models.stack import LossWeighted
 from xmodal.learn.runs import parse_run
 from xmodal.learn.settings import Architecture, HapticSettings
 from xmodal.learn.transfer import MATCHING_LAYERS, transferred_state
@@ -316,15 +326,35 @@ def _train_group(
         model.set_input_scaling(x["train"][fit_idx[k]])
         return model.state_dict()
 
-    stack = new_stack(arch, [initial_state(k) for k in range(len(seeds))]).to(device)
+    stack = new_stack(arch, [initial_state(k) for k in range(len(seeds))])
+    balance = settings.loss_balance
+    if balance == "uncertainty":
+        stack = LossWeighted(stack, len(TERMS))
+    stack = stack.to(device)
+    # each model's constant-predictor loss per term, on its own training windows (balance != none)
+    chance = chance_losses(
+        y["train"][fit_idx], cls["train"][fit_idx], len(meta.shape_values) if arch.shape_loss == "class" else None
+    )
+    if balance != "none" and not (chance > CHANCE_FLOOR).any(-1).all():
+        raise InputError(run, "no target varies over the training windows: there is nothing to learn")
+
+    def objective(out, idx, models) -> dict:
+        """The loss a model trains on: the plain sum (none), or a balanced one with its scaled terms."""
+        if balance == "none":
+            return {"loss": recognition_loss(out, y["train"][idx], cls["train"][idx])}
+        terms = loss_terms(out, y["train"][idx], cls["train"][idx])
+        log_var = stack.log_var if balance == "uncertainty" else None
+        scaled = chance_scaled(terms, chance[models])  # 1: no better than a constant
+        return {"loss": balanced_loss(terms, chance[models], log_var), **dict(zip(TERMS, scaled.unbind(-1)))}
 
     def step(batch, models):
         idx = _per_model(fit_idx[models], batch)
         start = _per_model(h0["train"][models], idx) if h0 else None
         out = stack(x["train"][idx], start)
-        loss = recognition_loss(out, y["train"][idx], cls["train"][idx])
+        result = objective(out, idx, models)
+        loss = result["loss"]
         # 'prediction': the paper's error of the five outputs, comparable across shape losses
-        result = {"loss": loss, "prediction": prediction_error(out["prediction"], y["train"][idx])}
+        result["prediction"] = prediction_error(out["prediction"], y["train"][idx])
         if aim is not None:
             align = ((out["hidden"] - _per_model(aim[models], idx)) ** 2).sum(-1).mean(-1)
             result["loss"] = loss + settings.distill_weight * align
@@ -337,11 +367,22 @@ def _train_group(
         val = predict(stack, x["train"][idx], val_start)
         test_start = h0["test"][models][:, curve_idx] if h0 else None
         test = predict(stack, x["test"][curve_idx], test_start)["prediction"]
-        return {
+        scores = {
             "val_score": recognition_loss(val, y["train"][idx], cls["train"][idx]),
             "val_prediction": prediction_error(val["prediction"], y["train"][idx]),
             "test_prediction": prediction_error(test, y["test"][curve_idx]),
         }
+        if balance != "none":
+            # selection and stopping read the chance-scaled loss on the validation windows, scaled by
+            # the training windows' constant predictor; under uncertainty too, since the learned
+            # weights move from epoch to epoch and would make epochs incomparable
+            terms = loss_terms(val, y["train"][idx], cls["train"][idx])
+            scores["val_score"] = balanced_loss(terms, chance[models])
+            scaled = chance_scaled(terms, chance[models])
+            scores.update({f"val_{name}": value for name, value in zip(TERMS, scaled.unbind(-1))})
+        if balance == "uncertainty":
+            scores.update({f"weight_{name}": w for name, w in zip(TERMS, torch.exp(-stack.log_var).unbind(-1))})
+        return scores
 
     states = fit(
         stack,
@@ -357,6 +398,7 @@ def _train_group(
         {**settings.to_dict(), "strategy": run},
         stop_after=stop_after,
         inputs=[*data.files, *(p for p in group.transfers if p)],
+        min_epochs=settings.min_epochs,
     )
     # a resumed run's earlier best states were read back on the CPU
     best = new_stack(arch, [{k: v.to(device) for k, v in state.best_model.items()} for state in states]).eval()

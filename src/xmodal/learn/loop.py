@@ -87,6 +87,7 @@ def fit(
     stop_after: int | None = None,
     inputs: list | None = None,
     min_batch: int = 1,
+    min_epochs: int = 0,
 ) -> list[FitState]:
     """Train the K = len(seeds) models of `stack` for up to `epochs`.
 
@@ -95,7 +96,8 @@ def fit(
     (into seeds) of the A models still training; it returns per-model values (A,), among them the
     'loss' to minimise. The models' losses are summed for one backward pass: each model's gradient
     comes from its own loss alone. `evaluate(models)` returns per-model scores including
-    'val_score' (lower is better).
+    'val_score' (lower is better). Patience may stop a model only once it has trained `min_epochs`:
+    a model that sits at the constant-predictor level for a while before it learns is not stopped there.
 
     The checkpoint holds the stack, the optimiser, shuffling and torch RNG states and each model's
     progress. A job killed mid-training and restarted with the same settings and input files
@@ -163,7 +165,7 @@ def fit(
             if row["val_score"] < state.best_score:
                 state.best_score, state.best_epoch = row["val_score"], epoch
                 state.best_model = stack.model_state(j)
-            state.stopped = patience is not None and epoch - state.best_epoch >= patience
+            state.stopped = patience is not None and epoch >= min_epochs and epoch - state.best_epoch >= patience
             if state.stopped:
                 log.info(
                     "seed %d: early stop, no better validation score for %d epochs (best epoch %d)",

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 
 from xmodal.core.errors import InputError
-from xmodal.learn.models.outputs import SHAPE_LOSSES
+from xmodal.learn.models.outputs import LOSS_BALANCES, SHAPE_LOSSES
 
 MODELS = ("lstm", "gru")
 # the architecture field each model has and the other lacks
@@ -51,9 +51,11 @@ class HapticSettings:
     channels: str | tuple[str, ...]  # 'all', or channel and group names of the dataset
     hidden: int
     epochs: int
+    min_epochs: int  # patience may stop a model only after this many epochs (0: from the first)
     patience: int | None  # None: no early stop
     batch_size: int
     lr: float
+    loss_balance: str  # none | chance | uncertainty (learn.models.outputs)
     val_sequences_per_object: int
     distill_weight: float  # only read by the distill strategies
     curve_every: int
@@ -93,6 +95,10 @@ class HapticSettings:
 
         if self.shape_loss not in SHAPE_LOSSES:
             fail("shape_loss", f"is not a shape loss; choose from {list(SHAPE_LOSSES)}")
+        if self.loss_balance not in LOSS_BALANCES:
+            fail("loss_balance", f"is not a loss balance; choose from {list(LOSS_BALANCES)}")
+        if not isinstance(self.min_epochs, int) or isinstance(self.min_epochs, bool) or self.min_epochs < 0:
+            fail("min_epochs", "is not a non-negative integer")
         if self.model == "gru" and self.shape_loss != "class":
             fail("shape_loss", "is not the GRU reference's: it is trained with the class loss")
         counts = ["hidden", "epochs", "batch_size", "val_sequences_per_object", "curve_every", "threads"]
