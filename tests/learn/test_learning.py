@@ -815,3 +815,83 @@ def test_every_configured_run_reads_as_typed_settings(config):
     balanced = resolve(cfg, "balanced")["runs"]
     assert balanced["none"]["loss_balance"] == "chance"  # the override is the paper's model's
     assert balanced["gru_none"]["loss_balance"] == cfg["learning"]["references"]["gru"]["loss_balance"]
+
+
+# --- collapse: a seed that answers every validation window alike is flagged ------------------------
+
+
+def test_collapse_flags_read_constant_answers_per_target():
+    from xmodal.learn.metrics import collapse_flags
+
+    rng = np.random.default_rng(0)
+    objects = np.array(["a", "b"] * 10)
+    y = targets(rng, 20, objects)
+    fit, val = np.arange(12), np.arange(12, 20)
+    constant = np.broadcast_to(y[fit].mean(0), y.shape).copy()
+    assert collapse_flags(y, constant, objects, fit, val, META) == dict.fromkeys(
+        ("shape", "position", "orientation"), True
+    )
+    close = y + rng.normal(0, 0.01, y.shape).astype(np.float32)
+    assert collapse_flags(y, close, objects, fit, val, META) == dict.fromkeys(
+        ("shape", "position", "orientation"), False
+    )
+    # orientation is read on the objects that have one: spheres' answers do not count
+    spheres_vary = constant.copy()
+    spheres_vary[objects == "b", 2:4] = rng.uniform(-1, 1, (10, 2))
+    assert collapse_flags(y, spheres_vary, objects, fit, val, META)["orientation"]
+    # a target whose training labels are one value has nothing to learn: never flagged
+    fixed = y.copy()
+    fixed[:, 0:2] = 3.0
+    fixed[:, 4] = 0.2
+    flags = collapse_flags(fixed, np.broadcast_to(fixed.mean(0), y.shape), objects, fit, val, META)
+    assert not flags["position"] and not flags["shape"] and flags["orientation"]
+
+
+@pytest.fixture(scope="module")
+def informative(tiny, tmp_path_factory):
+    """The tiny windows with the targets written into channels 1-5: every target can be learned."""
+    root = tmp_path_factory.mktemp("informative")
+    for split in ("train", "test"):
+        data = dict(np.load(tiny / f"win_{split}.npz"))
+        y = (data["y"] - data["y"].min(0)) / (np.ptp(data["y"], 0) + 1e-6)
+        data["X"][:, :, 1:6] = 0.2 + 0.6 * y[:, None, :]
+        np.savez(root / f"win_{split}.npz", **data)
+    (root / "scalers.json").write_text((tiny / "scalers.json").read_text())
+    return root
+
+
+@pytest.fixture(scope="module")
+def uninformative(tiny, tmp_path_factory):
+    """The tiny windows, every one replaced by the first: any model answers them with a constant."""
+    root = tmp_path_factory.mktemp("uninformative")
+    for split in ("train", "test"):
+        data = dict(np.load(tiny / f"win_{split}.npz"))
+        data["X"][:] = data["X"][0]
+        np.savez(root / f"win_{split}.npz", **data)
+    (root / "scalers.json").write_text((tiny / "scalers.json").read_text())
+    return root
+
+
+@pytest.mark.parametrize("run, params", [("none", {}), ("gru_none", GRU)], ids=["LSTM", "GRU"])
+def test_the_collapse_flag_fires_on_a_constant_model_and_not_on_a_trained_one(
+    informative, uninformative, tmp_path, caplog, run, params
+):
+    over = {**params, "epochs": 30, "lr": 0.01, "loss_balance": "chance"}
+    with caplog.at_level("WARNING", logger="xmodal.phase2"):
+        constant = phase2(uninformative, tmp_path / "constant", run, seeds=(0, 1), **over)
+    assert [m["collapsed"] for m in constant] == [dict.fromkeys(("shape", "position", "orientation"), True)] * 2
+    warnings = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    assert any(f"{run}, seed 1: constant validation predictions" in w for w in warnings), warnings
+    trained = phase2(informative, tmp_path / "trained", run, **over)
+    assert trained["collapsed"] == dict.fromkeys(("shape", "position", "orientation"), False), trained
+    saved = json.loads((tmp_path / "trained/metrics").read_text())
+    assert saved["collapsed"] == trained["collapsed"]
+
+
+def test_the_trees_reference_flags_collapse_too(uninformative, tmp_path):
+    from xmodal.learn.trees import train_trees
+
+    windows = {s: str(uninformative / f"win_{s}.npz") for s in ("train", "test")}
+    params = {"n_estimators": 5, "val_sequences_per_object": 1, "channels": "all"}
+    metrics = train_trees(windows, META, params, [0], [outputs(tmp_path, ["metrics", "predictions"])])
+    assert metrics[0]["collapsed"] == dict.fromkeys(("shape", "position", "orientation"), True)

@@ -16,7 +16,7 @@ from xmodal.core import targets as tg
 from xmodal.core.artifacts import load_tensors
 from xmodal.core.errors import InputError
 from xmodal.learn.loop import configure_torch, fit
-from xmodal.learn.metrics import recognition_metrics
+from xmodal.learn.metrics import collapse_flags, recognition_metrics
 from xmodal.learn.model_file import HapticModelInfo, read_haptic, save_haptic
 from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM
 from xmodal.learn.models.outputs import (
@@ -405,6 +405,7 @@ def _train_group(
     with torch.no_grad():
         raw = {split: predict(best, x[split], h0.get(split))["prediction"].cpu().numpy() for split in sets}
     predictions = {split: [tg.from_model(p, meta.box_inner_mm) for p in raw[split]] for split in sets}
+
     results = []
     for k, (state, out) in enumerate(zip(states, group.outs)):
         Path(out["model"]).parent.mkdir(parents=True, exist_ok=True)
@@ -421,6 +422,9 @@ def _train_group(
                 split: recognition_metrics(d["y"], predictions[split][k], d["object"], meta)
                 for split, d in sets.items()
             },
+            "collapsed": flag_collapse(
+                run, state.seed, sets["train"], predictions["train"][k], fit_idx[k].cpu(), val_idx[k].cpu(), meta
+            ),
         }
         save_haptic(
             out["model"],
@@ -441,6 +445,16 @@ def _train_group(
         )
         results.append(metrics)
     return results
+
+
+def flag_collapse(run: str, seed: int, train: dict, pred: np.ndarray, fit, val, meta: DatasetMetadata) -> dict:
+    """learn.metrics.collapse_flags of one seed's predictions on the train split (fit, val: row
+    indices), with a warning naming the run, the seed and each target answered by a constant."""
+    flags = collapse_flags(train["y"], pred, train["object"], np.asarray(fit), np.asarray(val), meta)
+    which = [name for name, flag in flags.items() if flag]
+    if which:
+        log.warning("%s, seed %d: constant validation predictions for %s (collapsed)", run, seed, which)
+    return flags
 
 
 def prediction_table(sets: dict, predictions: dict, k: int) -> pd.DataFrame:

@@ -16,7 +16,7 @@ from sklearn.ensemble import ExtraTreesClassifier, ExtraTreesRegressor
 
 from xmodal.core import targets as tg
 from xmodal.datasets.informativeness import summary_features
-from xmodal.learn.haptic import prediction_table, training_sets, validation_sequences
+from xmodal.learn.haptic import flag_collapse, prediction_table, training_sets, validation_sequences
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -57,6 +57,9 @@ def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[
                     split: recognition_metrics(d["y"], predictions[split][-1], d["object"], meta)
                     for split, d in sets.items()
                 },
+                "collapsed": flag_collapse(
+                    "trees", seed, train, predictions["train"][-1], np.flatnonzero(fit), np.flatnonzero(~fit), meta
+                ),
             }
         )
         log.info("trees (seed %d): test %s", seed, results[-1]["test"])
