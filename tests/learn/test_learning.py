@@ -339,8 +339,10 @@ def test_seeds_trained_together_equal_each_seed_trained_alone(tiny, tmp_path, st
         )
 
 
-def test_a_batched_run_killed_midway_resumes_to_the_same_result(tiny, tmp_path):
-    over = {"epochs": 10, "patience": 2}
+# uncertainty: the learned loss weights are part of the stack and its checkpoint
+@pytest.mark.parametrize("balance", ["none", "uncertainty"])
+def test_a_batched_run_killed_midway_resumes_to_the_same_result(tiny, tmp_path, balance):
+    over = {"epochs": 10, "patience": 2, "loss_balance": balance}
     reference = phase2(tiny, tmp_path / "straight", seeds=(0, 1, 2), **over)
     stops = sorted(m["epochs_run"] for m in reference)
     kill_at = stops[0] + 1  # after the first model has left the stack, before the last

@@ -331,12 +331,12 @@ def _train_group(
     if balance == "uncertainty":
         stack = LossWeighted(stack, len(TERMS))
     stack = stack.to(device)
-    # each model's constant-predictor loss per term, on its own training windows (balance != none)
-    chance = chance_losses(
-        y["train"][fit_idx], cls["train"][fit_idx], len(meta.shape_values) if arch.shape_loss == "class" else None
-    )
-    if balance != "none" and not (chance > CHANCE_FLOOR).any(-1).all():
-        raise InputError(run, "no target varies over the training windows: there is nothing to learn")
+    if balance != "none":
+        # each model's constant-predictor loss per term, on its own training windows
+        n_classes = len(meta.shape_values) if arch.shape_loss == "class" else None
+        chance = chance_losses(y["train"][fit_idx], cls["train"][fit_idx], n_classes)
+        if not (chance > CHANCE_FLOOR).any(-1).all():
+            raise InputError(run, "no target varies over the training windows: there is nothing to learn")
 
     def objective(out, idx, models) -> dict:
         """The loss a model trains on: the plain sum (none), or a balanced one with its scaled terms."""
@@ -367,17 +367,17 @@ def _train_group(
         val = predict(stack, x["train"][idx], val_start)
         test_start = h0["test"][models][:, curve_idx] if h0 else None
         test = predict(stack, x["test"][curve_idx], test_start)["prediction"]
-        scores = {
-            "val_score": recognition_loss(val, y["train"][idx], cls["train"][idx]),
-            "val_prediction": prediction_error(val["prediction"], y["train"][idx]),
-            "test_prediction": prediction_error(test, y["test"][curve_idx]),
-        }
-        if balance != "none":
+        if balance == "none":
+            scores = {"val_score": recognition_loss(val, y["train"][idx], cls["train"][idx])}
+        else:
             # selection and stopping read the chance-scaled loss on the validation windows, scaled by
             # the training windows' constant predictor; under uncertainty too, since the learned
             # weights move from epoch to epoch and would make epochs incomparable
             terms = loss_terms(val, y["train"][idx], cls["train"][idx])
-            scores["val_score"] = balanced_loss(terms, chance[models])
+            scores = {"val_score": balanced_loss(terms, chance[models])}
+        scores["val_prediction"] = prediction_error(val["prediction"], y["train"][idx])
+        scores["test_prediction"] = prediction_error(test, y["test"][curve_idx])
+        if balance != "none":
             scaled = chance_scaled(terms, chance[models])
             scores.update({f"val_{name}": value for name, value in zip(TERMS, scaled.unbind(-1))})
         if balance == "uncertainty":
