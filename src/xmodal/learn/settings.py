@@ -46,6 +46,9 @@ class Architecture:
 
 @dataclass(frozen=True)
 class HapticSettings:
+    """One run's training settings (the schema's learning.phase2, or learning.references.gru with the
+    settings it shares), plus the torch threads of its job. Build it with `parse`."""
+
     model: str  # lstm | gru
     shape_loss: str  # regression | class (the GRU: always class)
     channels: str | tuple[str, ...]  # 'all', or channel and group names of the dataset
