@@ -16,7 +16,7 @@ from sklearn.ensemble import ExtraTreesClassifier, ExtraTreesRegressor
 
 from xmodal.core import targets as tg
 from xmodal.datasets.informativeness import summary_features
-from xmodal.learn.haptic import prediction_table, training_sets, validation_sequences
+from xmodal.learn.haptic import flag_collapse, prediction_table, training_sets, validation_sequences
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -27,7 +27,7 @@ def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[
     """One ExtraTrees reference per seed (random_state = seed, its own validation split held out).
 
     params: n_estimators, val_sequences_per_object, train_sequences (None: all), channels."""
-    sets, _ = training_sets(windows, params, meta)
+    sets, _ = training_sets(windows, params["channels"], params.get("train_sequences"), meta)
     features = {split: summary_features(d["X"]) for split, d in sets.items()}
     train = sets["train"]
     values = np.sort(meta.shape_values)
@@ -57,6 +57,9 @@ def train_trees(windows: dict, meta: DatasetMetadata, params: dict, seeds: list[
                     split: recognition_metrics(d["y"], predictions[split][-1], d["object"], meta)
                     for split, d in sets.items()
                 },
+                "collapsed": flag_collapse(
+                    "trees", seed, train, predictions["train"][-1], np.flatnonzero(fit), np.flatnonzero(~fit), meta
+                ),
             }
         )
         log.info("trees (seed %d): test %s", seed, results[-1]["test"])
