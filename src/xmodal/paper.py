@@ -282,7 +282,7 @@ def write_paper(
         f"The most frequent shape holds {100 * test_majority:.1f} % of the test sequences. "
         "Per sequence: one answer per test sequence (its last window); per window: every window. "
         "A seed has constant predictions when, on the test windows, it predicts one shape class or its "
-        "position or orientation outputs spread less than 5 % of the labels' spread.",
+        "position or orientation outputs spread less than 5 % of the labels' spread (methods.md).",
         "",
         models_markdown(overall),
         "Each model's margin over the constant guess, per seed, then mean and 95 % interval (test "

@@ -57,7 +57,7 @@ def predictions(path, rng, predict, objects=("box_a", "box_b", "ball"), thetas=N
 
 
 def trained(truth):
-    rng = np.random.default_rng(len(truth))
+    rng = np.random.default_rng(int(abs(truth).sum() * 1000))  # each call's truth differs: so does its noise
     return truth + np.column_stack(
         [rng.normal(0, 2, (len(truth), 2)), rng.normal(0, 0.05, (len(truth), 2)), np.zeros(len(truth))]
     )

@@ -22,6 +22,7 @@ from xmodal.evaluate.claims import (
     training_start,
 )
 from xmodal.evaluate.models import CONSTANT, MODEL_NAMES, VISION
+from xmodal.learn import metrics as learn_metrics
 from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.evaluate")
@@ -31,9 +32,6 @@ METRICS = {"position_error_mm": "mean", "orientation_error_deg": "mean", "shape_
 # the paper's offline test results (Saito et al., Results section)
 # the metric each target is scored by, and the per-answer column it averages
 METRIC_OF = {"position": "position_error_mm", "orientation": "orientation_error_deg", "shape": "shape_accuracy"}
-# a model's predictions count as constant when their spread over the test windows is below this share
-# of the labels' spread (position: x and y; orientation: sin 2θ and cos 2θ; shape: one class predicted)
-COLLAPSE_SPREAD = 0.05
 # the paper's offline test results (Saito et al., Results section); shown only for the paper's set-up,
 # the simulated twin (dataset.yaml source: simulate)
 PAPER_SOURCE = "simulate"
@@ -119,37 +117,28 @@ def constant_guess(train: pd.DataFrame, meta: DatasetMetadata) -> np.ndarray:
 
 
 def collapse_flags(prediction_paths: list, strategies: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
-    """Per (model, seed): whether its test-window predictions are constant, per target (COLLAPSE_SPREAD)."""
+    """Per (model, seed): whether its test-window predictions are constant, per target, by the rule
+    training applies to the validation windows (learn.metrics.collapse_flags), the test labels'
+    spread standing for the training labels'."""
     rows = []
     for path, strategy, seed in zip(prediction_paths, strategies, seeds):
-        pred = pd.read_parquet(path)
-        test = pred[pred["split"] == "test"]
-        oriented = test[~meta.is_sphere(test["object"].to_numpy())]
-        classes = tg.shape_class(test["pred_shape_label"].to_numpy(), meta.shape_values)
-        rows.append(
-            {
-                "model": MODEL_NAMES[strategy],
-                "seed": seed,
-                "collapsed_position": _flat(test, ["x_mm", "y_mm"]),
-                "collapsed_orientation": _flat(oriented, ["sin2t", "cos2t"]),
-                "collapsed_shape": bool(len(np.unique(classes)) == 1 and len(test) > 1),
-            }
+        test = pd.read_parquet(path).query("split == 'test'")
+        everything = np.arange(len(test))
+        flags = learn_metrics.collapse_flags(
+            test[[f"true_{c}" for c in tg.TARGETS]].to_numpy(dtype=float),
+            test[[f"pred_{c}" for c in tg.TARGETS]].to_numpy(dtype=float),
+            test["object"].to_numpy(),
+            everything,
+            everything,
+            meta,
         )
+        rows.append({"model": MODEL_NAMES[strategy], "seed": seed, **{f"collapsed_{t}": flags[t] for t in METRIC_OF}})
     flags = pd.DataFrame(rows, columns=["model", "seed", *(f"collapsed_{t}" for t in METRIC_OF)])
     flags["collapsed"] = flags[[f"collapsed_{t}" for t in METRIC_OF]].any(axis=1)
     for r in flags[flags["collapsed"]].itertuples():
         which = [t for t in METRIC_OF if getattr(r, f"collapsed_{t}")]
         log.warning("%s, seed %d: constant test predictions for %s", r.model, r.seed, ", ".join(which))
     return flags
-
-
-def _flat(rows: pd.DataFrame, columns: list[str]) -> bool:
-    """Whether the predictions of `columns` spread less than COLLAPSE_SPREAD of the labels' spread."""
-    if len(rows) < 2:
-        return False
-    spread = lambda frame: float(np.sqrt(((frame - frame.mean()) ** 2).sum(axis=1).mean()))  # noqa: E731
-    truth = spread(rows[[f"true_{c}" for c in columns]])
-    return bool(truth > 0 and spread(rows[[f"pred_{c}" for c in columns]]) < COLLAPSE_SPREAD * truth)
 
 
 def constant_targets(errors: pd.DataFrame, prediction_paths: list, meta: DatasetMetadata) -> list[str]:
@@ -203,7 +192,7 @@ def with_ci(seeds: pd.DataFrame, by: list[str]) -> pd.DataFrame:
 def constant_margins(seeds: pd.DataFrame) -> pd.DataFrame:
     """Each model's margin over the constant guess on the same split and unit, per seed, then its mean
     and 95 % interval; 'beats' when the interval lies wholly on the better side (lower error, higher
-    accuracy)."""
+    accuracy); undecided (None) without an interval (one seed, or seeds that agree exactly)."""
     guess = seeds[seeds["model"] == CONSTANT].set_index(["split", "unit"])
     rows = []
     for (model, split, unit), grp in seeds[~seeds["model"].isin([CONSTANT, VISION])].groupby(
@@ -226,7 +215,7 @@ def constant_margins(seeds: pd.DataFrame) -> pd.DataFrame:
                     "margin": mean,
                     "margin_ci_low": low,
                     "margin_ci_high": high,
-                    "beats_constant": None if np.isnan(mean) else bool(better),
+                    "beats_constant": None if np.isnan(low) else bool(better),  # no interval, no verdict
                     "seeds": len(grp),
                 }
             )
