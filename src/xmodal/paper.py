@@ -113,24 +113,29 @@ def margins_markdown(margins: pd.DataFrame) -> str:
 
 
 def start_markdown(start: pd.DataFrame) -> str:
-    """How much lower each transfer run starts (claims.training_start)."""
+    """How much lower each transfer run starts, at initialisation and after the first epoch
+    (claims.training_start)."""
     if start.empty:
         return "No pair with training histories.\n"
     rows = [
-        "| pair | first-epoch test error, transfer / scratch | relative difference (95 % CI) "
-        "| mean curves meet at epoch | seeds |",
+        "| pair | at initialisation: transfer / scratch (relative difference, 95 % CI) "
+        "| after epoch 1: transfer / scratch (relative difference, 95 % CI) | mean curves meet at epoch | seeds |",
         "| --- " * 5 + "|",
     ]
+
+    def cell(r, when: str) -> str:
+        treated, control = getattr(r, f"{when}_treated"), getattr(r, f"{when}_control")
+        if pd.isna(treated):
+            return "–"
+        mean, low, high = (getattr(r, f"{when}_relative_{k}") for k in ("difference", "ci_low", "ci_high"))
+        ci = "" if pd.isna(low) else f", {100 * low:+.1f} … {100 * high:+.1f} %"
+        return f"{treated:.4f} / {control:.4f} ({100 * mean:+.1f} %{ci})"
+
     for r in start.itertuples():
         meet = "not within the shared epochs" if pd.isna(r.curves_meet_epoch) else f"{int(r.curves_meet_epoch)}"
-        ci = (
-            ""
-            if pd.isna(r.relative_ci_low)
-            else f" ({100 * r.relative_ci_low:+.1f} % … {100 * r.relative_ci_high:+.1f} %)"
-        )
         rows.append(
-            f"| {r.family} | {r.first_epoch_treated:.4f} / {r.first_epoch_control:.4f} "
-            f"| {100 * r.relative_difference:+.1f} %{ci} | {meet} (of {r.epochs_compared}) | {r.seeds} |"
+            f"| {r.family} | {cell(r, 'initial')} | {cell(r, 'first_epoch')} | {meet} (of {r.epochs_compared}) "
+            f"| {r.seeds} |"
         )
     return "\n".join(rows) + "\n"
 
@@ -306,8 +311,10 @@ def write_paper(
         "window), in the models' target units; its size is in the table after this one. Rules: methods.md.",
         "",
         Path(claims_md).read_text(),
-        "How much lower the transfer runs start (first epoch; the relative difference is per seed; the curves "
-        "meet at the first epoch where the transfer run's mean over seeds is no longer below the scratch run's):",
+        "How much lower the transfer runs start: the test prediction error (every `curve_every`-th test "
+        "window, targets scaled to [0.2, 0.8]) before any training step and after the first epoch, the "
+        "relative difference taken per seed; the curves meet at the first epoch where the transfer run's "
+        "mean over seeds is no longer below the scratch run's:",
         "",
         start_markdown(start),
         "## Figures",

@@ -6,7 +6,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from xmodal.evaluate.claims import ClaimRules, claims_markdown, claims_table, paired_bootstrap, paired_test
+from xmodal.evaluate.claims import (
+    ClaimRules,
+    claims_markdown,
+    claims_table,
+    paired_bootstrap,
+    paired_test,
+    training_start,
+)
 from xmodal.evaluate.models import CONSTANT, MODEL_NAMES
 
 RULES = ClaimRules(bootstrap_resamples=500)
@@ -281,3 +288,37 @@ def test_the_data_efficiency_axis_decides_each_pair_at_each_size_as_its_own_fami
     differences = pd.read_csv(tmp_path / "out/differences.csv")
     # only the pairs that exist, not every treated x control combination
     assert set(differences["difference"]) == {"head - none", "gru_head - gru_none"} and len(differences) == 4
+
+
+def test_the_start_is_measured_at_initialisation_after_one_epoch_and_where_the_curves_meet(tmp_path):
+    """head starts 20 % lower than none at initialisation, 10 % after epoch 1, and the mean curves meet
+    at epoch 3; a pair whose scratch run is missing is not measured."""
+    runs = []
+    for seed in range(3):
+        for strategy, initial, curve in (
+            ("head", 0.8, [0.45, 0.30, 0.21, 0.20]),
+            ("none", 1.0, [0.50, 0.33, 0.20, 0.19]),
+            ("gru_head", 0.5, [0.4, 0.3]),
+        ):
+            folder = tmp_path / f"{strategy}{seed}"
+            folder.mkdir()
+            noise = 1 + 0.01 * seed
+            pd.DataFrame({"epoch": range(1, len(curve) + 1), "test_prediction": np.array(curve) * noise}).to_csv(
+                folder / "history.csv", index=False
+            )
+            (folder / "metrics.json").write_text(f'{{"initial_test_prediction": {initial * noise}}}')
+            runs.append(
+                {
+                    "strategy": strategy,
+                    "seed": seed,
+                    "history": folder / "history.csv",
+                    "metrics": folder / "metrics.json",
+                }
+            )
+    runs.append({"strategy": "trees", "seed": 0, "history": None, "metrics": tmp_path / "none"})
+    table = training_start(runs, RULES)
+    assert list(table["family"]) == ["head - none"]
+    row = table.iloc[0]
+    assert row["initial_relative_difference"] == pytest.approx(-0.2)
+    assert row["first_epoch_relative_difference"] == pytest.approx(-0.1)
+    assert row["curves_meet_epoch"] == 3 and row["epochs_compared"] == 4 and row["seeds"] == 3

@@ -897,3 +897,16 @@ def test_the_trees_reference_flags_collapse_too(uninformative, tmp_path):
     params = {"n_estimators": 5, "val_sequences_per_object": 1, "channels": "all"}
     metrics = train_trees(windows, META, params, [0], [outputs(tmp_path, ["metrics", "predictions"])])
     assert metrics[0]["collapsed"] == dict.fromkeys(("shape", "position", "orientation"), True)
+
+
+def test_the_test_error_at_initialisation_is_recorded_per_seed(tiny, tmp_path):
+    """Before any step each seed's model has its own test error; batching seeds does not change it, and
+    the first epoch moves away from it."""
+    import pandas as pd
+
+    alone = phase2(tiny, tmp_path / "alone", epochs=2)
+    together = phase2(tiny, tmp_path / "together", seeds=(1, 0), epochs=2)
+    first = pd.read_csv(tmp_path / "alone/history")["test_prediction"].iloc[0]
+    assert np.isfinite(alone["initial_test_prediction"]) and alone["initial_test_prediction"] != first
+    assert together[1]["initial_test_prediction"] == pytest.approx(alone["initial_test_prediction"], rel=1e-5)
+    assert together[0]["initial_test_prediction"] != together[1]["initial_test_prediction"]

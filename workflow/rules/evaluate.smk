@@ -29,6 +29,7 @@ rule evaluate_experiment:
         runs=experiment_runs,
         predictions=lambda w: phase2_files(w, "predictions.parquet"),
         histories=lambda w: phase2_files(w, "history.csv"),
+        metrics=lambda w: phase2_files(w, "metrics.json"),
         out_dir=lambda w, output: str(Path(output.summary).parent),
         figure_dir=lambda w, output: str(Path(output.training_curves).parent),
     log:

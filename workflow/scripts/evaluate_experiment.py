@@ -7,8 +7,8 @@ from xmodal.raw.metadata import read_metadata
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, p = sm.input, sm.params
 runs = [
-    {"strategy": s, "seed": seed, "predictions": pred, "history": hist}
-    for (s, seed), pred, hist in zip(p.runs, p.predictions, p.histories)
+    {"strategy": s, "seed": seed, "predictions": pred, "history": hist, "metrics": metrics}
+    for (s, seed), pred, hist, metrics in zip(p.runs, p.predictions, p.histories, p.metrics)
 ]
 stems = {name: f"{p.figure_dir}/{name}" for name in FIGURES}
 run_step(

@@ -29,7 +29,9 @@ per test sequence.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -362,15 +364,20 @@ def first_epoch_errors(runs: list[dict]) -> pd.DataFrame:
 
 
 def training_start(runs: list[dict], rules: ClaimRules) -> pd.DataFrame:
-    """How much lower a transfer run starts, per declared pair with histories: the first epoch's test
-    prediction error of both arms, their relative difference per seed (mean and 95 % interval), and
-    the first epoch at which the transfer run's mean curve (over seeds) is no longer below the
-    scratch run's, over the epochs every seed of both ran."""
+    """How much lower a transfer run starts, per declared pair with histories: both arms' test
+    prediction error at initialisation (metrics.json's initial_test_prediction, before any step) and
+    after the first epoch, each as a relative difference per seed (mean and 95 % interval), and the
+    first epoch at which the transfer run's mean curve (over seeds) is no longer below the scratch
+    run's, over the epochs every seed of both ran."""
     curves: dict[str, dict[int, pd.Series]] = {}
+    initial: dict[str, dict[int, float]] = {}
     for run in runs:
-        if run["history"] is not None:
-            history = pd.read_csv(run["history"]).set_index("epoch")["test_prediction"]
-            curves.setdefault(run["strategy"], {})[run["seed"]] = history
+        if run["history"] is None:
+            continue
+        history = pd.read_csv(run["history"]).set_index("epoch")["test_prediction"]
+        curves.setdefault(run["strategy"], {})[run["seed"]] = history
+        start = json.loads(Path(run["metrics"]).read_text())["initial_test_prediction"]
+        initial.setdefault(run["strategy"], {})[run["seed"]] = float(start)
     rows = []
     for treated, control in rules.comparisons:
         if treated not in curves or control not in curves:
@@ -381,22 +388,29 @@ def training_start(runs: list[dict], rules: ClaimRules) -> pd.DataFrame:
         a = pd.DataFrame({s: curves[treated][s] for s in seeds}).dropna()
         b = pd.DataFrame({s: curves[control][s] for s in seeds}).dropna()
         shared = a.index.intersection(b.index)
-        first_a, first_b = a.iloc[0].to_numpy(), b.iloc[0].to_numpy()
-        mean, low, high = mean_ci((first_a - first_b) / first_b)
+        row = {"family": f"{treated} - {control}", "seeds": len(seeds)}
+        starts = {
+            "initial": (
+                np.array([initial[treated][s] for s in seeds]),
+                np.array([initial[control][s] for s in seeds]),
+            ),
+            "first_epoch": (a.iloc[0].to_numpy(), b.iloc[0].to_numpy()),
+        }
+        for when, (treated_error, control_error) in starts.items():
+            mean, low, high = mean_ci((treated_error - control_error) / control_error)
+            row.update(
+                {
+                    f"{when}_treated": float(np.mean(treated_error)),
+                    f"{when}_control": float(np.mean(control_error)),
+                    f"{when}_relative_difference": mean,
+                    f"{when}_relative_ci_low": low,
+                    f"{when}_relative_ci_high": high,
+                }
+            )
         not_below = shared[(a.loc[shared].mean(axis=1) >= b.loc[shared].mean(axis=1)).to_numpy()]
-        rows.append(
-            {
-                "family": f"{treated} - {control}",
-                "seeds": len(seeds),
-                "first_epoch_treated": float(first_a.mean()),
-                "first_epoch_control": float(first_b.mean()),
-                "relative_difference": mean,
-                "relative_ci_low": low,
-                "relative_ci_high": high,
-                "curves_meet_epoch": int(not_below[0]) if len(not_below) else None,
-                "epochs_compared": int(len(shared)),
-            }
-        )
+        row["curves_meet_epoch"] = int(not_below[0]) if len(not_below) else None
+        row["epochs_compared"] = int(len(shared))
+        rows.append(row)
     return pd.DataFrame(rows)
 
 

@@ -384,6 +384,11 @@ def _train_group(
             scores.update({f"weight_{name}": w for name, w in zip(TERMS, torch.exp(-stack.log_var).unbind(-1))})
         return scores
 
+    # the per-epoch test curve's value before any training step: where "starts training lower" begins
+    # (no randomness is drawn, so training goes on exactly as without it)
+    stack.eval()
+    with torch.no_grad():
+        initial = evaluate(list(range(len(seeds))))["test_prediction"].double().cpu().tolist()
     states = fit(
         stack,
         lambda parameters: torch.optim.Adam(parameters, lr=settings.lr, fused=True),  # one kernel per tensor
@@ -418,6 +423,7 @@ def _train_group(
             "train_sequences_per_object": settings.train_sequences,
             "train_windows": int(fit_idx.shape[1]),
             "val_windows": int(val_idx.shape[1]),
+            "initial_test_prediction": initial[k],
             **{
                 split: recognition_metrics(d["y"], predictions[split][k], d["object"], meta)
                 for split, d in sets.items()
