@@ -1,11 +1,14 @@
 """How config/config.yaml's GRU reference was sized: a few sizes and learning rates, judged on the
 validation split only (the test numbers are never read), at the paper's data size.
 
-    python benchmarks/choose_reference.py [--epochs 40] [--seeds 0] [--out benchmarks/results/choose_reference.json]
+    python benchmarks/choose_reference.py [--epochs 40] [--seeds 0] [--loss-balance chance]
+        [--out benchmarks/results/choose_reference.json]
 
-Needs the default run's windows and scalers (data/processed/twin). Writes, per setting, the best
-validation loss (the training loss on the validation sequences), its epoch, and the paper's
-prediction error on the validation sequences at that epoch.
+Needs the default run's windows and scalers (data/processed/twin). Writes, per setting and seed, the
+best validation score (the training loss on the validation sequences: under a loss balance, its
+chance-scaled form, so that 1 means no better than a constant and settings compare on every target),
+its epoch, each target's chance-scaled validation loss there, and the paper's prediction error on
+the validation sequences at that epoch.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--epochs", type=int, default=40)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--loss-balance", choices=["none", "chance", "uncertainty"], default=None)
     parser.add_argument("--out", default=str(ROOT / "benchmarks/results/choose_reference.json"))
     args = parser.parse_args()
     config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
@@ -40,6 +44,8 @@ def main() -> None:
     results = []
     for units, lr in CANDIDATES:
         settings = {**exp["runs"]["gru_none"], "units": units, "lr": lr, "epochs": args.epochs, "patience": None}
+        if args.loss_balance is not None:
+            settings["loss_balance"] = args.loss_balance
         with tempfile.TemporaryDirectory() as tmp:
             outs = [seed_outputs(tmp, seed) for seed in args.seeds]
             train_haptic(
@@ -65,11 +71,19 @@ def main() -> None:
                         "best_epoch": int(best["epoch"]),
                         "best_val_loss": float(best["val_score"]),
                         "val_prediction_at_best": float(best["val_prediction"]),
+                        **{
+                            f"{c}_at_best": float(best[c])
+                            for c in ("val_position", "val_orientation", "val_shape")
+                            if c in best
+                        },
                     }
                 )
                 print(json.dumps(results[-1]), flush=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps({"epochs": args.epochs, "results": results}, indent=2))
+    balance = args.loss_balance or exp["runs"]["gru_none"]["loss_balance"]
+    Path(args.out).write_text(
+        json.dumps({"epochs": args.epochs, "loss_balance": balance, "results": results}, indent=2)
+    )
 
 
 if __name__ == "__main__":

@@ -254,7 +254,8 @@ def write_paper(
     untrained = overall[(overall["split"] == "untrained") & (overall["unit"] == "sequence")]
     frames, snaps = audit["sequence frame"], audit["snapshot"]
     n_images = int(repro.loc[repro["model"].str.startswith("vision"), "n_per_seed"].iloc[0])
-    haptic = repro[~repro["model"].str.startswith("vision")].set_index("metric")["n_per_seed"]
+    # every phase-2 model answers the same test sequences: the first one's counts stand for all
+    haptic = repro[~repro["model"].str.startswith("vision")].drop_duplicates("metric").set_index("metric")["n_per_seed"]
     n_sequences, n_oriented = int(haptic["position_error_mm"]), int(haptic["orientation_error_deg"])
     test_majority = shares.loc[("test", "sequence"), "majority_share"]
     p1, p2 = settings["phase1"], settings["phase2"]
