@@ -28,3 +28,29 @@ def test_the_ablation_and_data_efficiency_sections_bring_their_tables_and_figure
     assert efficiency_section(None, figs)[0].startswith("Not included") and ablation_sections({}, figs)[0].startswith(
         "Not"
     )
+
+
+def test_the_reproduction_table_has_the_papers_column_only_where_the_evaluation_wrote_it():
+    import pandas as pd
+
+    from xmodal.paper import reproduction_markdown
+
+    row = {"model": "baseline (none)", "metric": "position_error_mm", "value": 12.0, "ci_low": 11.0, "ci_high": 13.0}
+    lab = pd.DataFrame([{**row, "dataset": "lab", "seeds": 10, "n_per_seed": 40}])
+    text = reproduction_markdown(lab)
+    assert "| lab (mean over seeds) |" in text and "paper" not in text and "| 10 × 40 |" in text
+    twin = reproduction_markdown(lab.assign(dataset="twin", paper=42.08))
+    assert "| paper | twin (mean over seeds) |" in twin and "| 42.08 | 12.00 |" in twin
+
+
+def test_the_orientation_sentence_is_read_off_the_histogram():
+    import pandas as pd
+
+    from xmodal.paper import orientation_sentence
+
+    counts = [50, 0, 0, 0, 0, 0, 0, 0, 0, 30, 0, 0, 0, 0, 0, 0, 0, 20]
+    labels = pd.DataFrame({"low_deg": range(0, 180, 10), "high_deg": range(10, 190, 10), "windows": counts})
+    labels["share"] = labels["windows"] / labels["windows"].sum()
+    text = orientation_sentence(labels)
+    assert "100 training windows" in text and "0–10° (50 %), 90–100° (30 %), 170–180° (20 %)" in text
+    assert "6 % in each" in text
