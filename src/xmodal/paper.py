@@ -291,6 +291,11 @@ def write_paper(
         "position or orientation outputs spread less than 5 % of the labels' spread (methods.md).",
         "",
         models_markdown(overall),
+        "Best epochs (on the validation sequences) against each model's epoch cap; a best epoch at the cap "
+        "says the budget may have cut the model short:",
+        "",
+        _read_optional(ev / "best_epochs.csv").to_markdown(index=False, floatfmt=".2f"),
+        "",
         "Each model's margin over the constant guess, per seed, then mean and 95 % interval (test "
         "sequences; *beats it*: the interval lies wholly on the better side):",
         "",

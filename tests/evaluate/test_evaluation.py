@@ -153,3 +153,20 @@ def test_a_lab_dataset_has_no_paper_column_and_leaves_fixed_targets_out(tmp_path
     assert "orientation_error_deg" not in set(repro["metric"])
     assert "orientation" in summary["left_out_targets"]
     assert pd.read_csv(out / "overall.csv")["orientation_error_deg"].isna().all()
+
+
+def test_best_epochs_are_counted_against_each_runs_cap(tmp_path):
+    from xmodal.evaluate.evaluation import best_epochs
+
+    runs = []
+    for strategy, best in (("none", [40, 100, 55]), ("gru_none", [12, 30, 60])):
+        for seed, epoch in enumerate(best):
+            path = tmp_path / f"{strategy}{seed}.json"
+            path.write_text(json.dumps({"best_epoch": epoch}))
+            runs.append({"strategy": strategy, "seed": seed, "metrics": path})
+    runs.append({"strategy": "trees", "seed": 0, "metrics": tmp_path / "absent.json"})
+    table = best_epochs(runs, {"none": 100, "gru_none": 60}).set_index("model")
+    assert table.loc[MODEL_NAMES["none"], "at_cap"] == 1 and table.loc[MODEL_NAMES["gru_none"], "at_cap"] == 1
+    assert table.loc[MODEL_NAMES["none"], "best_epoch_median"] == 55
+    assert table.loc[MODEL_NAMES["gru_none"], "share_below_cap"] == pytest.approx(2 / 3)
+    assert MODEL_NAMES["trees"] not in table.index

@@ -189,6 +189,12 @@ def experiment_runs(w):
     return [(s, seed) for s in exp["strategies"] for seed in exp["seeds"]]
 
 
+def epoch_budgets(w):
+    """Each trained run's epoch cap in the experiment (the trees reference has no epochs)."""
+    exp = EXPERIMENTS[w.experiment]
+    return {s: exp["runs"][s]["epochs"] for s in exp["strategies"] if parse_run(s)[0] != "trees"}
+
+
 def phase2_folders(w):
     """The folders of an experiment's phase-2 jobs, one per strategy (rule train_haptic)."""
     return [f"{RESULTS}/{w.experiment}/phase2/{s}" for s in EXPERIMENTS[w.experiment]["strategies"]]

@@ -30,6 +30,7 @@ rule evaluate_experiment:
         predictions=lambda w: phase2_files(w, "predictions.parquet"),
         histories=lambda w: phase2_files(w, "history.csv"),
         metrics=lambda w: phase2_files(w, "metrics.json"),
+        budgets=epoch_budgets,
         out_dir=lambda w, output: str(Path(output.summary).parent),
         figure_dir=lambda w, output: str(Path(output.training_curves).parent),
     log:

@@ -14,6 +14,13 @@ stems = {name: f"{p.figure_dir}/{name}" for name in FIGURES}
 run_step(
     sm.log[0],
     lambda: evaluate_experiment(
-        i.latents, p.seeds, runs, read_metadata(i.metadata), p.out_dir, stems, ClaimRules.from_config(p.claims)
+        i.latents,
+        p.seeds,
+        runs,
+        read_metadata(i.metadata),
+        p.out_dir,
+        stems,
+        ClaimRules.from_config(p.claims),
+        dict(p.budgets),
     ),
 )

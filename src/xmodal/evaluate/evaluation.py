@@ -307,6 +307,34 @@ def majority_shares(errors: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def best_epochs(runs: list[dict], budgets: dict[str, int]) -> pd.DataFrame:
+    """Per trained model: the distribution of its seeds' best epochs against the epoch cap; a best
+    epoch at the cap says the budget may have cut the model short."""
+    rows = []
+    for run in runs:
+        if run["strategy"] not in budgets:  # the trees reference has no epochs
+            continue
+        metrics = json.loads(Path(run["metrics"]).read_text())
+        rows.append(
+            {
+                "model": MODEL_NAMES[run["strategy"]],
+                "best_epoch": metrics["best_epoch"],
+                "cap": budgets[run["strategy"]],
+            }
+        )
+    frame = pd.DataFrame(rows, columns=["model", "best_epoch", "cap"])
+    table = frame.groupby("model", sort=False).agg(
+        seeds=("best_epoch", "size"),
+        cap=("cap", "first"),
+        best_epoch_median=("best_epoch", "median"),
+        best_epoch_min=("best_epoch", "min"),
+        best_epoch_max=("best_epoch", "max"),
+        at_cap=("best_epoch", lambda e: int((e >= frame.loc[e.index, "cap"]).sum())),
+    )
+    table["share_below_cap"] = 1 - table["at_cap"] / table["seeds"]
+    return table.reset_index()
+
+
 def to_markdown(frame: pd.DataFrame) -> str:
     return frame.to_markdown(index=False, floatfmt=".3f") + "\n"
 
@@ -322,10 +350,12 @@ def evaluate(
     left_out: list[str] | None = None,
     labels: pd.DataFrame | None = None,
     curves: pd.DataFrame | None = None,
+    epochs: pd.DataFrame | None = None,
 ) -> dict:
     """The experiment's tables. starts: each (model, seed)'s first-epoch test error
     (claims.first_epoch_errors); collapsed: collapse_flags; left_out: targets constant across the
-    dataset (constant_targets), not scored; labels: label_distribution; curves: claims.training_start."""
+    dataset (constant_targets), not scored; labels: label_distribution; curves: claims.training_start;
+    epochs: best_epochs."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     left_out = left_out or []
@@ -358,6 +388,7 @@ def evaluate(
         "majority_shares": shares,
         "label_distribution": labels if labels is not None else pd.DataFrame(),
         "training_start": curves if curves is not None else pd.DataFrame(),
+        "best_epochs": epochs if epochs is not None else pd.DataFrame(),
     }
     for name, frame in tables.items():
         frame.to_csv(out / f"{name}.csv", index=False)
@@ -392,8 +423,10 @@ def evaluate_experiment(
     out_dir,
     figure_stems: dict,
     rules: ClaimRules,
+    budgets: dict[str, int],
 ) -> dict:
-    """runs: [{strategy, seed, predictions, history}]. Writes tables to out_dir and the figures; without
+    """runs: [{strategy, seed, predictions, history, metrics}]; budgets: each trained run's epoch cap.
+    Writes tables to out_dir and the figures; without
     phase 1 (vision_latents empty: a dataset without snapshots) there is no vision row and no latent PCA."""
     shape_names = meta.shape_names
     paths, strategies, seeds = (
@@ -421,6 +454,7 @@ def evaluate_experiment(
         left_out=left_out,
         labels=label_distribution(paths, meta),
         curves=training_start(runs, rules),
+        epochs=best_epochs(runs, budgets),
     )
     errors = pd.concat([f for f in (vis, hap) if not f.empty], ignore_index=True)
     order = [VISION] * bool(vision_latents) + [MODEL_NAMES[s] for s in dict.fromkeys(strategies)]
