@@ -35,6 +35,7 @@ from scipy.spatial.transform import Rotation
 from helpers.workflow import REPO, copy_workflow, snakemake, tree_digest
 from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.core.errors import InputError
+from xmodal.evaluate.models import CONSTANT
 from xmodal.raw.format import sequence_shard, snapshot_shard, write_image
 from xmodal.raw.metadata import Camera, read_metadata
 from xmodal.raw.objects import ObjectSpec, load_objects
@@ -1246,7 +1247,7 @@ def test_a_camera_free_rig_with_labels_from_tables_runs_the_whole_dag(tmp_path):
     assert (fixed["x_mm"] == 5.0).all() and (fixed["theta_deg"] == 30.0).all()
     results = workdir / "results/lab/reproduction"
     overall = pd.read_csv(results / "evaluation/overall.csv")
-    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference"}
+    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference", CONSTANT}
     assert not (workdir / "results/lab/phase1").exists() and not (results / "figures/latent_pca.png").exists()
 
 

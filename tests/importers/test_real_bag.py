@@ -20,6 +20,7 @@ from rosbags.highlevel import AnyReader
 
 from helpers.real_bag import BAG, SHA256, SPAN_S, SPLITS, write_inputs
 from helpers.workflow import REPO, copy_workflow, snakemake, tree_digest
+from xmodal.evaluate.models import CONSTANT
 from xmodal.raw.format import sequence_shard
 from xmodal.raw.metadata import read_metadata
 
@@ -80,7 +81,7 @@ def test_a_real_bag_without_camera_runs_the_whole_dag(tmp_path):
     windows = np.load(workdir / "data/processed/kuka/windows/L100_S50/train.npz", allow_pickle=False)
     assert windows["X"].shape[1:] == (100, 14) and list(windows["channels"])[:2] == ["q_0", "q_1"]
     overall = pd.read_csv(workdir / "results/kuka/reproduction/evaluation/overall.csv")
-    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference"}
+    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference", CONSTANT}
     assert overall[["position_error_mm"]].notna().all().all()
 
 

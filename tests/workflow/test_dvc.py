@@ -16,6 +16,7 @@ import pytest
 import yaml
 
 from helpers.workflow import REPO, copy_workflow, planned_jobs, snakemake, tree_digest
+from xmodal.evaluate.models import CONSTANT
 
 DVC = [sys.executable, "-m", "dvc"]
 GIT = ["git", "-c", "user.name=xmodal-test", "-c", "user.email=test@xmodal.invalid", "-c", "init.defaultBranch=main"]
@@ -307,4 +308,4 @@ def test_a_camera_free_dataset_shared_through_dvc_runs_in_a_clone(local_remote, 
     assert second.returncode == 0, second.stderr[-3000:]
     assert "phase 1 and the runs" in second.stderr
     overall = pd.read_csv(clone / "results/kuka/reproduction/evaluation/overall.csv")
-    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference"}
+    assert set(overall["model"]) == {"baseline (none)", "GRU reference (none)", "ExtraTrees reference", CONSTANT}
