@@ -82,13 +82,17 @@ def models_markdown(overall: pd.DataFrame) -> str:
     collapsed = "collapsed_seeds" in test
     rows = [
         "| model | unit | position [mm] (95 % CI) | orientation [deg] (95 % CI) | shape accuracy (95 % CI) "
-        "| seeds × n (orientation n) |" + " seeds with constant predictions |" * collapsed,
+        "| seeds × n (orientation n) |" + " seeds with constant predictions (validation / test) |" * collapsed,
         "| --- " * (6 + collapsed) + "|",
     ]
     for r in test.sort_values(["unit", "model"]).itertuples():
         flag = ""
         if collapsed:
-            flag = " – |" if pd.isna(r.collapsed_seeds) else f" {int(r.collapsed_seeds)} |"
+            flag = (
+                " – |"
+                if pd.isna(r.collapsed_seeds)
+                else f" {int(r.collapsed_validation_seeds)} / {int(r.collapsed_seeds)} |"
+            )
         rows.append(
             f"| {r.model} | {r.unit} | {_metric_cells(r)} | {r.seeds} × {r.n_per_seed} "
             f"({r.n_orientation_error_deg}) |{flag}"
@@ -287,8 +291,9 @@ def write_paper(
         "angle with the least mean error, the majority shape), what a model that learned nothing scores. "
         f"The most frequent shape holds {100 * test_majority:.1f} % of the test sequences. "
         "Per sequence: one answer per test sequence (its last window); per window: every window. "
-        "A seed has constant predictions when, on the test windows, it predicts one shape class or its "
-        "position or orientation outputs spread less than 5 % of the labels' spread (methods.md).",
+        "A seed has constant predictions when it predicts one shape class for every window, or its position "
+        "or orientation outputs spread less than 5 % of the labels' spread (methods.md): counted on the "
+        "validation windows by training, and on the test windows by the evaluation.",
         "",
         models_markdown(overall),
         "Best epochs (on the validation sequences) against each model's epoch cap; a best epoch at the cap "

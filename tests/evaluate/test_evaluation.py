@@ -89,11 +89,20 @@ def test_the_collapse_flag_fires_on_a_constant_model_and_not_on_a_trained_one(tm
     rng = np.random.default_rng(2)
     good = predictions(tmp_path / "good.parquet", rng, trained)
     flat = predictions(tmp_path / "flat.parquet", rng, constant)
-    flags = collapse_flags([good, flat], ["head", "none"], [0, 0], META).set_index("model")
+    metrics = []
+    for name, on_validation in (("good", False), ("flat", True)):
+        metrics.append(tmp_path / f"{name}.json")
+        metrics[-1].write_text(json.dumps({"collapsed": {"shape": on_validation, "position": False}}))
+    runs = [
+        {"strategy": strategy, "seed": 0, "predictions": path, "metrics": m}
+        for strategy, path, m in zip(["head", "none"], [good, flat], metrics)
+    ]
+    flags = collapse_flags(runs, META).set_index("model")
     assert not flags.loc[MODEL_NAMES["head"], "collapsed"]
     stuck = flags.loc[MODEL_NAMES["none"]]
     assert stuck["collapsed"] and stuck["collapsed_position"] and stuck["collapsed_orientation"]
-    assert stuck["collapsed_shape"]
+    assert stuck["collapsed_shape"] and stuck["collapsed_on_validation"]
+    assert not flags.loc[MODEL_NAMES["head"], "collapsed_on_validation"]
 
 
 def test_a_fixed_pose_dataset_leaves_position_and_orientation_out(tmp_path):
@@ -105,12 +114,21 @@ def test_a_fixed_pose_dataset_leaves_position_and_orientation_out(tmp_path):
 
 def run_evaluate(tmp_path, meta, left_out=()):
     rng = np.random.default_rng(4)
-    paths, strategies, seeds = [], [], []
+    paths, strategies, seeds, runs = [], [], [], []
     for seed in range(3):
         for strategy in ("head", "none"):
             paths.append(predictions(tmp_path / f"{strategy}{seed}.parquet", rng, trained))
             strategies.append(strategy)
             seeds.append(seed)
+            (tmp_path / f"{strategy}{seed}.json").write_text(json.dumps({"collapsed": {"shape": False}}))
+            runs.append(
+                {
+                    "strategy": strategy,
+                    "seed": seed,
+                    "predictions": paths[-1],
+                    "metrics": tmp_path / f"{strategy}{seed}.json",
+                }
+            )
     errors = haptic_errors(paths, strategies, seeds, meta)
     out = tmp_path / "evaluation"
     summary = evaluate(
@@ -119,7 +137,7 @@ def run_evaluate(tmp_path, meta, left_out=()):
         out,
         meta,
         ClaimRules(bootstrap_resamples=200),
-        collapsed=collapse_flags(paths, strategies, seeds, meta),
+        collapsed=collapse_flags(runs, meta),
         left_out=list(left_out),
         labels=label_distribution(paths, meta),
     )

@@ -116,13 +116,14 @@ def constant_guess(train: pd.DataFrame, meta: DatasetMetadata) -> np.ndarray:
     return guess
 
 
-def collapse_flags(prediction_paths: list, strategies: list, seeds: list, meta: DatasetMetadata) -> pd.DataFrame:
+def collapse_flags(runs: list[dict], meta: DatasetMetadata) -> pd.DataFrame:
     """Per (model, seed): whether its test-window predictions are constant, per target, by the rule
     training applies to the validation windows (learn.metrics.collapse_flags), the test labels'
-    spread standing for the training labels'."""
+    spread standing for the training labels'; beside it, training's own flag on the validation
+    windows (metrics.json `collapsed`, any target). runs: [{strategy, seed, predictions, metrics}]."""
     rows = []
-    for path, strategy, seed in zip(prediction_paths, strategies, seeds):
-        test = pd.read_parquet(path).query("split == 'test'")
+    for run in runs:
+        test = pd.read_parquet(run["predictions"]).query("split == 'test'")
         everything = np.arange(len(test))
         flags = learn_metrics.collapse_flags(
             test[[f"true_{c}" for c in tg.TARGETS]].to_numpy(dtype=float),
@@ -132,8 +133,17 @@ def collapse_flags(prediction_paths: list, strategies: list, seeds: list, meta: 
             everything,
             meta,
         )
-        rows.append({"model": MODEL_NAMES[strategy], "seed": seed, **{f"collapsed_{t}": flags[t] for t in METRIC_OF}})
-    flags = pd.DataFrame(rows, columns=["model", "seed", *(f"collapsed_{t}" for t in METRIC_OF)])
+        on_validation = json.loads(Path(run["metrics"]).read_text())["collapsed"]
+        rows.append(
+            {
+                "model": MODEL_NAMES[run["strategy"]],
+                "seed": run["seed"],
+                **{f"collapsed_{t}": flags[t] for t in METRIC_OF},
+                "collapsed_on_validation": any(on_validation.values()),
+            }
+        )
+    columns = ["model", "seed", *(f"collapsed_{t}" for t in METRIC_OF), "collapsed_on_validation"]
+    flags = pd.DataFrame(rows, columns=columns)
     flags["collapsed"] = flags[[f"collapsed_{t}" for t in METRIC_OF]].any(axis=1)
     for r in flags[flags["collapsed"]].itertuples():
         which = [t for t in METRIC_OF if getattr(r, f"collapsed_{t}")]
@@ -371,7 +381,12 @@ def evaluate(
     claims = claims_table(seeds, rules, errors)
     overall = with_ci(seeds, ["model", "split", "unit"])
     if collapsed is not None and not collapsed.empty:
-        counts = collapsed.groupby("model")["collapsed"].sum().rename("collapsed_seeds").reset_index()
+        counts = (
+            collapsed.groupby("model")[["collapsed_on_validation", "collapsed"]]
+            .sum()
+            .rename(columns={"collapsed_on_validation": "collapsed_validation_seeds", "collapsed": "collapsed_seeds"})
+            .reset_index()
+        )
         overall = overall.merge(counts, on="model", how="left")
     by_object = with_ci(per_seed(errors, ["model", "split", "unit", "object"]), ["model", "split", "unit", "object"])
     diff = paired_difference(seeds, "proposed (head)", "baseline (none)", ["split", "unit"])
@@ -401,7 +416,9 @@ def evaluate(
             target: "the label is the same in every window of the dataset (a fixed pose): no model can be scored on it"
             for target in left_out
         },
-        "collapsed_runs": [] if collapsed is None else collapsed[collapsed["collapsed"]].to_dict(orient="records"),
+        "collapsed_runs": []
+        if collapsed is None
+        else collapsed[collapsed["collapsed"] | collapsed["collapsed_on_validation"]].to_dict(orient="records"),
         "reproduction": repro.to_dict(orient="records"),
         "paired_difference": diff.to_dict(orient="records"),
         "claims": claims.to_dict(orient="records"),
@@ -450,7 +467,7 @@ def evaluate_experiment(
         meta,
         rules,
         starts=first_epoch_errors(runs),
-        collapsed=collapse_flags(paths, strategies, seeds, meta),
+        collapsed=collapse_flags(runs, meta),
         left_out=left_out,
         labels=label_distribution(paths, meta),
         curves=training_start(runs, rules),
