@@ -61,7 +61,8 @@ def _metric_cells(row) -> str:
     cells = []
     for m in METRIC_NAMES:
         mean, low, high = getattr(row, m), getattr(row, f"{m}_ci_low"), getattr(row, f"{m}_ci_high")
-        cells.append(f"{_fmt(mean, m)} ({_fmt(low, m)} – {_fmt(high, m)})")
+        # a single value (the constant guess) has no interval
+        cells.append(_fmt(mean, m) if pd.isna(low) else f"{_fmt(mean, m)} ({_fmt(low, m)} – {_fmt(high, m)})")
     return " | ".join(cells)
 
 
