@@ -184,7 +184,8 @@ def efficiency_section(efficiency: dict | None, figs: Path) -> list[str]:
     table = Path(efficiency["table"]).with_suffix(".md")
     return [
         "Recognition against training sequences per object (one of them held out for validation), the",
-        "paired transfer − scratch differences, and the claims at every size under one Holm correction.",
+        "paired transfer − scratch differences, and the claims at every size (each comparison at each size",
+        "its own family).",
         "",
         "![data efficiency](figures/data_efficiency.png)",
         "",
