@@ -108,8 +108,7 @@ def test_the_collapse_flag_fires_on_a_constant_model_and_not_on_a_trained_one(tm
 def test_a_fixed_pose_dataset_leaves_position_and_orientation_out(tmp_path):
     rng = np.random.default_rng(3)
     path = predictions(tmp_path / "p.parquet", rng, constant, thetas=[0.0], fixed_pose=True)
-    errors = haptic_errors([path], ["none"], [0], META)
-    assert constant_targets(errors, [path], META) == ["position", "orientation"]
+    assert constant_targets(pd.read_parquet(path), META) == ["position", "orientation"]
 
 
 def run_evaluate(tmp_path, meta, left_out=()):
@@ -139,7 +138,7 @@ def run_evaluate(tmp_path, meta, left_out=()):
         ClaimRules(bootstrap_resamples=200),
         collapsed=collapse_flags(runs, meta),
         left_out=list(left_out),
-        labels=label_distribution(paths, meta),
+        labels=label_distribution(pd.read_parquet(paths[0]), meta),
     )
     return out, summary
 

@@ -14,6 +14,7 @@ import pandas as pd
 from xmodal.core import targets as tg
 from xmodal.evaluate import figures
 from xmodal.evaluate.claims import (
+    ANSWER_COLUMN,
     ClaimRules,
     claims_markdown,
     claims_table,
@@ -151,12 +152,12 @@ def collapse_flags(runs: list[dict], meta: DatasetMetadata) -> pd.DataFrame:
     return flags
 
 
-def constant_targets(errors: pd.DataFrame, prediction_paths: list, meta: DatasetMetadata) -> list[str]:
+def constant_targets(pred: pd.DataFrame | None, meta: DatasetMetadata) -> list[str]:
     """The targets whose label is the same in every window of the dataset (say, recordings labelled
-    with one fixed pose): no model can be scored on them."""
-    if not prediction_paths:
+    with one fixed pose): no model can be scored on them. pred: one run's prediction table (every run
+    of an experiment has the same windows and labels); None without runs."""
+    if pred is None:
         return []
-    pred = pd.read_parquet(prediction_paths[0])
     oriented = pred[~meta.is_sphere(pred["object"].to_numpy())]
     fixed = []
     for target, rows, columns in (
@@ -284,11 +285,11 @@ def reproduction_table(overall: pd.DataFrame, meta: DatasetMetadata, left_out: l
     return pd.DataFrame(rows)
 
 
-def label_distribution(prediction_paths: list, meta: DatasetMetadata, bin_deg: float = 10.0) -> pd.DataFrame:
-    """The training windows' orientation labels (objects with an orientation) in bins of bin_deg."""
-    if not prediction_paths:
+def label_distribution(pred: pd.DataFrame | None, meta: DatasetMetadata, bin_deg: float = 10.0) -> pd.DataFrame:
+    """The training windows' orientation labels (objects with an orientation) in bins of bin_deg, from
+    one run's prediction table (None without runs)."""
+    if pred is None:
         return pd.DataFrame(columns=["low_deg", "high_deg", "windows", "share"])
-    pred = pd.read_parquet(prediction_paths[0])
     train = pred[(pred["split"] == "train") & ~meta.is_sphere(pred["object"].to_numpy())]
     theta = tg.theta_deg(train["true_sin2t"].to_numpy(), train["true_cos2t"].to_numpy())
     edges = np.arange(0.0, 180.0 + bin_deg, bin_deg)
@@ -371,7 +372,7 @@ def evaluate(
     left_out = left_out or []
     errors = pd.concat([f for f in (vision_errors_df, haptic_errors_df) if not f.empty], ignore_index=True)
     for target in left_out:  # no model can be scored on a target that never varies
-        errors[METRIC_OF[target].replace("shape_accuracy", "shape_correct")] = np.nan
+        errors[ANSWER_COLUMN[METRIC_OF[target]]] = np.nan
     errors.to_parquet(out / "errors.parquet", index=False)
     seeds = per_seed(errors, ["model", "split", "unit"])
     if starts is not None and not starts.empty:
@@ -453,7 +454,8 @@ def evaluate_experiment(
     )
     vis = vision_errors(vision_latents, vision_seeds, meta)
     hap = haptic_errors(paths, strategies, seeds, meta)
-    left_out = constant_targets(hap, paths, meta)
+    windows = pd.read_parquet(paths[0]) if paths else None  # the same windows and labels in every run
+    left_out = constant_targets(windows, meta)
     for target in left_out:
         log.warning("%s is the same in every window of dataset %s: left out of every table", target, meta.name)
     histories: dict[str, list] = {}
@@ -469,7 +471,7 @@ def evaluate_experiment(
         starts=first_epoch_errors(runs),
         collapsed=collapse_flags(runs, meta),
         left_out=left_out,
-        labels=label_distribution(paths, meta),
+        labels=label_distribution(windows, meta),
         curves=training_start(runs, rules),
         epochs=best_epochs(runs, budgets),
     )
