@@ -39,6 +39,26 @@ include: "workflow/rules/paper.smk"
 include: "workflow/rules/dvc.smk"
 
 
+# The robustness target's further twins: this workflow again, as a module per twin with its own
+# configuration (xmodal.config.robustness_configs); its rules are named <twin>_<rule>.
+for ROBUST_TWIN, ROBUST_CONFIG in ROBUSTNESS_TWINS.items():
+
+    module:
+        name:
+            ROBUST_TWIN
+        snakefile:
+            "Snakefile"
+        config:
+            ROBUST_CONFIG
+
+    ROBUST_PREFIX = f"{ROBUST_TWIN}_"
+
+    use rule * from ROBUST_TWIN exclude all as ROBUST_PREFIX*
+
+
+include: "workflow/rules/robustness.smk"
+
+
 rule all:
     input:
         data_products(),

@@ -31,6 +31,10 @@ data_efficiency:
   sizes: [2, 3]                # 3 > the 2 simulated train sequences: one more per object from the pool
   strategies: [head, none, trees]
   seeds: [0, 1]
+robustness:
+  dataset_seeds: [1]
+  seeds: [0, 1]
+  strategies: [head, none, trees]
 paper_dir: results/twin-quick/paper
 ablations:
   alpha: [alpha_0, reproduction]

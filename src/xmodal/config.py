@@ -233,3 +233,52 @@ def recorded_source(meta_path: Path) -> str | None:
     except (OSError, yaml.YAMLError):
         return None
     return meta.get("source") if isinstance(meta, dict) else None
+
+
+def robustness_configs(config: dict) -> dict[str, dict]:
+    """The configuration of each further twin of the robustness target (config `robustness`), by its
+    dataset name: the same set-up with its own simulation seed, so its recordings are an independent
+    draw; only the reproduction's experiment, with the robustness seeds and runs; its report under
+    results/<name>/paper. Empty where the data are not simulated or no further twin is asked for."""
+    chosen = config.get("robustness")
+    if not chosen or config["data"]["source"] != "simulate":
+        return {}
+    if config["simulation"]["seed"] in chosen["dataset_seeds"]:
+        raise InputError(
+            "config: robustness.dataset_seeds",
+            f"holds simulation.seed ({config['simulation']['seed']}): the default twin is already the first dataset",
+        )
+    reproduction = config["experiments"].get(config["reproduce"], {})
+    for key in ("seeds", "strategies"):
+        own = reproduction.get(key, config["learning"][key])
+        missing = [v for v in chosen[key] if v not in own]
+        if missing:
+            raise InputError(
+                f"config: robustness.{key}",
+                f"{missing} are not among the reproduction's {key} {own}: the default twin is the first dataset",
+            )
+    twins = {}
+    for seed in chosen["dataset_seeds"]:
+        name = robustness_dataset(config["dataset"], seed)
+        twins[name] = {
+            **config,
+            "dataset": name,
+            "simulation": {**config["simulation"], "seed": seed},
+            "learning": {
+                **config["learning"],
+                "seeds": list(chosen["seeds"]),
+                "strategies": list(chosen["strategies"]),
+            },
+            "experiments": {config["reproduce"]: config["experiments"].get(config["reproduce"], {})},
+            "ablations": {},
+            "include_ablations_in_paper": False,
+            "include_data_efficiency_in_paper": False,
+            "paper_dir": f"results/{name}/paper",
+            "robustness": None,
+        }
+    return twins
+
+
+def robustness_dataset(dataset: str, simulation_seed: int) -> str:
+    """The name of the twin simulated with another seed: results/<name>/, data/raw/<name>/."""
+    return f"{dataset}_sim{simulation_seed}"

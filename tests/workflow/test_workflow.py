@@ -69,6 +69,21 @@ def test_the_data_efficiency_target_simulates_the_pool_only_when_asked(workdir):
     assert default.returncode == 0 and "split=pool" not in default.stdout + default.stderr
 
 
+def test_the_robustness_target_adds_independent_twins_as_modules(workdir):
+    """Each further twin is the workflow again under its own simulation seed, with its own jobs."""
+    result = snakemake(workdir, "-n", "robustness")
+    assert result.returncode == 0, result.stderr
+    jobs = planned_jobs(result.stdout + result.stderr)
+    for twin in ("twin_sim1", "twin_sim2"):
+        # 5 seeds of head, none, gru_none, gru_head and trees on each further twin
+        assert jobs[f"{twin}_train_vision"] == 5 and jobs[f"{twin}_train_haptic"] == 5
+        assert jobs[f"{twin}_simulate_sequences"] == jobs["simulate_sequences"]
+    assert jobs["decide_robustness"] == 1 and jobs["train_vision"] == 10
+    assert "results/twin_sim1/reproduction/evaluation/per_seed.csv" in result.stdout + result.stderr
+    default = snakemake(workdir, "-n")
+    assert not any(name.startswith("twin_sim") for name in planned_jobs(default.stdout + default.stderr))
+
+
 @pytest.mark.parametrize(
     "override, key",
     [

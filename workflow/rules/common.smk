@@ -8,7 +8,7 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import check_config, check_config_size, check_data_source, check_finite_config, has_vision, selected_objects, typed_overrides  # noqa: E402
+from xmodal.config import robustness_configs, check_config, check_config_size, check_data_source, check_finite_config, has_vision, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.sources import package_sources, visible_files  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
@@ -157,6 +157,10 @@ ONLINE_STRATEGY = "head" if "head" in EXPERIMENTS[REPRODUCTION]["strategies"] el
     s for s in EXPERIMENTS[REPRODUCTION]["strategies"] + ["none"] if parse_run(s)[0] == "lstm"
 )
 PAPER = config["paper_dir"]
+try:
+    ROBUSTNESS_TWINS = robustness_configs(config)
+except InputError as err:
+    raise WorkflowError(f"invalid configuration: {err}") from None
 
 
 def learning_products():

@@ -312,6 +312,14 @@ properties:
         uniqueItems: true
       strategies: {$ref: "#/$defs/strategies"}
       seeds: {$ref: "#/$defs/seeds"}
+  robustness:                    # further twins, each simulated with its own seed (rule robustness)
+    type: [object, "null"]
+    additionalProperties: false
+    required: [dataset_seeds, seeds, strategies]
+    properties:
+      dataset_seeds: {$ref: "#/$defs/seeds"}
+      seeds: {$ref: "#/$defs/seeds"}
+      strategies: {$ref: "#/$defs/strategies"}
   reproduce: {type: string}
   paper_dir: {type: string}
   ablations:                     # an empty list leaves the axis out of this configuration

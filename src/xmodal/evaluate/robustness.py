@@ -1,0 +1,146 @@
+"""The robustness target: the reproduction's claims decided again over independently simulated twins.
+
+One twin dataset is one draw of the recordings (its simulation seed); the seeds within it vary only
+the training. A claim that holds on one draw may not hold on another, so the pooled verdict treats the
+dataset as the unit: each dataset's mean paired difference over its seeds is one observation, and the
+claims rules (evaluate.claims, the same families, Holm, TOST margins and paper's effects) run on
+those K observations (a t-test with K - 1 degrees of freedom: the two-stage summary-statistics form
+of a random-effects model, whose spread holds both the seed and the between-dataset variation).
+Beside it, the verdict each dataset gives on its own seeds, so that a reader sees how a verdict moves
+from one draw to the next, and the two spreads: the between-dataset standard deviation of the mean
+difference and the within-dataset standard error over seeds.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from xmodal.core.errors import InputError
+from xmodal.evaluate.claims import ClaimRules, claims_table
+from xmodal.evaluate.models import CONSTANT
+
+KEYS = ["model", "split", "unit"]
+SHOWN = ["claim", "family", "metric"]
+
+
+def read_datasets(per_seed: dict[str, str | Path], seeds: list[int]) -> pd.DataFrame:
+    """Every dataset's per-seed table (evaluation per_seed.csv), restricted to the robustness seeds,
+    with a dataset column. A dataset lacking one of the seeds for a model is refused: a verdict
+    pooled over unequal seeds would weigh the datasets unequally."""
+    tables = []
+    for dataset, path in per_seed.items():
+        table = pd.read_csv(path)
+        # the constant guess is one row per split (it has no training seed)
+        table = table[table["seed"].isin(seeds) | (table["model"] == CONSTANT)]
+        for model, rows in table[table["model"] != CONSTANT].groupby("model"):
+            missing = sorted(set(seeds) - set(rows["seed"].astype(int)))
+            if missing:
+                raise InputError(f"{path}", f"{model} lacks the robustness seed(s) {missing}")
+        tables.append(table.assign(dataset=dataset))
+    return pd.concat(tables, ignore_index=True)
+
+
+def dataset_means(per_seed: pd.DataFrame) -> pd.DataFrame:
+    """One row per (model, split, unit, dataset): the mean over seeds, with the dataset's position
+    (0, 1, …) as its 'seed', so that evaluate.claims pairs the arms dataset by dataset."""
+    metrics = [c for c in per_seed.columns if c not in KEYS + ["seed", "dataset"] and not c.startswith("collapsed")]
+    numeric = per_seed[KEYS + ["dataset"] + metrics].copy()
+    numeric[metrics] = numeric[metrics].apply(pd.to_numeric, errors="coerce")
+    means = numeric.groupby(KEYS + ["dataset"], sort=False).mean().reset_index()
+    order = {name: k for k, name in enumerate(dict.fromkeys(per_seed["dataset"]))}
+    return means.assign(seed=means["dataset"].map(order)).drop(columns="dataset")
+
+
+def robustness_claims(per_seed: pd.DataFrame, rules: ClaimRules) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(pooled, per_dataset): the claims decided over the datasets' means, and per dataset over its
+    seeds; pooled carries the between-dataset SD and the mean within-dataset SE of each claim."""
+    per_dataset = claims_table(per_seed, rules, by=["dataset"])
+    pooled = claims_table(dataset_means(per_seed), rules)
+    # each dataset's standard error over seeds: its 95 % t-interval's half width over the t quantile
+    quantile = stats.t.ppf(0.975, per_dataset["seeds"].clip(lower=2) - 1)
+    spread = per_dataset.assign(se=(per_dataset["ci_high"] - per_dataset["ci_low"]) / 2 / quantile)
+    summary = spread.groupby("claim").agg(
+        sd_between=("mean", "std"), se_within=("se", lambda se: float(np.sqrt((se**2).mean())))
+    )
+    pooled = pooled.merge(summary, left_on="claim", right_index=True, how="left")
+    return pooled, per_dataset
+
+
+def _signed(value: float, metric: str) -> str:
+    """A difference in the table's units: points for accuracy."""
+    return f"{value * 100:+.1f}" if metric == "shape_accuracy" else f"{value:+.3g}"
+
+
+def _interval(low: float, high: float, metric: str) -> str:
+    return "–" if pd.isna(low) else f"({_signed(low, metric)} … {_signed(high, metric)})"
+
+
+def _spread(value: float, metric: str) -> str:
+    scale, unit = (100, " pts") if metric == "shape_accuracy" else (1, "")
+    return "–" if pd.isna(value) else f"{value * scale:.3g}{unit}"
+
+
+def _yes_no(value) -> str:
+    return "–" if value is None or pd.isna(value) else ("yes" if value else "no")
+
+
+def robustness_markdown(pooled: pd.DataFrame, per_dataset: pd.DataFrame, seeds: list[int], rules: ClaimRules) -> str:
+    if pooled.empty:
+        return "No transfer run with its from-scratch partner among the robustness runs: no claim to decide.\n"
+    datasets = list(dict.fromkeys(per_dataset["dataset"]))
+    rows = [
+        "| claim | verdict over datasets | mean over datasets (95 % CI) | family-adjusted CI | p (Holm) "
+        "| TOST p (Holm), margin | paper's effect excluded | between-dataset SD | within-dataset SE | "
+        + " | ".join(datasets)
+        + " |",
+        "| --- " * (9 + len(datasets)) + "|",
+    ]
+    for r in pooled.itertuples():
+        unit = " pts" if r.metric == "shape_accuracy" else ""
+        tested = "–" if pd.isna(r.p) else f"{r.p:.3g} ({r.p_holm:.3g})"
+        margin = _spread(r.margin, r.metric)
+        tost = "–" if pd.isna(r.p_tost) else f"{r.p_tost:.3g} ({r.p_tost_holm:.3g}), ±{margin}"
+        own = per_dataset[per_dataset["claim"] == r.claim].set_index("dataset")
+        cells = [
+            f"{own.at[d, 'verdict']} ({_signed(own.at[d, 'mean'], r.metric)})" if d in own.index else "–"
+            for d in datasets
+        ]
+        rows.append(
+            f"| {r.claim} | **{r.verdict}** | {_signed(r.mean, r.metric)}{unit} "
+            f"{_interval(r.ci_low, r.ci_high, r.metric)} | {_interval(r.adj_ci_low, r.adj_ci_high, r.metric)} "
+            f"| {tested} | {tost} | {_yes_no(r.paper_effect_excluded)} | {_spread(r.sd_between, r.metric)} "
+            f"| {_spread(r.se_within, r.metric)} | " + " | ".join(cells) + " |"
+        )
+    note = (
+        f"\n{len(datasets)} independently simulated twins ({', '.join(datasets)}), seeds {seeds} on each. "
+        "The verdict over datasets takes each dataset's mean paired difference over its seeds as one "
+        f"observation (t-test with {len(datasets) - 1} degrees of freedom, Holm within each comparison's "
+        f"family at level {rules.alpha:g}, TOST against the declared margins); its interval holds the seed "
+        "and the between-dataset variation. The last columns give each dataset's own verdict over its "
+        "seeds, with its mean difference.\n"
+    )
+    return "\n".join(rows) + "\n" + note
+
+
+def decide_robustness(
+    per_seed: dict[str, str | Path],
+    seeds: list[int],
+    rules: ClaimRules,
+    table_out: str | Path,
+    markdown_out: str | Path,
+    per_dataset_out: str | Path,
+) -> pd.DataFrame:
+    """Rule decide_robustness: per_seed maps each dataset's name (the default twin first) to its
+    reproduction's per_seed.csv; writes the pooled claims (csv, markdown) and the per-dataset ones."""
+    if len(per_seed) < 2:
+        raise InputError("config: robustness.dataset_seeds", "needs at least one twin beside the default one")
+    table = read_datasets(per_seed, seeds)
+    pooled, per_dataset = robustness_claims(table, rules)
+    pooled.to_csv(table_out, index=False)
+    per_dataset.to_csv(per_dataset_out, index=False)
+    Path(markdown_out).write_text(robustness_markdown(pooled, per_dataset, seeds, rules))
+    return pooled
