@@ -74,3 +74,18 @@ def test_vision_is_decided_from_the_data_once_they_are_there_in_the_pointers_ver
     os.utime(pointer, None)  # a git pull brought a newer pointer
     os.utime(raw / "dataset.yaml", (1_000, 1_000))
     assert has_vision("dvc", raw) and not has_vision("path", raw)
+
+
+def test_too_few_training_sequences_are_refused_when_the_dag_starts(tmp_path):
+    """Issue 'real logs, second pass', item 5: phase 2 holds one training sequence per object out, so
+    an object with one is refused before any job, naming it and its count, not in train_haptic."""
+    from xmodal.config import check_training_sequences
+
+    raw = tmp_path / "lab"
+    for obj, recordings in (("cube", 1), ("ball", 2)):
+        for k in range(recordings):
+            (raw / f"sequences/train/{obj}/train-{obj}-{k:03d}").mkdir(parents=True)
+    (raw / "sequences/train/cube/.hidden").mkdir()  # not a recording
+    with pytest.raises(InputError, match=r"sequences/train.*at least two training sequences.*\{'cube': 1\}"):
+        check_training_sequences(raw, ["cube", "ball"])
+    check_training_sequences(raw, ["ball"])

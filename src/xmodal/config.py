@@ -186,7 +186,26 @@ def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list
     missing = [str(p) for p in shards if not p.is_dir()]
     if missing:
         raise InputError(root, f"{len(missing)} shard folder(s) missing, e.g. {missing[:3]}")
+    check_training_sequences(root, train_ids)
     return untrained_ids if has_untrained else []
+
+
+def check_training_sequences(root: Path, train_ids: list[str]) -> None:
+    """Phase 2 holds one whole training sequence per object out for validation: each training object
+    needs at least two recordings in sequences/train, checked before any job rather than after the
+    data stages."""
+    counts = {
+        o: sum(1 for p in sequence_shard(root, "train", o).iterdir() if p.is_dir() and not p.name.startswith("."))
+        for o in train_ids
+    }
+    short = {o: n for o, n in counts.items() if n < 2}
+    if short:
+        raise InputError(
+            root / "sequences" / "train",
+            f"phase 2 needs at least two training sequences per object (one is held out for validation); "
+            f"recordings per object: {short}. Record more, move test recordings into train, or leave the "
+            "object out with data.objects",
+        )
 
 
 def has_vision(source: str, raw: Path | str) -> bool:

@@ -10,6 +10,7 @@ import pytest
 
 from helpers.metadata import small_metadata
 from xmodal.core import targets as tg
+from xmodal.core.staging import staged_files
 from xmodal.evaluate.claims import ClaimRules
 from xmodal.evaluate.evaluation import (
     CONSTANT,
@@ -17,13 +18,15 @@ from xmodal.evaluate.evaluation import (
     constant_guess,
     constant_targets,
     evaluate,
+    evaluate_experiment,
     haptic_errors,
     label_distribution,
 )
+from xmodal.evaluate.figures import FIGURES
 from xmodal.evaluate.models import MODEL_NAMES
 
 META = small_metadata({"box_a": "box", "box_b": "box", "ball": "sphere"})
-SHAPES = {"box_a": 0.2, "box_b": 0.35, "ball": 0.5}
+SHAPES = {"box_a": 0.2, "box_b": 0.35, "ball": 0.5, "small_ball": 0.8}
 
 
 def predictions(path, rng, predict, objects=("box_a", "box_b", "ball"), thetas=None, fixed_pose=False):
@@ -37,7 +40,7 @@ def predictions(path, rng, predict, objects=("box_a", "box_b", "ball"), thetas=N
                     x, y = (0.0, 0.0) if fixed_pose else rng.uniform(-30, 30, 2)
                     theta = rng.choice(thetas) if thetas is not None else rng.uniform(0, 180)
                     angle = np.radians(2 * theta)
-                    sin2t, cos2t = (0.0, 0.0) if obj == "ball" else (np.sin(angle), np.cos(angle))
+                    sin2t, cos2t = (0.0, 0.0) if obj in ("ball", "small_ball") else (np.sin(angle), np.cos(angle))
                     rows.append(
                         {
                             "split": split,
@@ -187,3 +190,41 @@ def test_best_epochs_are_counted_against_each_runs_cap(tmp_path):
     assert table.loc[MODEL_NAMES["none"], "best_epoch_median"] == 55
     assert table.loc[MODEL_NAMES["gru_none"], "share_below_cap"] == pytest.approx(2 / 3)
     assert MODEL_NAMES["trees"] not in table.index
+
+
+def test_an_experiment_whose_test_objects_are_all_spheres_evaluates(tmp_path):
+    """Issue 'real logs, second pass', item 1: no test answer has an orientation; the box plots once
+    failed inside seaborn, leaving half the tables behind."""
+    balls = small_metadata({"ball": "sphere", "small_ball": "sphere"})
+    rng = np.random.default_rng(5)
+    runs = []
+    for seed in range(2):
+        for strategy in ("head", "none"):
+            path = predictions(tmp_path / f"{strategy}{seed}.parquet", rng, trained, objects=("ball", "small_ball"))
+            metrics = tmp_path / f"{strategy}{seed}.json"
+            metrics.write_text(json.dumps({"collapsed": {"shape": False}}))
+            runs.append({"strategy": strategy, "seed": seed, "predictions": path, "history": None, "metrics": metrics})
+    out, figures = tmp_path / "evaluation", tmp_path / "figures"
+    figures.mkdir()  # as Snakemake makes the folders of a rule's outputs
+    stems = {name: str(figures / name) for name in FIGURES}
+    evaluate_experiment([], [], runs, balls, out, stems, ClaimRules(bootstrap_resamples=50), {})
+    assert (figures / "error_boxplots.png").is_file()
+    overall = pd.read_csv(out / "overall.csv")
+    assert overall["orientation_error_deg"].isna().all() and overall["position_error_mm"].notna().all()
+
+
+def test_a_failing_evaluation_leaves_none_of_its_files(tmp_path):
+    out = tmp_path / "evaluation"
+    with pytest.raises(RuntimeError, match="fails half-way"):
+        with staged_files(out, tmp_path / "figures") as (tables, figures):
+            (tables / "claims.csv").write_text("written before the failure")
+            (figures / "plot.svg").write_text("<svg/>")
+            raise RuntimeError("the evaluation fails half-way")
+    assert not any(tmp_path.rglob("*.csv")) and not any(tmp_path.rglob("*.svg"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no scratch folder either
+    with staged_files(out) as (tables,):
+        (tables / "sub").mkdir()
+        (tables / "sub" / "a.csv").write_text("1")
+        (tables / "b.md").write_text("2")
+    assert (out / "sub" / "a.csv").read_text() == "1" and (out / "b.md").read_text() == "2"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["evaluation"]

@@ -1,10 +1,16 @@
 from xmodal.core.logs import run_step
+from xmodal.core.staging import staged_files
 from xmodal.evaluate.claims import ClaimRules
 from xmodal.evaluate.efficiency import collect_data_efficiency
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, p = sm.input, sm.params
-run_step(
-    sm.log[0],
-    lambda: collect_data_efficiency(i.per_seed, p.sizes, p.out_dir, ClaimRules.from_config(p.claims), i.errors),
-)
+
+
+def collect():
+    # the tables beside the declared ones appear only if the whole collection succeeds
+    with staged_files(p.out_dir) as (out_dir,):
+        collect_data_efficiency(i.per_seed, p.sizes, out_dir, ClaimRules.from_config(p.claims), i.errors)
+
+
+run_step(sm.log[0], collect)

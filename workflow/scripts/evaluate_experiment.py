@@ -1,4 +1,5 @@
 from xmodal.core.logs import run_step
+from xmodal.core.staging import staged_files
 from xmodal.evaluate.claims import ClaimRules
 from xmodal.evaluate.evaluation import evaluate_experiment
 from xmodal.evaluate.figures import FIGURES
@@ -10,17 +11,21 @@ runs = [
     {"strategy": s, "seed": seed, "predictions": pred, "history": hist, "metrics": metrics}
     for (s, seed), pred, hist, metrics in zip(p.runs, p.predictions, p.histories, p.metrics)
 ]
-stems = {name: f"{p.figure_dir}/{name}" for name in FIGURES}
-run_step(
-    sm.log[0],
-    lambda: evaluate_experiment(
-        i.latents,
-        p.seeds,
-        runs,
-        read_metadata(i.metadata),
-        p.out_dir,
-        stems,
-        ClaimRules.from_config(p.claims),
-        dict(p.budgets),
-    ),
-)
+
+
+def evaluate():
+    # every table and figure appears only if the whole evaluation succeeds
+    with staged_files(p.out_dir, p.figure_dir) as (out_dir, figure_dir):
+        evaluate_experiment(
+            i.latents,
+            p.seeds,
+            runs,
+            read_metadata(i.metadata),
+            out_dir,
+            {name: f"{figure_dir}/{name}" for name in FIGURES},
+            ClaimRules.from_config(p.claims),
+            dict(p.budgets),
+        )
+
+
+run_step(sm.log[0], evaluate)

@@ -108,6 +108,12 @@ def error_boxplots(errors: pd.DataFrame, order: list[str], stem) -> None:
     for ax, col, label in zip(
         axes, ("position_error_mm", "orientation_error_deg"), ("position error [mm]", "orientation error [deg]")
     ):
+        if test[col].isna().all():
+            # no test answer scores this target (every test object a sphere, for orientation)
+            ax.text(0.5, 0.5, "no test answer has one", ha="center", va="center", transform=ax.transAxes, fontsize=8)
+            ax.set_xticks([])
+            ax.set_ylabel(label)
+            continue
         sns.boxplot(
             data=test,
             x="model",
