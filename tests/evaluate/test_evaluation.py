@@ -24,6 +24,7 @@ from xmodal.evaluate.evaluation import (
 )
 from xmodal.evaluate.figures import FIGURES
 from xmodal.evaluate.models import MODEL_NAMES
+from xmodal.evaluate.summary import summarise
 
 META = small_metadata({"box_a": "box", "box_b": "box", "ball": "sphere"})
 SHAPES = {"box_a": 0.2, "box_b": 0.35, "ball": 0.5, "small_ball": 0.8}
@@ -228,3 +229,17 @@ def test_a_failing_evaluation_leaves_none_of_its_files(tmp_path):
         (tables / "b.md").write_text("2")
     assert (out / "sub" / "a.csv").read_text() == "1" and (out / "b.md").read_text() == "2"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["evaluation"]
+
+
+def test_the_training_summary_leaves_out_what_the_evaluation_left_out(tmp_path):
+    """A fixed-pose lab dataset: summary.csv once listed sub-millimetre position errors beside the
+    evaluation's tables, which leave position out."""
+    scores = {"n": 4, "position_error_mm": 0.015, "orientation_error_deg": 0.2, "shape_accuracy": 0.75}
+    metrics = tmp_path / "metrics.json"
+    metrics.write_text(json.dumps({"strategy": "none", "seed": 0, "best_epoch": 3, "test": scores}))
+    evaluation = tmp_path / "summary.json"
+    evaluation.write_text(json.dumps({"left_out_targets": {"position": "fixed pose", "orientation": "fixed pose"}}))
+    stats = summarise([], [metrics], tmp_path / "s.csv", tmp_path / "s.md", evaluation)
+    assert "shape_accuracy_mean" in stats and not any(c.startswith(("position", "orientation")) for c in stats)
+    assert "position is left out: fixed pose." in (tmp_path / "s.md").read_text()
+    assert "position_error_mm_mean" in summarise([], [metrics], tmp_path / "t.csv", tmp_path / "t.md")

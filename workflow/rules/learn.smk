@@ -90,6 +90,7 @@ rule summarise_experiment:
         code=code("summarise_experiment"),
         vision=lambda w: expand(f"{RESULTS}/phase1/{EXPERIMENTS[w.experiment]['phase1_key']}/seed{{seed}}/metrics.json", seed=EXPERIMENTS[w.experiment]["seeds"] if HAS_VISION else []),
         haptic=phase2_folders,
+        evaluation=f"{RESULTS}/{{experiment}}/evaluation/summary.json",
     output:
         table=f"{RESULTS}/{{experiment}}/summary.csv",
         markdown=f"{RESULTS}/{{experiment}}/summary.md",
