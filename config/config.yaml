@@ -118,13 +118,13 @@ learning:
   references:                  # beside the paper's model, on the same windows, validation splits and seeds;
                                # sizes chosen on the validation split (docs/methods.md)
     gru:                       # GRU -> sigmoid layer of the latent's size -> head; class loss for shape
-      units: 64
-      epochs: 60
+      units: 64                # sized on validation with the balanced loss and the LSTM's budget:
+      epochs: 100              # benchmarks/results/choose_reference_chance.json
       min_epochs: 0
-      patience: 15
+      patience: 25
       batch_size: 64
       lr: 0.003
-      loss_balance: none       # as learning.phase2.loss_balance
+      loss_balance: chance     # every target on one scale, so that selection and stopping weigh them alike
     trees:                     # ExtraTrees on window summary features
       n_estimators: 200
 
