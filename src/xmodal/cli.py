@@ -80,8 +80,11 @@ def inspect(args: argparse.Namespace) -> None:
     from xmodal.importers.inspect import inspect_log
 
     for path in args.logs:
+        table = inspect_log(path)
         print(f"{path}:")
-        print(inspect_log(path).to_markdown(index=False, floatfmt=".3f"))
+        if "column" in table and table["column"].tolist() == [str(k) for k in range(len(table))]:
+            print("(no header row: columns by index; name them in order with the mapping's column_names)")
+        print(table.to_markdown(index=False, floatfmt=".3f"))
 
 
 def add_import_parser(sub, name: str, logs: str) -> None:

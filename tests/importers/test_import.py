@@ -786,6 +786,26 @@ def test_inspect_lists_a_csv_logs_columns_and_finds_the_time(tmp_path):
     assert table.loc["t", "values"] == 301 and table.loc["t", "type"] == "float64"
 
 
+def test_inspect_reads_a_headerless_text_log_by_column_index(tmp_path, capsys):
+    """Issue 'real logs, second pass', item 7: a .txt CSV log was refused, and a headerless one had
+    its first data row taken for the column names."""
+    from xmodal.cli import main
+    from xmodal.importers.inspect import inspect_log
+
+    log = tmp_path / "ati.txt"
+    rows = [f"{0.002 * k:.3f},{0.5 + 0.01 * k:.3f},-1.25,0.7071,0.0,0.0,0.7071" for k in range(50)]
+    log.write_text("\n".join(rows) + "\n")
+    table = inspect_log(log).set_index("column")
+    assert list(table.index) == [str(k) for k in range(7)]
+    assert table.loc["0", "values"] == 50 and table.loc["0", "rate_per_unit"] == pytest.approx(500, rel=1e-6)
+    assert table.loc["2", "min"] == -1.25
+    assert main(["inspect", str(log)]) == 0
+    assert "no header row: columns by index" in capsys.readouterr().out
+    headed = tmp_path / "with_header.txt"
+    headed.write_text("t,fx\n0.0,1.0\n0.1,2.0\n")
+    assert list(inspect_log(headed)["column"]) == ["t", "fx"]
+
+
 def test_the_import_warns_about_upsampling_constant_channels_and_a_log_in_two_splits(tmp_path, caplog):
     import logging
 

@@ -91,12 +91,15 @@ def load_csv_mapping(path: Path | str) -> CsvMapping:
     )
 
 
-def read_table(path: Path, names: tuple[str, ...] | None = None) -> pd.DataFrame:
-    """A CSV file with a header row, or, given `names`, one without: then every row must hold that many fields."""
+def read_table(
+    path: Path, names: tuple[str, ...] | None = None, rows: int | None = None, header: bool = True
+) -> pd.DataFrame:
+    """A CSV file with a header row, or, given `names`, one without: then every row must hold that
+    many fields. rows: read only the first rows; header=False without names: the columns by index."""
     try:
         if names is None:
-            return pd.read_csv(path)
-        table = pd.read_csv(path, header=None)
+            return pd.read_csv(path, nrows=rows, header=0 if header else None)
+        table = pd.read_csv(path, header=None, nrows=rows)
     except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
         raise InputError(path, f"not a readable CSV file ({err})") from err
     if table.shape[1] != len(names):

@@ -20,13 +20,18 @@ from xmodal.importers.csv import read_table
 from xmodal.importers.mapping import DEFAULT_PAUSE_S
 from xmodal.importers.rosbag import BAG_ERRORS, open_bag
 
+BAG_SUFFIXES = (".bag", ".db3", ".mcap")  # ROS 1 bags, ROS 2 storage files; a ROS 2 bag may be a folder
+
 
 def inspect_log(path: Path | str) -> pd.DataFrame:
-    """One row per topic (a bag: file or folder) or per column (a .csv file)."""
+    """One row per topic (a bag: a .bag, .db3 or .mcap file, or a folder) or per column (any other
+    file: a CSV log, whatever its suffix, as `xmodal import-csv` reads it)."""
     path = Path(path)
     if not path.exists():
         raise InputError(path, "does not exist")
-    return inspect_csv(path) if path.suffix.lower() == ".csv" else inspect_bag(path)
+    if path.is_dir() or path.suffix.lower() in BAG_SUFFIXES:
+        return inspect_bag(path)
+    return inspect_csv(path)
 
 
 ELEMENT_SAMPLE = 100  # messages per topic read for its elements: transforms come and go between messages
@@ -75,8 +80,19 @@ def inspect_bag(path: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def headerless(path: Path) -> bool:
+    """Whether the file's first row is data, not a header: every field in it reads as a number."""
+    first = read_table(path, None, rows=1, header=False)
+    return all(pd.api.types.is_numeric_dtype(first[c]) for c in first.columns)
+
+
 def inspect_csv(path: Path) -> pd.DataFrame:
+    """Per column: type, count, range and a time candidate's rate. A file whose first row is data
+    (no header) is read without one: its columns are listed by index (0, 1, …), the positions a
+    mapping's `column_names` names in order (docs/import.md)."""
     table = read_table(path)
+    if headerless(path):
+        table = read_table(path, tuple(str(k) for k in range(table.shape[1])))
     rows = []
     for column in table.columns:
         values = table[column]
