@@ -1271,19 +1271,48 @@ def test_a_camera_free_rig_with_labels_from_tables_runs_the_whole_dag(tmp_path):
     assert not (workdir / "results/lab/phase1").exists() and not (results / "figures/latent_pca.png").exists()
 
 
-def test_angles_agree_across_recordings_that_start_either_side_of_180():
-    from xmodal.importers.mapping import quaternion_to_ypr
+def quaternions(yaws=None, rolls=None):
+    n = len(yaws if yaws is not None else rolls)
+    yaws = np.zeros(n) if yaws is None else yaws
+    rolls = np.zeros(n) if rolls is None else rolls
+    return Rotation.from_euler("ZYX", np.column_stack([yaws, np.zeros(n), rolls]), degrees=True).as_quat()
 
-    def quats(rolls):
-        return Rotation.from_euler(
-            "ZYX", np.column_stack([np.zeros_like(rolls), np.zeros_like(rolls), rolls]), degrees=True
-        ).as_quat()
+
+def angle_series(quats, centre=(0.0, 0.0, 0.0), rate_hz=10.0):
+    from xmodal.importers.mapping import Feed
+    from xmodal.importers.series import Series
+
+    feed = Feed("quaternion", "orientation", ("yaw_deg", "pitch_deg", "roll_deg"), centre_deg=centre)
+    times = np.arange(len(quats)) / rate_hz
+    return Series(Path("log.bag"), "topic '/pose'", times, feed.finish(quats), feed.channels, feed.turn_centres())
+
+
+def test_angles_agree_across_recordings_that_start_either_side_of_180():
+    from xmodal.importers.series import recentre
 
     up, down = np.linspace(178.0, 186.0, 20), np.linspace(183.0, 175.0, 20)
     for rolls in (up, down):
-        roll = quaternion_to_ypr(quats(rolls), (0.0, 0.0, 180.0))[:, 2]
+        roll = recentre(angle_series(quaternions(rolls=rolls), (0.0, 0.0, 180.0))).values[:, 2]
         np.testing.assert_allclose(roll, rolls, atol=1e-6)  # continuous and on the same side, whatever the start
-    assert quaternion_to_ypr(quats(up), (0.0, 0.0, 0.0))[:, 2].max() < 0  # default centre: the nearest turn to 0
+    assert recentre(angle_series(quaternions(rolls=up))).values[:, 2].max() < 0  # default centre: the turn nearest 0
+
+
+def test_each_recording_cut_from_a_log_is_recentred_on_its_own():
+    """Issue 'real logs, second pass', item 2: a log whose heading turns several times (a Vicon bag)
+    was unwrapped and recentred as a whole, so a span late in it kept a median of -367.6 deg."""
+    from types import SimpleNamespace
+
+    from xmodal.importers.series import cut_log
+
+    yaws = np.linspace(0.0, -1100.0, 600)  # three turns over 60 s at 10 Hz
+    log = [angle_series(quaternions(yaws=yaws))]
+    rig = SimpleNamespace(pause_s=1.0, max_gap_s=0.5)
+    for span in ((0.0, 10.0), (40.0, 50.0), (50.0, 60.0)):
+        yaw = cut_log(log, span, None, rig, Path("log.bag"))[0].values[:, 0]
+        assert -180.0 <= np.median(yaw) <= 180.0, span
+        assert np.abs(np.diff(yaw)).max() < 5.0  # still continuous inside the recording
+    late = cut_log(log, (40.0, 50.0), None, rig, Path("log.bag"))[0].values[:, 0]
+    np.testing.assert_allclose(late, yaws[400:500] + 720.0, atol=1e-6)  # whole turns removed, nothing else
 
 
 @pytest.mark.parametrize("where", ["object id", "recording name"])

@@ -132,8 +132,9 @@ def csv_series(path: Path, mapping: CsvMapping) -> tuple[Series, float]:
         except ValueError as err:
             raise InputError(path, f"columns {list(names)}: {err}") from err
     origin = float(raw_times[0])
+    centres = tuple(c for feed in mapping.feeds for c in feed.turn_centres())
     return Series(
-        path, f"column '{mapping.time_column}'", raw_times - origin, np.hstack(parts), mapping.channels
+        path, f"column '{mapping.time_column}'", raw_times - origin, np.hstack(parts), mapping.channels, centres
     ), origin
 
 

@@ -184,10 +184,17 @@ class Feed:
     centre_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)  # quaternion only: see quaternion_to_ypr
 
     def finish(self, raw: np.ndarray) -> np.ndarray:
-        """(n, k) raw values -> (n, len(channels)) channel values in the channels' units."""
+        """(n, k) raw values -> (n, len(channels)) channel values in the channels' units; a
+        quaternion's angles unwrapped over the whole log (each recording is recentred once cut from
+        it: importers.series.recentre)."""
         if self.kind == "quaternion":
-            return quaternion_to_ypr(raw, self.centre_deg)
+            return quaternion_to_ypr(raw)
         return raw * self.scale + self.offset
+
+    def turn_centres(self) -> tuple[float | None, ...]:
+        """Per channel: the angle a recording's median is brought within ±180° of (quaternion angles),
+        or None (every other channel)."""
+        return tuple(self.centre_deg) if self.kind == "quaternion" else (None,) * len(self.channels)
 
 
 def parse_centre(path: Path, spec: dict, context: str) -> tuple[float, float, float]:
@@ -279,13 +286,14 @@ def dataset_channels(path: Path, feeds: list[tuple[str, str]], own: dict[str, di
     return tuple([c for c in CHANNELS if c["name"] in fed] + [own[name] for name in own])
 
 
-def quaternion_to_ypr(quat_xyzw: np.ndarray, centre_deg=(0.0, 0.0, 0.0)) -> np.ndarray:
+def quaternion_to_ypr(quat_xyzw: np.ndarray) -> np.ndarray:
     """(n, 4) x, y, z, w -> (n, 3) intrinsic ZYX yaw, pitch, roll in degrees, unwrapped over time.
 
     Unwrapping keeps an angle continuous where it crosses ±180° (a gripper pointing down sits at
     roll ≈ 180°): interpolation and min-max scaling would otherwise see a 360° jump. Each recording
-    is then shifted by whole turns so that its median lies within ±180° of `centre_deg`: the same
-    pose gets the same number in every recording, whichever side of ±180° the recording starts on.
+    cut from the log is then shifted by whole turns so that its median lies within ±180° of the
+    feed's `centre_deg` (importers.series.recentre): the same pose gets the same number in every
+    recording, whichever side of ±180° it starts on and however many turns the log made before it.
     """
     norms = np.linalg.norm(quat_xyzw, axis=1)
     if not (norms > 1e-9).all():
@@ -299,6 +307,4 @@ def quaternion_to_ypr(quat_xyzw: np.ndarray, centre_deg=(0.0, 0.0, 0.0)) -> np.n
             "yaw and roll are ill-posed (gimbal lock); log the pose in a frame where the hand's pitch stays away "
             "from +-90 deg (docs/import.md)"
         )
-    ypr = np.unwrap(ypr, period=360.0, axis=0)
-    turns = np.round((np.median(ypr, axis=0) - np.asarray(centre_deg, dtype=float)) / 360.0)
-    return ypr - 360.0 * turns
+    return np.unwrap(ypr, period=360.0, axis=0)

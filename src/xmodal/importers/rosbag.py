@@ -335,7 +335,8 @@ def topic_series(spec: TopicSpec, bag: Path, times: list[int], samples: list[lis
     except ValueError as err:
         raise InputError(bag, f"{where}: {err}") from err
     channels = tuple(c for feed in spec.feeds for c in feed.channels)
-    return Series(bag, where, (np.array(times, dtype=np.int64) - ref_ns) / 1e9, values, channels)
+    centres = tuple(c for feed in spec.feeds for c in feed.turn_centres())
+    return Series(bag, where, (np.array(times, dtype=np.int64) - ref_ns) / 1e9, values, channels, centres)
 
 
 @dataclass

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +27,21 @@ class Series:
     times: np.ndarray  # seconds, strictly increasing, on the recording's clock
     values: np.ndarray  # (n, len(channels))
     channels: tuple[str, ...]
+    # per channel: the centre a recording's median angle is brought near (quaternion angles), else None
+    turn_centres: tuple[float | None, ...] | None = None
+
+
+def recentre(series: Series) -> Series:
+    """Shift each angle channel of a recording by whole turns so that its median lies within ±180°
+    of its centre (Feed.turn_centres): applied to each recording once cut from its log, so the
+    turns the log made before the recording do not carry into it."""
+    if series.turn_centres is None or all(c is None for c in series.turn_centres):
+        return series
+    values = series.values.copy()
+    for j, centre in enumerate(series.turn_centres):
+        if centre is not None:
+            values[:, j] -= 360.0 * np.round((np.median(values[:, j]) - centre) / 360.0)
+    return replace(series, values=values)
 
 
 def within(series: Series, span_s: tuple[float, float] | None) -> Series:
@@ -41,7 +56,7 @@ def within(series: Series, span_s: tuple[float, float] | None) -> Series:
             f"{series.what}: the span {[round(t, 3) for t in span_s]} s holds {int(keep.sum())} sample(s); "
             f"the source runs {series.times[0]:.3f}-{series.times[-1]:.3f} s from the log's start",
         )
-    return Series(series.where, series.what, series.times[keep], series.values[keep], series.channels)
+    return replace(series, times=series.times[keep], values=series.values[keep])
 
 
 def trial_spans(series: list[Series], pause_s: float) -> list[tuple[float, float]]:
@@ -83,7 +98,7 @@ def cut_log(
         last = max(float(s.times[-1]) for s in series)
         if span_s[1] > last:
             log.warning("%s: span_s %s ends after the log, which ends at %.3f s", where, list(span_s), last)
-    cut = [within(s, span_s) for s in series]
+    cut = [recentre(within(s, span_s)) for s in series]
     for s in cut:
         check_series(s, rig.max_gap_s)
     return cut
