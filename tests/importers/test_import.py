@@ -1315,6 +1315,36 @@ def test_each_recording_cut_from_a_log_is_recentred_on_its_own():
     np.testing.assert_allclose(late, yaws[400:500] + 720.0, atol=1e-6)  # whole turns removed, nothing else
 
 
+def test_a_tool_rotation_takes_a_log_out_of_gimbal_lock():
+    """Issue 'real logs, second pass', item 4: a pose log pitched near 90 deg was refused with no
+    remedy inside the mapping."""
+    from xmodal.importers.mapping import Feed
+
+    rng = np.random.default_rng(0)
+    n = 200
+    ypr = np.column_stack([rng.uniform(-20, 20, n), 86.0 + rng.uniform(-3, 3, n), np.zeros(n)])
+    logged = Rotation.from_euler("ZYX", ypr, degrees=True).as_quat()
+    channels = ("yaw_deg", "pitch_deg", "roll_deg")
+    with pytest.raises(ValueError, match=r"gimbal lock.*tool_rotation_deg, e\.g\. \[0, -90, 0\]"):
+        Feed("quaternion", "orientation", channels).finish(logged)
+    angles = Feed("quaternion", "orientation", channels, tool_rotation_deg=(0.0, -90.0, 0.0)).finish(logged)
+    np.testing.assert_allclose(angles[:, 1], ypr[:, 1] - 90.0, atol=1e-6)  # pitch now near -4 deg
+    np.testing.assert_allclose(angles[:, 0], ypr[:, 0], atol=1e-6)
+
+
+def test_a_mapping_names_the_tool_rotation_it_reads(tmp_path):
+    from xmodal.importers.csv import parse_quaternion
+
+    block = {"columns": ["qx", "qy", "qz", "qw"], "channels": ["yaw_deg", "pitch_deg", "roll_deg"]}
+    assert parse_quaternion(tmp_path / "m.yaml", {**block, "tool_rotation_deg": [0, -90, 0]}).tool_rotation_deg == (
+        0.0,
+        -90.0,
+        0.0,
+    )
+    with pytest.raises(InputError, match="quaternion.tool_rotation_deg must be"):
+        parse_quaternion(tmp_path / "m.yaml", {**block, "tool_rotation_deg": [90]})
+
+
 @pytest.mark.parametrize("where", ["object id", "recording name"])
 def test_a_name_cannot_write_outside_the_output_folder(tmp_path, where):
     """An object id or recording name like ../../x is refused before anything is written."""

@@ -23,6 +23,7 @@ from xmodal.importers.mapping import (
     parse_centre,
     parse_rig,
     parse_scalar_feeds,
+    parse_tool_rotation,
     positive,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
@@ -55,7 +56,7 @@ def parse_time(path: Path, block: object) -> tuple[str, float]:
 
 
 def parse_quaternion(path: Path, block: object) -> Feed:
-    check_keys(path, block, "quaternion", ("columns", "channels"), ("centre_deg",))
+    check_keys(path, block, "quaternion", ("columns", "channels"), ("centre_deg", "tool_rotation_deg"))
     columns = block["columns"]
     if not isinstance(columns, list) or len(columns) != 4 or not all(isinstance(c, str) for c in columns):
         raise InputError(path, f"quaternion.columns must name the x, y, z, w columns, got {columns!r}")
@@ -64,6 +65,7 @@ def parse_quaternion(path: Path, block: object) -> Feed:
         tuple(columns),
         channel_list(path, block["channels"], "quaternion.channels", 3),
         centre_deg=parse_centre(path, block, "quaternion"),
+        tool_rotation_deg=parse_tool_rotation(path, block, "quaternion"),
     )
 
 

@@ -182,12 +182,21 @@ class Feed:
     scale: float = 1.0
     offset: float = 0.0
     centre_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)  # quaternion only: see quaternion_to_ypr
+    # quaternion only: the logged frame's orientation re-expressed for a frame fixed to it, rotated by
+    # these intrinsic ZYX angles (deg): a way out of gimbal lock when the logged pitch sits near ±90°
+    tool_rotation_deg: tuple[float, float, float] | None = None
 
     def finish(self, raw: np.ndarray) -> np.ndarray:
         """(n, k) raw values -> (n, len(channels)) channel values in the channels' units; a
         quaternion's angles unwrapped over the whole log (each recording is recentred once cut from
         it: importers.series.recentre)."""
         if self.kind == "quaternion":
+            if self.tool_rotation_deg is not None:
+                norms = np.linalg.norm(raw, axis=1)
+                if not (norms > 1e-9).all():
+                    raise ValueError(f"zero quaternion at sample {int(np.argmin(norms))}")
+                tool = Rotation.from_euler("ZYX", self.tool_rotation_deg, degrees=True)
+                raw = (Rotation.from_quat(raw) * tool).as_quat()
             return quaternion_to_ypr(raw)
         return raw * self.scale + self.offset
 
@@ -195,6 +204,16 @@ class Feed:
         """Per channel: the angle a recording's median is brought within ±180° of (quaternion angles),
         or None (every other channel)."""
         return tuple(self.centre_deg) if self.kind == "quaternion" else (None,) * len(self.channels)
+
+
+def parse_tool_rotation(path: Path, spec: dict, context: str) -> tuple[float, float, float] | None:
+    """Optional `tool_rotation_deg: [yaw, pitch, roll]` of a quaternion feed (default: none)."""
+    if "tool_rotation_deg" not in spec:
+        return None
+    angles = spec["tool_rotation_deg"]
+    if not isinstance(angles, list) or len(angles) != 3:
+        raise InputError(path, f"{context}.tool_rotation_deg must be [yaw, pitch, roll] in degrees, got {angles!r}")
+    return tuple(number(path, a, f"{context}.tool_rotation_deg") for a in angles)
 
 
 def parse_centre(path: Path, spec: dict, context: str) -> tuple[float, float, float]:
@@ -304,7 +323,8 @@ def quaternion_to_ypr(quat_xyzw: np.ndarray) -> np.ndarray:
         i = int(np.argmax(near_lock))
         raise ValueError(
             f"pitch reaches {ypr[i, 1]:.1f} deg at sample {i}, within {90 - GIMBAL_LOCK_DEG:g} deg of +-90 deg, where "
-            "yaw and roll are ill-posed (gimbal lock); log the pose in a frame where the hand's pitch stays away "
-            "from +-90 deg (docs/import.md)"
+            "yaw and roll are ill-posed (gimbal lock); re-express it in a frame fixed to the hand whose pitch "
+            f"stays away from +-90 deg with the feed's tool_rotation_deg, e.g. [0, {-90 if ypr[i, 1] > 0 else 90}, 0] "
+            "(docs/import.md)"
         )
     return np.unwrap(ypr, period=360.0, axis=0)

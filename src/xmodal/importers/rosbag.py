@@ -33,6 +33,7 @@ from xmodal.importers.mapping import (
     parse_centre,
     parse_rig,
     parse_scalar_feeds,
+    parse_tool_rotation,
     scale,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
@@ -95,6 +96,9 @@ def parse_stamp(path: Path, block: dict, context: str) -> str:
     return stamp
 
 
+QUATERNION_OPTIONS = ("field", "fields", "centre_deg", "tool_rotation_deg")
+
+
 def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
     context = f"topics.{topic}"
     check_keys(path, block, context, ("type",), ("stamp", "fields", "array", "quaternion"))
@@ -111,9 +115,7 @@ def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
             )
         )
     if "quaternion" in block:
-        spec = check_keys(
-            path, block["quaternion"], f"{context}.quaternion", ("channels",), ("field", "fields", "centre_deg")
-        )
+        spec = check_keys(path, block["quaternion"], f"{context}.quaternion", ("channels",), QUATERNION_OPTIONS)
         if ("field" in spec) == ("fields" in spec):
             raise InputError(
                 path, f"{context}.quaternion needs field (a Quaternion) or fields (its x, y, z, w as four scalars)"
@@ -127,6 +129,7 @@ def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
                 str(spec["field"]) if fields is None else tuple(map(str, fields)),
                 channel_list(path, spec["channels"], f"{context}.quaternion.channels", 3),
                 centre_deg=parse_centre(path, spec, f"{context}.quaternion"),
+                tool_rotation_deg=parse_tool_rotation(path, spec, f"{context}.quaternion"),
             )
         )
     if not feeds:
