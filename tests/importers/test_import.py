@@ -921,9 +921,9 @@ def test_a_bag_with_two_trials_is_cut_at_its_pause_by_trial_index(tmp_path):
         assert start - 0.01 < t0 < start + 0.05, (name, t0)  # where every source has samples again
     spec["sequences"] = [{**first, "trial": 2, "name": "third"}]
     recordings.write_text(yaml.safe_dump(spec))
-    with pytest.raises(
-        InputError, match=r"trial 2: the log holds 2 trial\(s\) between pauses .*0: \[-?0\.\d+, 2\.9\d+\] s, 1: \[5\.0"
-    ):
+    # trial 1 starts with the first source to restart, a few ms before 5 s
+    listed = r"0: \[-?0\.\d+, 2\.9\d+\] s, 1: \[4\.99\d"
+    with pytest.raises(InputError, match=r"trial 2: the log holds 2 trial\(s\) between pauses .*" + listed):
         import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw2")
     assert not (tmp_path / "raw2").exists()
 
@@ -1407,6 +1407,23 @@ def series_at(times: list[float]):
 
     t = np.array(times)
     return Series(Path("log"), "topic 'a'", t, t[:, None], ("a",))
+
+
+def test_sources_that_restart_microseconds_apart_keep_their_first_samples():
+    """Issue 'real logs, second pass', item 3: ROS 2 Int32 trials whose force and position topics
+    restart a few microseconds apart lost the earlier one's first sample to the later restart."""
+    from xmodal.importers.series import Series, trial_spans
+
+    def source(name, shift):
+        first = np.arange(0.0, 2.0, 0.1) + shift
+        second = np.arange(5.0, 7.0, 0.1) + shift
+        times = np.concatenate([first, second])
+        return Series(Path("log"), name, times, np.zeros((len(times), 1)), (name,))
+
+    force, position = source("force", 0.0), source("position", 3e-6)
+    (a0, a1), (b0, b1) = trial_spans([force, position], pause_s=1.0)
+    assert a0 == pytest.approx(0.0) and a1 == pytest.approx(1.9 + 3e-6)  # the later source's last sample too
+    assert b0 == pytest.approx(5.0) and b1 == pytest.approx(6.9 + 3e-6)  # the earlier source's first sample too
 
 
 def test_a_span_holds_its_start_not_its_end_and_a_trial_holds_its_last_sample():
