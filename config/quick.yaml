@@ -31,9 +31,9 @@ data_efficiency:
   sizes: [2, 3]                # 3 > the 2 simulated train sequences: one more per object from the pool
   strategies: [head, none, trees]
   seeds: [0, 1]
-robustness:
+robustness:                    # `snakemake --cores 2 robustness --configfile config/quick.yaml`: one more twin
   dataset_seeds: [1]
-  seeds: [0, 1]
+  seeds: [0]                   # the reproduction's seed
   strategies: [head, none, trees]
 paper_dir: results/twin-quick/paper
 ablations:
