@@ -184,3 +184,4 @@ ablations:                     # axis -> experiments; `snakemake --cores 2 ablat
   modality: [modality_pose, modality_force_torque, modality_tactile, modality_mic, reproduction]
 include_ablations_in_paper: false   # true: every axis above; or a list of axes, e.g. [modality]
 include_data_efficiency_in_paper: false   # true: paper/ shows the data-efficiency axis (its runs join `snakemake`)
+include_robustness_in_paper: false   # true: paper/ shows the claims over the robustness twins (their runs join `snakemake`)

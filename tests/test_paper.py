@@ -54,3 +54,14 @@ def test_the_orientation_sentence_is_read_off_the_histogram():
     text = orientation_sentence(labels)
     assert "100 training windows" in text and "0–10° (50 %), 90–100° (30 %), 170–180° (20 %)" in text
     assert "6 % in each" in text
+
+
+def test_the_robustness_section_brings_the_claims_over_twins_when_included(tmp_path):
+    from xmodal.paper import robustness_section
+
+    claims = tmp_path / "claims.md"
+    claims.write_text(
+        "| claim | verdict over datasets |\n| --- | --- |\n| head lowers position error | **equivalent** |\n"
+    )
+    assert "**equivalent**" in "\n".join(robustness_section(claims))
+    assert robustness_section(None)[0].startswith("Not included: run `snakemake --cores 2 robustness`")

@@ -292,6 +292,7 @@ def robustness_configs(config: dict) -> dict[str, dict]:
             "ablations": {},
             "include_ablations_in_paper": False,
             "include_data_efficiency_in_paper": False,
+            "include_robustness_in_paper": False,
             "paper_dir": f"results/{name}/paper",
             "robustness": None,
         }

@@ -195,6 +195,18 @@ def efficiency_section(efficiency: dict | None, figs: Path) -> list[str]:
     ]
 
 
+def robustness_section(robustness_md) -> list[str]:
+    """The claims over independently simulated twins (decide_robustness), when included."""
+    if not robustness_md:
+        return ["Not included: run `snakemake --cores 2 robustness` and set `include_robustness_in_paper`."]
+    return [
+        "The claims decided again over further twins, each simulated under its own seed, with the dataset",
+        "as the unit (methods.md, \"Another draw of the twin\"), beside each twin's own verdict:",
+        "",
+        Path(robustness_md).read_text(),
+    ]
+
+
 def _read_optional(path: Path) -> pd.DataFrame:
     """A table the evaluation may leave empty (written as a header-less file)."""
     try:
@@ -235,6 +247,7 @@ def write_paper(
     online_md,
     ablations: dict,
     efficiency: dict | None,
+    robustness_md,
     out_dir,
     command: str,
     settings: dict,
@@ -379,6 +392,10 @@ def write_paper(
         "## Data efficiency",
         "",
         *efficiency_section(efficiency, figs),
+        "",
+        "## Another draw of the twin",
+        "",
+        *robustness_section(robustness_md),
         "",
         "## What differs from the paper, and why",
         "",

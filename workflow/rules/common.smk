@@ -226,7 +226,7 @@ _IN_PAPER = config["include_ablations_in_paper"]
 PAPER_ABLATIONS = list(ABLATIONS) if _IN_PAPER is True else [a for a in ABLATIONS if a in (_IN_PAPER or [])]
 _PAPER_CONFIG = ([] if not _IN_PAPER else ["include_ablations_in_paper=" + ("True" if _IN_PAPER is True else f"'[{', '.join(PAPER_ABLATIONS)}]'")]) + (
     ["include_data_efficiency_in_paper=True"] if config["include_data_efficiency_in_paper"] else []
-)
+) + (["include_robustness_in_paper=True"] if config.get("include_robustness_in_paper") else [])
 PAPER_COMMAND = "snakemake --cores 2" + (" --config " + " ".join(_PAPER_CONFIG) if _PAPER_CONFIG else "")
 
 

@@ -329,6 +329,7 @@ properties:
       items: {type: string}
     propertyNames: {enum: [alpha, beta, window, strategy, shape_loss, modality]}
   include_data_efficiency_in_paper: {type: boolean}   # paper/ shows the data-efficiency axis
+  include_robustness_in_paper: {type: boolean}   # paper/ shows the robustness target's claims
   include_ablations_in_paper:    # true: every axis; or a list of the axes paper/ shows
     oneOf:
       - {type: boolean}

@@ -17,6 +17,7 @@ run_step(
         i.online,
         dict(zip(p.ablation_axes, zip(i.ablations, i.ablation_plots))),
         dict(zip(("claims", "table", "figure"), i.efficiency)) or None,
+        i.robustness[0] if i.robustness else None,
         p.out_dir,
         p.command,
         p.settings,
