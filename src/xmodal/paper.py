@@ -201,7 +201,7 @@ def robustness_section(robustness_md) -> list[str]:
         return ["Not included: run `snakemake --cores 2 robustness` and set `include_robustness_in_paper`."]
     return [
         "The claims decided again over further twins, each simulated under its own seed, with the dataset",
-        "as the unit (methods.md, \"Another draw of the twin\"), beside each twin's own verdict:",
+        'as the unit (methods.md, "Another draw of the twin"), beside each twin\'s own verdict:',
         "",
         Path(robustness_md).read_text(),
     ]

@@ -10,6 +10,7 @@ sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also wit
 
 from xmodal.config import robustness_configs, check_config, check_config_size, check_data_source, check_finite_config, has_vision, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
+from xmodal.core.numerics import cpu_kernel_pins  # noqa: E402
 from xmodal.core.sources import package_sources, visible_files  # noqa: E402
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES  # noqa: E402
 from xmodal.evaluate.models import MODEL_NAMES  # noqa: E402
@@ -17,6 +18,17 @@ from xmodal.learn.experiments import data_efficiency_experiments, experiment_ove
 from xmodal.learn.runs import parse_run  # noqa: E402
 from xmodal.raw.objects import parse_objects  # noqa: E402
 from xmodal.sharing import code_digests, manifest_problems  # noqa: E402
+
+
+# every job computes with the same CPU kernels on any x86-64 CPU with AVX2 (xmodal.core.numerics);
+# envvars passes them to jobs on a cluster too
+CPU_KERNEL_PINS = cpu_kernel_pins()
+for _name, _value in CPU_KERNEL_PINS.items():
+    os.environ.setdefault(_name, _value)
+
+
+envvars:
+    *CPU_KERNEL_PINS,
 
 
 with open(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml") as handle:
