@@ -8,7 +8,7 @@ CONFIG ?=
 SMK_CONFIG := $(if $(CONFIG),--configfile $(CONFIG))
 export MUJOCO_GL ?= egl
 
-.PHONY: install reproduce quick test test-cluster lint dry-run benchmark publish pull
+.PHONY: install reproduce quick test test-cluster lint dry-run benchmark publish pull twin-reference
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -55,3 +55,7 @@ benchmark: install
 	$(BIN)/python benchmarks/phase2_epoch.py
 	$(BIN)/python benchmarks/online_latency.py
 	$(BIN)/python benchmarks/dvc_round_trip.py
+
+# after the run behind paper/: record its twin's digests as the reference later runs compare with
+twin-reference: install
+	cp results/twin/data_checks/twin_digests.json paper/twin-digests.json

@@ -59,6 +59,10 @@ for ROBUST_TWIN, ROBUST_CONFIG in ROBUSTNESS_TWINS.items():
 include: "workflow/rules/robustness.smk"
 
 
+onsuccess:
+    report_twin_difference()
+
+
 rule all:
     input:
         data_products(),

@@ -195,6 +195,41 @@ def efficiency_section(efficiency: dict | None, figs: Path) -> list[str]:
     ]
 
 
+def provenance_section(twin_digests_json) -> list[str]:
+    """The twin's content digest, the CPU and versions it was built and trained with, and how it
+    compares with the twin behind the committed numbers (digest_twin)."""
+    record = json.loads(Path(twin_digests_json).read_text())
+    m = record["machine"]
+    versions = ", ".join(f"{k} {v}" for k, v in sorted(m["versions"].items()))
+    lines = [
+        f"- Twin: {record['recordings']} recordings and {record['snapshots']} snapshots, content digest "
+        f"`{record['dataset_digest']}` (per-recording digests: `results/<dataset>/data_checks/twin_digests.json`).",
+        f"- Machine: {m['cpu']} (AVX2 {'yes' if m['avx2'] else 'no'}, AVX-512 {'yes' if m['avx512f'] else 'no'}); "
+        f"renderer {m['renderer']}; Python {m['python']}, {versions}.",
+    ]
+    comparison = record.get("comparison")
+    if comparison is None:
+        lines.append("- No reference twin to compare with (`make twin-reference` records this one).")
+    elif comparison["identical"]:
+        lines.append(
+            f"- Identical, item for item, to the twin behind the committed numbers (`{record['reference']['file']}`, "
+            f"digest `{record['reference']['dataset_digest']}`)."
+        )
+    else:
+        kinds = ", ".join(f"{k} in {n}" for k, n in sorted(comparison["differing"].items()))
+        lines.append(
+            f"- Differs from the twin behind the committed numbers (`{record['reference']['file']}`): {kinds} "
+            f"items; {comparison['recordings_differing']} items in all. The numbers then move by about the "
+            "between-dataset spread of the robustness target."
+        )
+    lines.append(
+        '- The CPU kernels of PyTorch, oneDNN and MKL are pinned to AVX2 (docs/twin.md, "Numbers across '
+        'machines"): on x86-64 CPUs with AVX2 the same twin gives the same numbers; elsewhere they can move '
+        "by about a training seed's spread."
+    )
+    return lines
+
+
 def robustness_section(robustness_md) -> list[str]:
     """The claims over independently simulated twins (decide_robustness), when included."""
     if not robustness_md:
@@ -248,6 +283,7 @@ def write_paper(
     ablations: dict,
     efficiency: dict | None,
     robustness_md,
+    twin_digests_json,
     out_dir,
     command: str,
     settings: dict,
@@ -396,6 +432,10 @@ def write_paper(
         "## Another draw of the twin",
         "",
         *robustness_section(robustness_md),
+        "",
+        "## The twin and the machine behind these numbers",
+        "",
+        *provenance_section(twin_digests_json),
         "",
         "## What differs from the paper, and why",
         "",

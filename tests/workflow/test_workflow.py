@@ -27,6 +27,7 @@ DATA_RULES = [
     "build_snapshot_set",
     "check_informativeness",
     "check_twin_physics",
+    "digest_twin",
     "train_vision",
     "transfer_latent",
     "train_haptic",

@@ -1,3 +1,4 @@
+import json
 import os
 import shlex
 import sys
@@ -183,8 +184,23 @@ def learning_products():
     ] + ([f"{RESULTS}/{REPRODUCTION}/online/errors.csv"] if HAS_VISION else []) + ([f"{PAPER}/reproduction.md"] if HAS_TRUTH else [])
 
 
+# the twin's content digests, and those of the twin behind the committed numbers (xmodal.sim.digests)
+TWIN_DIGESTS = f"{RESULTS}/data_checks/twin_digests.json"
+TWIN_REFERENCE = f"{PAPER}/twin-digests.json"
+
+
+def report_twin_difference():
+    """After a run: say so when this twin is not the one behind the committed numbers."""
+    from xmodal.sim.digests import difference_message
+
+    if HAS_TRUTH and Path(TWIN_DIGESTS).is_file():
+        message = difference_message(json.loads(Path(TWIN_DIGESTS).read_text()))
+        if message:
+            print(f"NOTE: {message}", file=sys.stderr)
+
+
 def data_products():
-    truth_checks = [f"{RESULTS}/label_audit/summary.json", f"{RESULTS}/data_checks/twin_physics.json"]
+    truth_checks = [f"{RESULTS}/label_audit/summary.json", f"{RESULTS}/data_checks/twin_physics.json", TWIN_DIGESTS]
     return (truth_checks if HAS_TRUTH else []) + [
         f"{RESULTS}/data_checks/informativeness.json",
         expand(f"{PROCESSED}/windows/{WINDOWS}/{{split}}.npz", split=SEQUENCE_SPLITS),

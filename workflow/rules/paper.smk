@@ -68,6 +68,7 @@ rule write_paper:
         audit=f"{RESULTS}/label_audit/summary.json",
         informativeness=f"{RESULTS}/data_checks/informativeness.json",
         physics=f"{RESULTS}/data_checks/twin_physics.json",
+        twin_digests=TWIN_DIGESTS,
         methods="docs/methods.md",
         online=f"{RESULTS}/{REPRODUCTION}/online/errors.md",
         online_figures=expand(f"{RESULTS}/{REPRODUCTION}/figures/{{name}}.png", name=ONLINE_FIGURES),

@@ -66,6 +66,27 @@ checkpoint simulate_snapshots:
         "../scripts/simulate_snapshots.py"
 
 
+rule digest_twin:
+    input:
+        code=code("digest_twin"),
+        shards=sequence_folders(),
+        snapshots=SNAPSHOT_FOLDERS,
+        # the digests of the twin behind the committed numbers (make twin-reference writes them)
+        reference=[TWIN_REFERENCE] if Path(TWIN_REFERENCE).is_file() else [],
+    output:
+        TWIN_DIGESTS,
+    params:
+        root=lambda w, input: str(Path(input.shards[0]).parents[2]),  # <root>/sequences/<split>/<object>
+    log:
+        f"{LOGS}/digest_twin.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/digest_twin.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/digest_twin.py"
+
+
 rule check_twin_physics:
     input:
         code=code("check_twin_physics"),

@@ -18,6 +18,7 @@ run_step(
         dict(zip(p.ablation_axes, zip(i.ablations, i.ablation_plots))),
         dict(zip(("claims", "table", "figure"), i.efficiency)) or None,
         i.robustness[0] if i.robustness else None,
+        i.twin_digests,
         p.out_dir,
         p.command,
         p.settings,

@@ -1,0 +1,55 @@
+"""The twin's content digests travel with the results: a recording perturbed in its last bit is
+named, the warning fires on a changed twin and not on an identical one, and the paper states it."""
+
+import json
+import shutil
+
+import numpy as np
+import pandas as pd
+
+from xmodal.paper import provenance_section
+from xmodal.raw.format import sequence_shard, snapshot_shard
+from xmodal.sim.digests import check_twin, compare_digests, difference_message
+
+
+def shards(root):
+    return (
+        [sequence_shard(root, "train", o) for o in ("prism_wood", "sphere_small")],
+        [snapshot_shard(root, "train", o) for o in ("prism_wood", "sphere_small")],
+    )
+
+
+def test_a_twin_compared_with_itself_is_identical_and_says_nothing(tiny_raw, tmp_path):
+    reference = check_twin(*shards(tiny_raw), tiny_raw, None, tmp_path / "reference.json")
+    assert reference["comparison"] is None and reference["recordings"] == 2 and reference["snapshots"] == 4
+    again = check_twin(*shards(tiny_raw), tiny_raw, tmp_path / "reference.json", tmp_path / "again.json")
+    assert again["comparison"]["identical"] and again["dataset_digest"] == reference["dataset_digest"]
+    assert difference_message(again) is None
+    assert any("Identical, item for item" in line for line in provenance_section(tmp_path / "again.json"))
+
+
+def test_a_value_changed_in_its_last_bit_is_named(tiny_raw, tmp_path):
+    check_twin(*shards(tiny_raw), tiny_raw, None, tmp_path / "reference.json")
+    copy = tmp_path / "tiny"
+    shutil.copytree(tiny_raw, copy)
+    recording = sorted(p for p in sequence_shard(copy, "train", "sphere_small").iterdir() if p.is_dir())[0]
+    signals = pd.read_parquet(recording / "signals.parquet")
+    column = signals.columns[5]
+    signals.loc[10, column] = np.nextafter(signals.loc[10, column], np.inf)  # one bit
+    signals.to_parquet(recording / "signals.parquet", index=False)
+    record = check_twin(*shards(copy), copy, tmp_path / "reference.json", tmp_path / "changed.json")
+    comparison = record["comparison"]
+    assert comparison["differing"] == {"signals": 1} and comparison["recordings_differing"] == 1
+    assert comparison["first_differing"]["signals"] == str(recording.relative_to(copy))
+    message = difference_message(record)
+    assert "differs from the one behind" in message and "in 1 recordings (signals)" in message
+    assert "between-dataset spread" in message
+    assert any("Differs from the twin" in line for line in provenance_section(tmp_path / "changed.json"))
+
+
+def test_missing_and_extra_items_count_as_differences():
+    mine = {"a": {"signals": "1"}, "b": {"signals": "2"}}
+    assert not compare_digests(mine, {"a": {"signals": "1"}})["identical"]
+    assert compare_digests(mine, {"a": {"signals": "1"}, "b": {"signals": "2"}})["identical"]
+    assert compare_digests(mine, {"a": {"signals": "1", "frames": "x"}})["differing"] == {"frames": 1}
+    assert json.dumps(compare_digests(mine, mine))  # serialisable as written
