@@ -13,6 +13,7 @@ from xmodal.evaluate.robustness import dataset_means, decide_robustness, read_da
 
 RULES = ClaimRules(bootstrap_resamples=200)
 SEEDS = [0, 1, 2, 3, 4]
+PAIR = ["head", "none"]
 
 
 def twin_table(position_shift: float, seeds=SEEDS, rng_seed=0, noise=0.1) -> pd.DataFrame:
@@ -51,7 +52,7 @@ def position_claim(table):
 
 def test_an_effect_every_twin_shows_holds_over_datasets(tmp_path):
     files = write(tmp_path, {f"twin{k}": twin_table(-3.0 + 0.2 * k, rng_seed=k) for k in range(3)})
-    pooled = decide_robustness(files, SEEDS, RULES, tmp_path / "c.csv", tmp_path / "c.md", tmp_path / "d.csv")
+    pooled = decide_robustness(files, SEEDS, PAIR, RULES, tmp_path / "c.csv", tmp_path / "c.md", tmp_path / "d.csv")
     row = position_claim(pooled)
     assert row["verdict"] == "supported" and row["seeds"] == 3  # three datasets, not 15 seeds
     assert row["mean"] == pytest.approx(-2.8, abs=0.1)
@@ -64,7 +65,7 @@ def test_an_effect_every_twin_shows_holds_over_datasets(tmp_path):
 def test_an_effect_that_flips_between_twins_is_not_supported_over_datasets(tmp_path):
     # each twin's seeds agree tightly, but the twins disagree: only the dataset as unit sees it
     tables = {"a": twin_table(-3.0, rng_seed=0), "b": twin_table(+2.5, rng_seed=1), "c": twin_table(-0.5, rng_seed=2)}
-    pooled, per_dataset = robustness_claims(read_datasets(write(tmp_path, tables), SEEDS), RULES)
+    pooled, per_dataset = robustness_claims(read_datasets(write(tmp_path, tables), SEEDS, PAIR), RULES)
     own = per_dataset[per_dataset["metric"] == "position_error_mm"].set_index("dataset")["verdict"]
     assert own["a"] == "supported" and own["b"] == "not supported"
     row = position_claim(pooled)
@@ -74,7 +75,7 @@ def test_an_effect_that_flips_between_twins_is_not_supported_over_datasets(tmp_p
 
 
 def test_dataset_means_pair_the_arms_dataset_by_dataset(tmp_path):
-    table = read_datasets(write(tmp_path, {"a": twin_table(-1.0), "b": twin_table(-2.0, rng_seed=3)}), SEEDS)
+    table = read_datasets(write(tmp_path, {"a": twin_table(-1.0), "b": twin_table(-2.0, rng_seed=3)}), SEEDS, PAIR)
     means = dataset_means(table)
     head = means[means["model"] == MODEL_NAMES["head"]].set_index("seed")["position_error_mm"]
     none = means[means["model"] == MODEL_NAMES["none"]].set_index("seed")["position_error_mm"]
@@ -85,10 +86,12 @@ def test_dataset_means_pair_the_arms_dataset_by_dataset(tmp_path):
 
 def test_only_the_robustness_seeds_count_and_a_missing_one_is_refused(tmp_path):
     files = write(tmp_path, {"ten": twin_table(-1.0, seeds=range(10)), "short": twin_table(-1.0, seeds=[0, 1, 2])})
-    table = read_datasets({"ten": files["ten"]}, SEEDS)
+    table = read_datasets({"ten": files["ten"]}, SEEDS, PAIR)
     assert set(table["seed"]) == set(SEEDS)
     with pytest.raises(InputError, match=r"short\.csv.*lacks the robustness seed\(s\) \[3, 4\]"):
-        read_datasets(files, SEEDS)
+        read_datasets(files, SEEDS, PAIR)
+    with pytest.raises(InputError, match="GRU reference"):  # a run asked for but not in the table
+        read_datasets({"ten": files["ten"]}, SEEDS, [*PAIR, "gru_none"])
 
 
 def test_each_further_twin_is_the_same_set_up_with_its_own_simulation_seed():

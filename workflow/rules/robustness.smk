@@ -16,6 +16,7 @@ if ROBUSTNESS_TWINS:
         params:
             datasets=[DS] + list(ROBUSTNESS_TWINS),
             seeds=config["robustness"]["seeds"],
+            strategies=config["robustness"]["strategies"],
             claims=config["claims"],
         log:
             f"{LOGS}/decide_robustness.log",

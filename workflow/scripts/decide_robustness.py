@@ -7,6 +7,12 @@ i, o, p = sm.input, sm.output, sm.params
 run_step(
     sm.log[0],
     lambda: decide_robustness(
-        dict(zip(p.datasets, i.per_seed)), p.seeds, ClaimRules.from_config(p.claims), o.table, o.markdown, o.per_dataset
+        dict(zip(p.datasets, i.per_seed)),
+        p.seeds,
+        p.strategies,
+        ClaimRules.from_config(p.claims),
+        o.table,
+        o.markdown,
+        o.per_dataset,
     ),
 )

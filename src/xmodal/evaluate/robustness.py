@@ -21,22 +21,24 @@ from scipy import stats
 
 from xmodal.core.errors import InputError
 from xmodal.evaluate.claims import ClaimRules, claims_table
-from xmodal.evaluate.models import CONSTANT
+from xmodal.evaluate.models import CONSTANT, MODEL_NAMES
 
 KEYS = ["model", "split", "unit"]
 SHOWN = ["claim", "family", "metric"]
 
 
-def read_datasets(per_seed: dict[str, str | Path], seeds: list[int]) -> pd.DataFrame:
-    """Every dataset's per-seed table (evaluation per_seed.csv), restricted to the robustness seeds,
-    with a dataset column. A dataset lacking one of the seeds for a model is refused: a verdict
-    pooled over unequal seeds would weigh the datasets unequally."""
+def read_datasets(per_seed: dict[str, str | Path], seeds: list[int], strategies: list[str]) -> pd.DataFrame:
+    """Every dataset's per-seed table (evaluation per_seed.csv), restricted to the robustness seeds
+    and runs (and the constant guess), with a dataset column. A dataset lacking one of the seeds for
+    a run is refused: a verdict pooled over unequal seeds would weigh the datasets unequally."""
+    models = [MODEL_NAMES[s] for s in strategies]
     tables = []
     for dataset, path in per_seed.items():
         table = pd.read_csv(path)
         # the constant guess is one row per split (it has no training seed)
-        table = table[table["seed"].isin(seeds) | (table["model"] == CONSTANT)]
-        for model, rows in table[table["model"] != CONSTANT].groupby("model"):
+        table = table[(table["seed"].isin(seeds) & table["model"].isin(models)) | (table["model"] == CONSTANT)]
+        for model in models:
+            rows = table[table["model"] == model]
             missing = sorted(set(seeds) - set(rows["seed"].astype(int)))
             if missing:
                 raise InputError(f"{path}", f"{model} lacks the robustness seed(s) {missing}")
@@ -129,6 +131,7 @@ def robustness_markdown(pooled: pd.DataFrame, per_dataset: pd.DataFrame, seeds: 
 def decide_robustness(
     per_seed: dict[str, str | Path],
     seeds: list[int],
+    strategies: list[str],
     rules: ClaimRules,
     table_out: str | Path,
     markdown_out: str | Path,
@@ -138,7 +141,7 @@ def decide_robustness(
     reproduction's per_seed.csv; writes the pooled claims (csv, markdown) and the per-dataset ones."""
     if len(per_seed) < 2:
         raise InputError("config: robustness.dataset_seeds", "needs at least one twin beside the default one")
-    table = read_datasets(per_seed, seeds)
+    table = read_datasets(per_seed, seeds, strategies)
     pooled, per_dataset = robustness_claims(table, rules)
     pooled.to_csv(table_out, index=False)
     per_dataset.to_csv(per_dataset_out, index=False)
