@@ -58,6 +58,11 @@ def test_an_effect_every_twin_shows_holds_over_datasets(tmp_path):
     assert row["mean"] == pytest.approx(-2.8, abs=0.1)
     per_dataset = pd.read_csv(tmp_path / "d.csv")
     assert set(per_dataset.loc[per_dataset["metric"] == "position_error_mm", "verdict"]) == {"supported"}
+    spread = pd.read_csv(tmp_path / "models.csv").set_index(["model", "metric"])
+    head = spread.loc[(MODEL_NAMES["head"], "position_error_mm")]
+    # the datasets' means of head differ by their seeds' draws and the shifts -3.0, -2.8, -2.6
+    assert 0 < head["sd_between_datasets"] < 1.5 and 0.2 < head["sd_between_seeds"] < 1.0
+    assert {"mean_twin0", "mean_twin2", "sd_between_seeds"} <= set(spread.columns)
     text = (tmp_path / "c.md").read_text()
     assert "twin0" in text and "3 independently simulated twins" in text and "2 degrees of freedom" in text
 

@@ -13,6 +13,7 @@ if ROBUSTNESS_TWINS:
             table=f"{RESULTS}/robustness/claims.csv",
             markdown=f"{RESULTS}/robustness/claims.md",
             per_dataset=f"{RESULTS}/robustness/per_dataset.csv",
+            models=f"{RESULTS}/robustness/models.csv",
         params:
             datasets=[DS] + list(ROBUSTNESS_TWINS),
             seeds=config["robustness"]["seeds"],

@@ -57,6 +57,53 @@ def dataset_means(per_seed: pd.DataFrame) -> pd.DataFrame:
     return means.assign(seed=means["dataset"].map(order)).drop(columns="dataset")
 
 
+METRICS = {
+    "position_error_mm": "position error [mm]",
+    "orientation_error_deg": "orientation error [deg]",
+    "shape_accuracy": "shape accuracy",
+}
+
+
+def model_spread(per_seed: pd.DataFrame) -> pd.DataFrame:
+    """Per model and metric on the test sequences: each dataset's mean over its seeds, the mean over
+    datasets and the standard deviation between them (the spread another draw of the twin adds to a
+    headline number), beside the mean within-dataset standard deviation over seeds."""
+    test = per_seed[(per_seed["split"] == "test") & (per_seed["unit"] == "sequence")]
+    rows = []
+    for model, group in test.groupby("model", sort=False):
+        for metric in METRICS:
+            if metric not in group or group[metric].isna().all():
+                continue
+            by_dataset = group.groupby("dataset", sort=False)[metric]
+            means = by_dataset.mean()
+            rows.append(
+                {
+                    "model": model,
+                    "metric": metric,
+                    **{f"mean_{d}": float(v) for d, v in means.items()},
+                    "mean": float(means.mean()),
+                    "sd_between_datasets": float(means.std(ddof=1)) if len(means) > 1 else np.nan,
+                    "sd_between_seeds": float(by_dataset.std(ddof=1).mean()),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def spread_markdown(spread: pd.DataFrame) -> str:
+    if spread.empty:
+        return ""
+    lines = [
+        "| model | metric | mean over datasets | SD between datasets | SD between seeds (mean) |",
+        "| --- " * 5 + "|",
+    ]
+    for r in spread.itertuples():
+        scale, unit = (100, " %") if r.metric == "shape_accuracy" else (1, "")
+        sd = "–" if pd.isna(r.sd_between_datasets) else f"{r.sd_between_datasets * scale:.2f}{unit}"
+        seeds = f"{r.sd_between_seeds * scale:.2f}{unit}"
+        lines.append(f"| {r.model} | {METRICS[r.metric]} | {r.mean * scale:.2f}{unit} | {sd} | {seeds} |")
+    return "\n".join(lines) + "\n"
+
+
 def robustness_claims(per_seed: pd.DataFrame, rules: ClaimRules) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(pooled, per_dataset): the claims decided over the datasets' means, and per dataset over its
     seeds; pooled carries the between-dataset SD and the mean within-dataset SE of each claim."""
@@ -143,7 +190,12 @@ def decide_robustness(
         raise InputError("config: robustness.dataset_seeds", "needs at least one twin beside the default one")
     table = read_datasets(per_seed, seeds, strategies)
     pooled, per_dataset = robustness_claims(table, rules)
+    spread = model_spread(table)
     pooled.to_csv(table_out, index=False)
     per_dataset.to_csv(per_dataset_out, index=False)
-    Path(markdown_out).write_text(robustness_markdown(pooled, per_dataset, seeds, rules))
+    spread.to_csv(Path(table_out).with_name("models.csv"), index=False)
+    text = robustness_markdown(pooled, per_dataset, seeds, rules)
+    if not spread.empty:
+        text += "\nEach model on the test sequences, over the datasets:\n\n" + spread_markdown(spread)
+    Path(markdown_out).write_text(text)
     return pooled
