@@ -224,8 +224,8 @@ def provenance_section(twin_digests_json) -> list[str]:
         )
     lines.append(
         '- The CPU kernels of PyTorch, oneDNN and MKL are pinned to AVX2 (docs/twin.md, "Numbers across '
-        'machines"): on x86-64 CPUs with AVX2 the same twin gives the same numbers; elsewhere they can move '
-        "by about a training seed's spread."
+        'machines"), so that an AVX-512 CPU trains with the kernels an AVX2 one uses; a CPU without AVX2, '
+        "or other builds of the libraries, can still move the numbers by about a training seed's spread."
     )
     return lines
 
