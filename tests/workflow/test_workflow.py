@@ -328,11 +328,12 @@ def documented_commands() -> list[str]:
     return sorted(set(found))
 
 
-# commands that need what a dry run on a fresh copy cannot have: a user's own folder, a SLURM
-# cluster, Kubernetes or conda (documented, not installed here), the pointers of a publish, or the shell
-# variable of the sharing flow (tests/workflow/test_dvc.py)
+# commands that need what a dry run on a fresh copy cannot have: a user's own folder or a converted
+# public dataset, a SLURM cluster, Kubernetes or conda (documented, not installed here), the pointers
+# of a publish, or the shell variable of the sharing flow (tests/workflow/test_dvc.py)
 NEEDS_MORE = (
     "data/raw/lab",
+    "benchmarks/icub_grasp/config.yaml",
     "--profile profiles/slurm",
     "--executor kubernetes",
     "--sdm conda",
