@@ -131,14 +131,15 @@ def mean_ci(
 
 
 def paired_test(differences: np.ndarray, margin: float | None = None) -> dict:
-    """Mean, 95 % t-interval, Cohen's d_z, the two-sided paired t-test p and, with a margin, the
-    paired TOST p (difference inside ± margin) of per-seed differences."""
+    """Mean, its standard error and 95 % t-interval, Cohen's d_z, the two-sided paired t-test p and,
+    with a margin, the paired TOST p (difference inside ± margin) of per-seed differences."""
     d = np.asarray(differences, dtype=float)
     d = d[~np.isnan(d)]
     mean, low, high = mean_ci(d)
     row = {
         "seeds": len(d),
         "mean": mean,
+        "se": float(stats.sem(d)) if len(d) > 1 else np.nan,
         "ci_low": low,
         "ci_high": high,
         "effect_size_dz": np.nan,
@@ -414,12 +415,16 @@ def training_start(runs: list[dict], rules: ClaimRules) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _interval(low: float, high: float, metric: str) -> str:
-    """'(low … high)' in the table's units (points for accuracy); '–' without an interval."""
-    if np.isnan(low):
+def signed_text(value: float, metric: str) -> str:
+    """A difference in the tables' units: points for accuracy."""
+    return f"{value * 100:+.1f}" if metric == "shape_accuracy" else f"{value:+.3g}"
+
+
+def interval_text(low: float, high: float, metric: str) -> str:
+    """'(low … high)' in the tables' units (points for accuracy); '–' without an interval."""
+    if pd.isna(low):
         return "–"
-    scale, fmt = (100, "{:+.1f}") if metric == "shape_accuracy" else (1, "{:+.3g}")
-    return f"({fmt.format(low * scale)} … {fmt.format(high * scale)})"
+    return f"({signed_text(low, metric)} … {signed_text(high, metric)})"
 
 
 def claims_markdown(table: pd.DataFrame, rules: ClaimRules) -> str:
@@ -437,10 +442,9 @@ def claims_markdown(table: pd.DataFrame, rules: ClaimRules) -> str:
         lead = "| " + "".join(f"{getattr(r, c)} | " for c in extra)
         unit = " pts" if r.metric == "shape_accuracy" else ""
         scale = 100 if r.metric == "shape_accuracy" else 1
-        mean = f"{r.mean * scale:+.1f}" if r.metric == "shape_accuracy" else f"{r.mean:+.3g}"
-        cell = f"{mean}{unit} {_interval(r.ci_low, r.ci_high, r.metric)}"
-        adjusted = _interval(r.adj_ci_low, r.adj_ci_high, r.metric)
-        boot = _interval(r.boot_ci_low, r.boot_ci_high, r.metric)
+        cell = f"{signed_text(r.mean, r.metric)}{unit} {interval_text(r.ci_low, r.ci_high, r.metric)}"
+        adjusted = interval_text(r.adj_ci_low, r.adj_ci_high, r.metric)
+        boot = interval_text(r.boot_ci_low, r.boot_ci_high, r.metric)
         paper = "–" if r.paper_effect is None or pd.isna(r.paper_effect) else f"{r.paper_effect * scale:+.3g}{unit}"
         flags = [
             "–" if v is None or pd.isna(v) else ("yes" if v else "no")

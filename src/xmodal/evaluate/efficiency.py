@@ -15,13 +15,9 @@ import seaborn as sns  # noqa: E402
 
 from xmodal.core.plotting import save_figure  # noqa: E402
 from xmodal.evaluate.claims import ClaimRules, claims_markdown, claims_table, mean_ci  # noqa: E402
+from xmodal.evaluate.models import METRIC_LABELS as METRICS  # noqa: E402
 from xmodal.evaluate.models import MODEL_NAMES, palette  # noqa: E402
 
-METRICS = {
-    "position_error_mm": "position error [mm]",
-    "orientation_error_deg": "orientation error [deg]",
-    "shape_accuracy": "shape accuracy",
-}
 SIZE = "train_sequences"
 
 

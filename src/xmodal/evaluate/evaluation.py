@@ -22,7 +22,7 @@ from xmodal.evaluate.claims import (
     mean_ci,
     training_start,
 )
-from xmodal.evaluate.models import CONSTANT, MODEL_NAMES, VISION
+from xmodal.evaluate.models import CONSTANT, METRIC_OF, MODEL_NAMES, VISION
 from xmodal.learn import metrics as learn_metrics
 from xmodal.raw.metadata import DatasetMetadata
 
@@ -30,9 +30,6 @@ log = logging.getLogger("xmodal.evaluate")
 
 RUN_OF = {name: run for run, name in MODEL_NAMES.items()}  # display name -> run key
 METRICS = {"position_error_mm": "mean", "orientation_error_deg": "mean", "shape_correct": "mean"}
-# the paper's offline test results (Saito et al., Results section)
-# the metric each target is scored by, and the per-answer column it averages
-METRIC_OF = {"position": "position_error_mm", "orientation": "orientation_error_deg", "shape": "shape_accuracy"}
 # the paper's offline test results (Saito et al., Results section); shown only for the paper's set-up,
 # the simulated twin (dataset.yaml source: simulate)
 PAPER_SOURCE = "simulate"

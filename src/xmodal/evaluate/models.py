@@ -15,6 +15,13 @@ MODEL_NAMES = {
     "gru_distill": "GRU reference (distill)",
     "trees": "ExtraTrees reference",
 }
+# each target's metric, and how tables and figures label it
+METRIC_OF = {"position": "position_error_mm", "orientation": "orientation_error_deg", "shape": "shape_accuracy"}
+METRIC_LABELS = {
+    "position_error_mm": "position error [mm]",
+    "orientation_error_deg": "orientation error [deg]",
+    "shape_accuracy": "shape accuracy",
+}
 # seaborn's "deep" palette, one fixed entry per model, so a model looks the same in every plot
 MODEL_COLOURS = {
     VISION: "#55a868",

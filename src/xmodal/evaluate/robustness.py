@@ -17,14 +17,12 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from xmodal.core.errors import InputError
-from xmodal.evaluate.claims import ClaimRules, claims_table
-from xmodal.evaluate.models import CONSTANT, MODEL_NAMES
+from xmodal.evaluate.claims import ClaimRules, claims_table, interval_text, signed_text
+from xmodal.evaluate.models import CONSTANT, METRIC_LABELS, MODEL_NAMES
 
 KEYS = ["model", "split", "unit"]
-SHOWN = ["claim", "family", "metric"]
 
 
 def read_datasets(per_seed: dict[str, str | Path], seeds: list[int], strategies: list[str]) -> pd.DataFrame:
@@ -57,13 +55,6 @@ def dataset_means(per_seed: pd.DataFrame) -> pd.DataFrame:
     return means.assign(seed=means["dataset"].map(order)).drop(columns="dataset")
 
 
-METRICS = {
-    "position_error_mm": "position error [mm]",
-    "orientation_error_deg": "orientation error [deg]",
-    "shape_accuracy": "shape accuracy",
-}
-
-
 def model_spread(per_seed: pd.DataFrame) -> pd.DataFrame:
     """Per model and metric on the test sequences: each dataset's mean over its seeds, the mean over
     datasets and the standard deviation between them (the spread another draw of the twin adds to a
@@ -71,7 +62,7 @@ def model_spread(per_seed: pd.DataFrame) -> pd.DataFrame:
     test = per_seed[(per_seed["split"] == "test") & (per_seed["unit"] == "sequence")]
     rows = []
     for model, group in test.groupby("model", sort=False):
-        for metric in METRICS:
+        for metric in METRIC_LABELS:
             if metric not in group or group[metric].isna().all():
                 continue
             by_dataset = group.groupby("dataset", sort=False)[metric]
@@ -100,7 +91,7 @@ def spread_markdown(spread: pd.DataFrame) -> str:
         scale, unit = (100, " %") if r.metric == "shape_accuracy" else (1, "")
         sd = "–" if pd.isna(r.sd_between_datasets) else f"{r.sd_between_datasets * scale:.2f}{unit}"
         seeds = f"{r.sd_between_seeds * scale:.2f}{unit}"
-        lines.append(f"| {r.model} | {METRICS[r.metric]} | {r.mean * scale:.2f}{unit} | {sd} | {seeds} |")
+        lines.append(f"| {r.model} | {METRIC_LABELS[r.metric]} | {r.mean * scale:.2f}{unit} | {sd} | {seeds} |")
     return "\n".join(lines) + "\n"
 
 
@@ -109,23 +100,11 @@ def robustness_claims(per_seed: pd.DataFrame, rules: ClaimRules) -> tuple[pd.Dat
     seeds; pooled carries the between-dataset SD and the mean within-dataset SE of each claim."""
     per_dataset = claims_table(per_seed, rules, by=["dataset"])
     pooled = claims_table(dataset_means(per_seed), rules)
-    # each dataset's standard error over seeds: its 95 % t-interval's half width over the t quantile
-    quantile = stats.t.ppf(0.975, per_dataset["seeds"].clip(lower=2) - 1)
-    spread = per_dataset.assign(se=(per_dataset["ci_high"] - per_dataset["ci_low"]) / 2 / quantile)
-    summary = spread.groupby("claim").agg(
+    summary = per_dataset.groupby("claim").agg(
         sd_between=("mean", "std"), se_within=("se", lambda se: float(np.sqrt((se**2).mean())))
     )
     pooled = pooled.merge(summary, left_on="claim", right_index=True, how="left")
     return pooled, per_dataset
-
-
-def _signed(value: float, metric: str) -> str:
-    """A difference in the table's units: points for accuracy."""
-    return f"{value * 100:+.1f}" if metric == "shape_accuracy" else f"{value:+.3g}"
-
-
-def _interval(low: float, high: float, metric: str) -> str:
-    return "–" if pd.isna(low) else f"({_signed(low, metric)} … {_signed(high, metric)})"
 
 
 def _spread(value: float, metric: str) -> str:
@@ -155,12 +134,12 @@ def robustness_markdown(pooled: pd.DataFrame, per_dataset: pd.DataFrame, seeds: 
         tost = "–" if pd.isna(r.p_tost) else f"{r.p_tost:.3g} ({r.p_tost_holm:.3g}), ±{margin}"
         own = per_dataset[per_dataset["claim"] == r.claim].set_index("dataset")
         cells = [
-            f"{own.at[d, 'verdict']} ({_signed(own.at[d, 'mean'], r.metric)})" if d in own.index else "–"
+            f"{own.at[d, 'verdict']} ({signed_text(own.at[d, 'mean'], r.metric)})" if d in own.index else "–"
             for d in datasets
         ]
         rows.append(
-            f"| {r.claim} | **{r.verdict}** | {_signed(r.mean, r.metric)}{unit} "
-            f"{_interval(r.ci_low, r.ci_high, r.metric)} | {_interval(r.adj_ci_low, r.adj_ci_high, r.metric)} "
+            f"| {r.claim} | **{r.verdict}** | {signed_text(r.mean, r.metric)}{unit} "
+            f"{interval_text(r.ci_low, r.ci_high, r.metric)} | {interval_text(r.adj_ci_low, r.adj_ci_high, r.metric)} "
             f"| {tested} | {tost} | {_yes_no(r.paper_effect_excluded)} | {_spread(r.sd_between, r.metric)} "
             f"| {_spread(r.se_within, r.metric)} | " + " | ".join(cells) + " |"
         )

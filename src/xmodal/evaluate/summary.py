@@ -7,8 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-METRICS = ["position_error_mm", "orientation_error_deg", "shape_accuracy"]
-TARGET_METRIC = {"position": "position_error_mm", "orientation": "orientation_error_deg", "shape": "shape_accuracy"}
+from xmodal.evaluate.models import METRIC_OF
 
 
 def summarise(vision_paths: list, haptic_paths: list, table_csv, table_md, evaluation_json=None) -> pd.DataFrame:
@@ -16,7 +15,7 @@ def summarise(vision_paths: list, haptic_paths: list, table_csv, table_md, evalu
     the experiment's evaluation summary, whose left_out_targets (a label the same in every window, a
     fixed pose) are left out here too, with the reason."""
     left_out = json.loads(Path(evaluation_json).read_text())["left_out_targets"] if evaluation_json else {}
-    metrics = [m for t, m in TARGET_METRIC.items() if t not in left_out]
+    metrics = [m for t, m in METRIC_OF.items() if t not in left_out]
     rows = []
     for path in vision_paths:
         m = json.loads(Path(path).read_text())
