@@ -10,7 +10,7 @@ import yaml
 
 from xmodal.core.errors import InputError, check_finite
 from xmodal.core.yamlfile import expanded_size
-from xmodal.learn.experiments import check_experiments
+from xmodal.learn.experiments import check_experiments, resolve
 from xmodal.learn.runs import parse_run
 from xmodal.raw.format import LABEL_TABLE, sequence_shard, snapshot_shard
 from xmodal.raw.metadata import read_metadata
@@ -267,9 +267,9 @@ def robustness_configs(config: dict) -> dict[str, dict]:
             "config: robustness.dataset_seeds",
             f"holds simulation.seed ({config['simulation']['seed']}): the default twin is already the first dataset",
         )
-    reproduction = config["experiments"].get(config["reproduce"], {})
+    reproduction = resolve(config, config["reproduce"])
     for key in ("seeds", "strategies"):
-        own = reproduction.get(key, config["learning"][key])
+        own = reproduction[key]
         missing = [v for v in chosen[key] if v not in own]
         if missing:
             raise InputError(
@@ -288,7 +288,7 @@ def robustness_configs(config: dict) -> dict[str, dict]:
                 "seeds": list(chosen["seeds"]),
                 "strategies": list(chosen["strategies"]),
             },
-            "experiments": {config["reproduce"]: config["experiments"].get(config["reproduce"], {})},
+            "experiments": {config["reproduce"]: config["experiments"][config["reproduce"]]},
             "ablations": {},
             "include_ablations_in_paper": False,
             "include_data_efficiency_in_paper": False,

@@ -1,6 +1,8 @@
 """The robustness target decides the claims with the dataset as the unit: an effect that every twin
 shows holds over datasets; one that flips between twins does not, however tight each twin's seeds."""
 
+import copy
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -99,27 +101,17 @@ def test_only_the_robustness_seeds_count_and_a_missing_one_is_refused(tmp_path):
         read_datasets({"ten": files["ten"]}, SEEDS, [*PAIR, "gru_none"])
 
 
-def test_each_further_twin_is_the_same_set_up_with_its_own_simulation_seed():
-    config = {
-        "dataset": "twin",
-        "data": {"source": "simulate"},
-        "simulation": {"seed": 0, "rate_hz": 50},
-        "learning": {"seeds": list(range(10)), "strategies": ["head", "none", "distill"]},
-        "experiments": {"reproduction": {}, "alpha_0": {"alpha": 0}},
-        "reproduce": "reproduction",
-        "ablations": {"alpha": ["alpha_0", "reproduction"]},
-        "include_ablations_in_paper": True,
-        "include_data_efficiency_in_paper": False,
-        "paper_dir": "paper",
-        "robustness": {"dataset_seeds": [1, 2], "seeds": [0, 1], "strategies": ["head", "none"]},
-    }
+def test_each_further_twin_is_the_same_set_up_with_its_own_simulation_seed(config):
+    config = copy.deepcopy(config)  # config/config.yaml, with a reproduction of 10 seeds and three runs
+    config["learning"].update(seeds=list(range(10)), strategies=["head", "none", "distill"])
+    config["robustness"] = {"dataset_seeds": [1, 2], "seeds": [0, 1], "strategies": ["head", "none"]}
     twins = robustness_configs(config)
     assert list(twins) == ["twin_sim1", "twin_sim2"]
     one = twins["twin_sim1"]
-    assert one["simulation"] == {"seed": 1, "rate_hz": 50} and one["robustness"] is None
+    assert one["simulation"] == {**config["simulation"], "seed": 1} and one["robustness"] is None
     assert one["learning"]["seeds"] == [0, 1] and one["learning"]["strategies"] == ["head", "none"]
-    assert one["experiments"] == {"reproduction": {}} and one["ablations"] == {}
-    assert one["paper_dir"] == "results/twin_sim1/paper"
+    assert one["experiments"] == {"reproduction": config["experiments"]["reproduction"]} and one["ablations"] == {}
+    assert one["paper_dir"] == "results/twin_sim1/paper" and not one["include_ablations_in_paper"]
     assert config["simulation"]["seed"] == 0  # the default twin's configuration is left as it was
     assert robustness_configs({**config, "data": {"source": "path"}}) == {}
     with pytest.raises(InputError, match="robustness.dataset_seeds"):
