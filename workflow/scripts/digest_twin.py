@@ -1,3 +1,5 @@
+import logging
+
 from xmodal.core.logs import run_step
 from xmodal.sim.digests import check_twin, difference_message
 
@@ -9,8 +11,6 @@ def digest():
     record = check_twin(i.shards, i.snapshots, p.root, i.reference[0] if i.reference else None, sm.output[0])
     message = difference_message(record)
     if message:
-        import logging
-
         logging.getLogger("xmodal").warning(message)
 
 

@@ -14,11 +14,10 @@ import platform
 from importlib import metadata
 from pathlib import Path
 
-import cv2
 import numpy as np
 import pandas as pd
 
-from xmodal.core.errors import InputError
+from xmodal.raw.format import read_image
 
 KINDS = ("signals", "truth", "frames", "pixels")
 
@@ -35,10 +34,7 @@ def table_digest(path: Path) -> str:
 def pixels_digest(paths: list[Path]) -> str:
     h = hashlib.sha256()
     for path in paths:
-        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-        if image is None:
-            raise InputError(path, "frame is missing or not a readable image")
-        h.update(image.tobytes())
+        h.update(read_image(path).tobytes())
     return h.hexdigest()[:16]
 
 
