@@ -25,6 +25,7 @@ from xmodal.importers.mapping import (
     parse_scalar_feeds,
     parse_tool_rotation,
     positive,
+    turn_centres,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
 from xmodal.importers.series import Series, select_frames
@@ -134,9 +135,13 @@ def csv_series(path: Path, mapping: CsvMapping) -> tuple[Series, float]:
         except ValueError as err:
             raise InputError(path, f"columns {list(names)}: {err}") from err
     origin = float(raw_times[0])
-    centres = tuple(c for feed in mapping.feeds for c in feed.turn_centres())
     return Series(
-        path, f"column '{mapping.time_column}'", raw_times - origin, np.hstack(parts), mapping.channels, centres
+        path,
+        f"column '{mapping.time_column}'",
+        raw_times - origin,
+        np.hstack(parts),
+        mapping.channels,
+        turn_centres(mapping.feeds),
     ), origin
 
 

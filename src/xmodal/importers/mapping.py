@@ -191,13 +191,7 @@ class Feed:
         quaternion's angles unwrapped over the whole log (each recording is recentred once cut from
         it: importers.series.recentre)."""
         if self.kind == "quaternion":
-            if self.tool_rotation_deg is not None:
-                norms = np.linalg.norm(raw, axis=1)
-                if not (norms > 1e-9).all():
-                    raise ValueError(f"zero quaternion at sample {int(np.argmin(norms))}")
-                tool = Rotation.from_euler("ZYX", self.tool_rotation_deg, degrees=True)
-                raw = (Rotation.from_quat(raw) * tool).as_quat()
-            return quaternion_to_ypr(raw)
+            return quaternion_to_ypr(raw, self.tool_rotation_deg)
         return raw * self.scale + self.offset
 
     def turn_centres(self) -> tuple[float | None, ...]:
@@ -305,7 +299,12 @@ def dataset_channels(path: Path, feeds: list[tuple[str, str]], own: dict[str, di
     return tuple([c for c in CHANNELS if c["name"] in fed] + [own[name] for name in own])
 
 
-def quaternion_to_ypr(quat_xyzw: np.ndarray) -> np.ndarray:
+def turn_centres(feeds) -> tuple[float | None, ...]:
+    """Feed.turn_centres of a source's feeds, channel by channel in feed order."""
+    return tuple(c for feed in feeds for c in feed.turn_centres())
+
+
+def quaternion_to_ypr(quat_xyzw: np.ndarray, tool_rotation_deg=None) -> np.ndarray:
     """(n, 4) x, y, z, w -> (n, 3) intrinsic ZYX yaw, pitch, roll in degrees, unwrapped over time.
 
     Unwrapping keeps an angle continuous where it crosses ±180° (a gripper pointing down sits at
@@ -313,11 +312,15 @@ def quaternion_to_ypr(quat_xyzw: np.ndarray) -> np.ndarray:
     cut from the log is then shifted by whole turns so that its median lies within ±180° of the
     feed's `centre_deg` (importers.series.recentre): the same pose gets the same number in every
     recording, whichever side of ±180° it starts on and however many turns the log made before it.
+    tool_rotation_deg: re-express each orientation R as R · R_tool first (Feed.tool_rotation_deg).
     """
     norms = np.linalg.norm(quat_xyzw, axis=1)
     if not (norms > 1e-9).all():
         raise ValueError(f"zero quaternion at sample {int(np.argmin(norms))}")
-    ypr = Rotation.from_quat(quat_xyzw).as_euler("ZYX", degrees=True)
+    rotation = Rotation.from_quat(quat_xyzw)
+    if tool_rotation_deg is not None:
+        rotation = rotation * Rotation.from_euler("ZYX", tool_rotation_deg, degrees=True)
+    ypr = rotation.as_euler("ZYX", degrees=True)
     near_lock = np.abs(ypr[:, 1]) > GIMBAL_LOCK_DEG
     if near_lock.any():  # yaw and roll are ill-posed there: they jump and unwrap to thousands of degrees
         i = int(np.argmax(near_lock))

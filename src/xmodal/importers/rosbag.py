@@ -35,6 +35,7 @@ from xmodal.importers.mapping import (
     parse_scalar_feeds,
     parse_tool_rotation,
     scale,
+    turn_centres,
 )
 from xmodal.importers.recordings import SequenceEntry, load_recordings
 from xmodal.importers.series import Series, select_frames
@@ -338,8 +339,8 @@ def topic_series(spec: TopicSpec, bag: Path, times: list[int], samples: list[lis
     except ValueError as err:
         raise InputError(bag, f"{where}: {err}") from err
     channels = tuple(c for feed in spec.feeds for c in feed.channels)
-    centres = tuple(c for feed in spec.feeds for c in feed.turn_centres())
-    return Series(bag, where, (np.array(times, dtype=np.int64) - ref_ns) / 1e9, values, channels, centres)
+    times_s = (np.array(times, dtype=np.int64) - ref_ns) / 1e9
+    return Series(bag, where, times_s, values, channels, turn_centres(spec.feeds))
 
 
 @dataclass

@@ -67,23 +67,24 @@ def trial_spans(series: list[Series], pause_s: float) -> list[tuple[float, float
     pauses = sorted(
         (float(t[i]), float(t[i + 1])) for t in (s.times for s in series) for i in np.flatnonzero(np.diff(t) > pause_s)
     )
-    # overlapping pauses of several sources are one pause of the log: the stretch before it ends with
-    # the last source to stop, the one after it starts with the first to restart, so that sources that
-    # stop or restart a few microseconds apart keep their edge samples
-    merged: list[list[float]] = []  # [last stop, first restart, latest restart] per pause of the log
-    for pause_start, pause_end in pauses:
-        if merged and pause_start < merged[-1][2]:
-            stop, restart, latest = merged[-1]
-            merged[-1] = [max(stop, pause_start), min(restart, pause_end), max(latest, pause_end)]
+    # overlapping pauses of several sources are one pause of the log (a group of pauses): the stretch
+    # before it ends with the last source to stop and the next starts with the first to restart, so
+    # that sources stopping or restarting a few microseconds apart keep their edge samples
+    groups: list[list[tuple[float, float]]] = []
+    for pause in pauses:
+        if groups and pause[0] < max(end for _, end in groups[-1]):
+            groups[-1].append(pause)
         else:
-            merged.append([pause_start, pause_end, pause_end])
+            groups.append([pause])
     begin, stretches = min(float(s.times[0]) for s in series), []
-    for last_stop, first_restart, latest_restart in merged:
-        if last_stop >= first_restart:  # the sources' pauses only chain: no common silence to cut at
-            last_stop, first_restart = min(last_stop, first_restart), latest_restart
-        if last_stop >= begin:
-            stretches.append((begin, last_stop))
-        begin = max(begin, first_restart)
+    for group in groups:
+        starts, ends = [a for a, _ in group], [b for _, b in group]
+        stop, restart = max(starts), min(ends)
+        if stop >= restart:  # the pauses only chain, with no silence common to all: cut around all of them
+            stop, restart = min(starts), max(ends)
+        if stop >= begin:
+            stretches.append((begin, stop))
+        begin = max(begin, restart)
     stretches.append((begin, max(float(s.times[-1]) for s in series)))
     return [(a, b) for a, b in stretches if all(((s.times >= a) & (s.times <= b)).sum() >= 2 for s in series)]
 
