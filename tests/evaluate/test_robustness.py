@@ -54,7 +54,8 @@ def position_claim(table):
 
 def test_an_effect_every_twin_shows_holds_over_datasets(tmp_path):
     files = write(tmp_path, {f"twin{k}": twin_table(-3.0 + 0.2 * k, rng_seed=k) for k in range(3)})
-    pooled = decide_robustness(files, SEEDS, PAIR, RULES, tmp_path / "c.csv", tmp_path / "c.md", tmp_path / "d.csv")
+    outs = [tmp_path / name for name in ("c.csv", "c.md", "d.csv", "models.csv")]
+    pooled = decide_robustness(files, SEEDS, PAIR, RULES, *outs)
     row = position_claim(pooled)
     assert row["verdict"] == "supported" and row["seeds"] == 3  # three datasets, not 15 seeds
     assert row["mean"] == pytest.approx(-2.8, abs=0.1)

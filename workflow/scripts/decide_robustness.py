@@ -14,5 +14,6 @@ run_step(
         o.table,
         o.markdown,
         o.per_dataset,
+        o.models,
     ),
 )

@@ -162,9 +162,11 @@ def decide_robustness(
     table_out: str | Path,
     markdown_out: str | Path,
     per_dataset_out: str | Path,
+    models_out: str | Path,
 ) -> pd.DataFrame:
     """Rule decide_robustness: per_seed maps each dataset's name (the default twin first) to its
-    reproduction's per_seed.csv; writes the pooled claims (csv, markdown) and the per-dataset ones."""
+    reproduction's per_seed.csv; writes the pooled claims (csv, markdown), the per-dataset ones and
+    each model's spread over the datasets."""
     if len(per_seed) < 2:
         raise InputError("config: robustness.dataset_seeds", "needs at least one twin beside the default one")
     table = read_datasets(per_seed, seeds, strategies)
@@ -172,7 +174,7 @@ def decide_robustness(
     spread = model_spread(table)
     pooled.to_csv(table_out, index=False)
     per_dataset.to_csv(per_dataset_out, index=False)
-    spread.to_csv(Path(table_out).with_name("models.csv"), index=False)
+    spread.to_csv(models_out, index=False)
     text = robustness_markdown(pooled, per_dataset, seeds, rules)
     if not spread.empty:
         text += "\nEach model on the test sequences, over the datasets:\n\n" + spread_markdown(spread)
