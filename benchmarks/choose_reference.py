@@ -2,7 +2,7 @@
 validation split only (the test numbers are never read), at the paper's data size.
 
     python benchmarks/choose_reference.py [--epochs 100] [--patience 25] [--seeds 0 1 2]
-        [--loss-balance chance] [--candidates 32:0.003 64:0.001] [--lstm]
+        [--loss-balance chance] [--candidates 32:0.003 64:0.001:5] [--lstm]
         [--out benchmarks/results/choose_reference.json]
 
 Needs the default run's windows and scalers (data/processed/twin). Writes, per setting and seed, the
@@ -33,7 +33,7 @@ from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
-CANDIDATES = ["32:0.003", "64:0.003", "64:0.001", "128:0.001"]
+CANDIDATES = ["32:0.003", "64:0.003", "64:0.001", "128:0.001"]  # units:lr[:patch_steps]
 TERMS = ("val_position", "val_orientation", "val_shape")  # each target's chance-scaled validation loss
 
 
@@ -73,6 +73,7 @@ def train_setting(run: str, settings: dict, seeds: list[int], exp: dict, config:
                 {
                     "run": run,
                     "units": settings.get("units", settings.get("hidden")),
+                    "patch_steps": settings.get("patch_steps"),
                     "lr": settings["lr"],
                     "loss_balance": settings["loss_balance"],
                     "seed": seed,
@@ -93,7 +94,12 @@ def main() -> None:
     parser.add_argument("--patience", type=int, default=None, help="default: none (the whole budget)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--loss-balance", choices=["none", "chance", "uncertainty"], default=None)
-    parser.add_argument("--candidates", nargs="*", default=CANDIDATES, help="units:lr of the GRU")
+    parser.add_argument(
+        "--candidates",
+        nargs="*",
+        default=CANDIDATES,
+        help="units:lr[:patch_steps] of the GRU (default patch_steps: the config's)",
+    )
     parser.add_argument("--lstm", action="store_true", help="add the reproduction's LSTM from scratch")
     parser.add_argument("--out", default=str(ROOT / "benchmarks/results/choose_reference.json"))
     args = parser.parse_args()
@@ -105,8 +111,10 @@ def main() -> None:
     if args.lstm:
         results += train_setting("none", {**exp["runs"]["none"], **budget}, args.seeds, exp, config, meta)
     for candidate in args.candidates:
-        units, lr = candidate.split(":")
+        units, lr, *patch = candidate.split(":")
         settings = {**exp["runs"]["gru_none"], "units": int(units), "lr": float(lr), **budget}
+        if patch:
+            settings["patch_steps"] = int(patch[0])
         if args.loss_balance is not None:
             settings["loss_balance"] = args.loss_balance
         results += train_setting("gru_none", settings, args.seeds, exp, config, meta)

@@ -118,10 +118,11 @@ learning:
   references:                  # beside the paper's model, on the same windows, validation splits and seeds;
                                # sizes chosen on the validation split (docs/methods.md)
     gru:                       # GRU -> sigmoid layer of the latent's size -> head; class loss for shape
-      units: 64                # sized on validation with the balanced loss and the LSTM's budget:
-      epochs: 100              # benchmarks/results/choose_reference_chance.json
+      units: 64                # sized on validation with the balanced loss and the LSTM's budget, run in
+      patch_steps: 5           # full as sized (no early stop): benchmarks/results/choose_reference_*.json;
+      epochs: 100              # patch_steps: consecutive steps read as one input (5 = 100 ms at 50 Hz)
       min_epochs: 0
-      patience: 25
+      patience: null
       batch_size: 64
       lr: 0.003
       loss_balance: chance     # every target on one scale, so that selection and stopping weigh them alike

@@ -384,7 +384,13 @@ def test_a_constant_channel_adds_nothing_to_the_model_input():
 # --- the references and the class loss (issue: decide the paper's claims) ---
 
 # the GRU has no per-step encoder: its settings name units instead (learn.settings refuses the other)
-GRU = {**{k: v for k, v in P2.items() if k != "encoder_hidden"}, "model": "gru", "shape_loss": "class", "units": 16}
+GRU = {
+    **{k: v for k, v in P2.items() if k != "encoder_hidden"},
+    "model": "gru",
+    "shape_loss": "class",
+    "units": 16,
+    "patch_steps": 5,
+}
 CLASS_LSTM = {**P2, "shape_loss": "class"}
 
 
@@ -636,6 +642,28 @@ def test_run_settings_refuse_a_misspelt_or_missing_field_naming_it(tiny, tmp_pat
     parsed = HapticSettings.parse({**P2, "channels": ["mic_1", "force_torque"]})
     assert parsed.channels == ("mic_1", "force_torque") and parsed.train_sequences is None
     assert HapticSettings.parse(parsed.to_dict()) == parsed  # what a model file records reads back
+    with pytest.raises(InputError, match=r"run settings: patch_steps.*not a positive integer"):
+        HapticSettings.parse({**GRU, "patch_steps": 0})
+    with pytest.raises(InputError, match=r"unknown setting\(s\) \['patch_steps'\] for a lstm run"):
+        HapticSettings.parse({**P2, "patch_steps": 5})
+
+
+def test_the_gru_reads_patches_of_consecutive_steps_keeping_the_most_recent():
+    from xmodal.learn.models.reference import GRUReference
+
+    gru = GRUReference(2, 4, 3, [0.2, 0.8], patch_steps=5)
+    x = torch.arange(12 * 2, dtype=torch.float32).reshape(1, 12, 2)  # 12 steps: the oldest 2 are dropped
+    patches = gru.patches(x)
+    assert patches.shape == (1, 2, 10)
+    torch.testing.assert_close(patches[0, 0], x[0, 2:7].reshape(-1))  # steps 2-4 side by side, (step, channel)
+    torch.testing.assert_close(patches[0, 1], x[0, 7:12].reshape(-1))
+    assert gru(torch.randn(3, 12, 2))["prediction"].shape == (3, 5)
+    with pytest.raises(ValueError, match="shorter than one patch"):
+        gru.patches(torch.zeros(1, 4, 2))
+    # a model file from before patches: one step per input
+    from xmodal.learn.settings import Architecture
+
+    assert Architecture.of_saved({"model": "gru", "units": 8, "hidden": 15, "shape_loss": "class"}).patch_steps == 1
 
 
 # --- one scale for every target (loss_balance) and a minimum epoch count ---------------------------

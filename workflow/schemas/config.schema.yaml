@@ -231,9 +231,10 @@ properties:
           gru:
             type: object
             additionalProperties: false
-            required: [units, epochs, min_epochs, patience, batch_size, lr, loss_balance]
+            required: [units, patch_steps, epochs, min_epochs, patience, batch_size, lr, loss_balance]
             properties:
               units: {$ref: "#/$defs/count"}
+              patch_steps: {$ref: "#/$defs/count"}
               epochs: {$ref: "#/$defs/epochs"}
               min_epochs: {type: integer, minimum: 0}
               loss_balance: {$ref: "#/$defs/loss_balance"}

@@ -17,8 +17,8 @@ from xmodal.core.errors import InputError
 from xmodal.learn.models.outputs import LOSS_BALANCES, SHAPE_LOSSES
 
 MODELS = ("lstm", "gru")
-# the architecture field each model has and the other lacks
-OWN_FIELDS = {"lstm": "encoder_hidden", "gru": "units"}
+# the architecture fields each model has and the other lacks
+OWN_FIELDS = {"lstm": ("encoder_hidden",), "gru": ("units", "patch_steps")}
 
 
 @dataclass(frozen=True)
@@ -30,17 +30,20 @@ class Architecture:
     hidden: int  # the latent-sized layer: the LSTM's units, the GRU's projection
     encoder_hidden: int | None = None  # the LSTM's per-step encoder
     units: int | None = None  # the GRU's
+    patch_steps: int | None = None  # the GRU's: consecutive steps read as one input
 
     @classmethod
     def of_saved(cls, params: Mapping) -> Architecture:
         """The architecture a model file's params describe. Files from before the references record
-        neither model nor shape loss: they hold the paper's regression LSTM."""
+        neither model nor shape loss: they hold the paper's regression LSTM; GRU files from before
+        patches read one step at a time."""
         model = params.get("model", "lstm")
+        saved = {"patch_steps": 1, **params}
         return cls(
             model=model,
             shape_loss=params.get("shape_loss", "regression"),
             hidden=int(params["hidden"]),
-            **{OWN_FIELDS[model]: int(params[OWN_FIELDS[model]])},
+            **{name: int(saved[name]) for name in OWN_FIELDS[model]},
         )
 
 
@@ -65,6 +68,7 @@ class HapticSettings:
     threads: int
     encoder_hidden: int | None = None  # the LSTM's (required for it, refused for the GRU)
     units: int | None = None  # the GRU's (required for it, refused for the LSTM)
+    patch_steps: int | None = None  # the GRU's, as units
     train_sequences: int | None = None  # None: every training sequence
 
     @classmethod
@@ -75,9 +79,9 @@ class HapticSettings:
         model = raw.get("model")
         if model not in MODELS:
             raise InputError(f"{where}: model", f"{model!r} is not a phase-2 model; choose from {list(MODELS)}")
-        own = OWN_FIELDS[model]
+        others = {name for other, names in OWN_FIELDS.items() if other != model for name in names}
         defaulted = {"train_sequences"}
-        allowed = {f.name for f in fields(cls)} - {name for name in OWN_FIELDS.values() if name != own}
+        allowed = {f.name for f in fields(cls)} - others
         required = allowed - defaulted
         unknown = sorted(set(raw) - allowed)
         if unknown:
@@ -105,7 +109,7 @@ class HapticSettings:
         if self.model == "gru" and self.shape_loss != "class":
             fail("shape_loss", "is not the GRU reference's: it is trained with the class loss")
         counts = ["hidden", "epochs", "batch_size", "val_sequences_per_object", "curve_every", "threads"]
-        counts.append(OWN_FIELDS[self.model])
+        counts += OWN_FIELDS[self.model]
         for name in counts:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
@@ -123,14 +127,13 @@ class HapticSettings:
 
     @property
     def architecture(self) -> Architecture:
-        return Architecture(
-            self.model, self.shape_loss, self.hidden, encoder_hidden=self.encoder_hidden, units=self.units
-        )
+        own = {name: getattr(self, name) for name in OWN_FIELDS[self.model]}
+        return Architecture(self.model, self.shape_loss, self.hidden, **own)
 
     def to_dict(self) -> dict:
         """Plain values, as a model file and the checkpoint digest record them (only this model's
         architecture field)."""
-        other = {name for model, name in OWN_FIELDS.items() if model != self.model}
+        other = {name for model, names in OWN_FIELDS.items() if model != self.model for name in names}
         out = {k: v for k, v in asdict(self).items() if k not in other}
         if isinstance(out["channels"], tuple):
             out["channels"] = list(out["channels"])

@@ -2,9 +2,13 @@
 loss for shape.
 
 The paper's model regresses shape as one label through a 15-unit LSTM and barely learns it on the
-twin; this reference asks how much a plain sequence model extracts from the same windows. Its last
-hidden state is projected into a sigmoid layer the size of the visual latent, which the phase-1
-head reads (transfer strategy gru_head) or which is pulled towards the visual latent (gru_distill).
+twin; this reference asks how much a plain sequence model extracts from the same windows. It reads
+the window in patches of `patch_steps` consecutive steps (at 50 Hz, 5 steps = 100 ms), each patch's
+channels side by side as one input vector: the GRU's input weights are then a learned linear patch
+embedding, and the recurrence runs over 5 times fewer steps (cheaper, and a shorter path for the
+gradient; sized on validation, docs/methods.md). Its last hidden state is projected into a sigmoid
+layer the size of the visual latent, which the phase-1 head reads (transfer strategy gru_head) or
+which is pulled towards the visual latent (gru_distill).
 """
 
 from __future__ import annotations
@@ -19,12 +23,13 @@ from xmodal.learn.models.stack import Stack
 
 
 class GRUReference(nn.Module):
-    def __init__(self, n_channels: int, units: int, latent_dim: int, shape_values: list[float]):
+    def __init__(self, n_channels: int, units: int, latent_dim: int, shape_values: list[float], patch_steps: int = 1):
         super().__init__()
+        self.patch_steps = patch_steps
         self.register_buffer("input_mean", torch.zeros(n_channels))
         self.register_buffer("input_std", torch.ones(n_channels))
         self.register_buffer("shape_values", torch.tensor(shape_values, dtype=torch.float32))
-        self.gru = nn.GRU(n_channels, units, batch_first=True)
+        self.gru = nn.GRU(n_channels * patch_steps, units, batch_first=True)
         self.project = nn.Linear(units, latent_dim)  # into a sigmoid layer: the visual latent's range
         self.head = nn.Linear(latent_dim, head_outputs("class", len(shape_values)))
 
@@ -37,9 +42,18 @@ class GRUReference(nn.Module):
         """x (N, T, C) -> {'hidden': the latent-sized layer (N, latent), 'prediction' (N, 5), 'shape_logits'}."""
         if h0 is not None:
             raise ValueError("the GRU reference has no initial-state transfer")
-        _, last = self.gru((x - self.input_mean) / self.input_std)
+        _, last = self.gru(self.patches((x - self.input_mean) / self.input_std))
         hidden = torch.sigmoid(self.project(last[0]))
         return {"hidden": hidden, **readout(self.head(hidden), self.shape_values)}
+
+    def patches(self, x: torch.Tensor) -> torch.Tensor:
+        """(N, T, C) -> (N, T // p, p * C). A window whose length p does not divide loses its oldest
+        steps: the most recent ones, which the last hidden state reads last, are always kept."""
+        n, steps, channels = x.shape
+        p = self.patch_steps
+        if steps < p:
+            raise ValueError(f"a window of {steps} steps is shorter than one patch of {p}")
+        return x[:, steps % p :].reshape(n, steps // p, p * channels)
 
 
 class FunctionalStack(Stack):
