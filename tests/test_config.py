@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from helpers.workflow import REPO
-from xmodal.config import check_finite_config, typed_overrides
+from xmodal.config import check_finite_config, check_integers, typed_overrides
 from xmodal.core.errors import InputError
 
 SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
@@ -36,6 +36,16 @@ def test_nan_and_infinity_are_refused_naming_the_key():
     for bad in (math.nan, math.inf):
         with pytest.raises(InputError, match="learning.phase1.alpha"):
             check_finite_config({"learning": {"phase1": {"alpha": bad}}})
+
+
+def test_a_whole_float_where_an_integer_belongs_is_refused_naming_the_key():
+    """Issue 24: `windows.length: 100.0` passed the schema and failed later as a missing L100.0_S50."""
+    schema = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+    config = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    check_integers(config, schema)
+    config["windows"]["length"] = 100.0
+    with pytest.raises(InputError, match=r"config: windows.length.*100.0 is not an integer"):
+        check_integers(config, schema)
 
 
 @pytest.mark.parametrize(

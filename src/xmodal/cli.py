@@ -57,6 +57,12 @@ def online(args: argparse.Namespace) -> None:
         signals_path = Path(args.recording) / "signals.parquet"
         signals = read_signals(signals_path, meta.channel_names)
         validate_signals(signals_path, signals, float(meta.rate_hz))
+        if len(signals) < recognizer.window:
+            raise InputError(
+                signals_path,
+                f"holds {len(signals)} sample(s), fewer than the model's window of {recognizer.window}: "
+                "no prediction is possible",
+            )
         rows = replay(recognizer, signals, realtime=args.realtime)
     table = pd.DataFrame(rows)
     out = Path(args.out)

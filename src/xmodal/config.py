@@ -92,6 +92,28 @@ def check_finite_config(config: dict) -> None:
     check_finite(config, "config")
 
 
+def _strict_integer(_checker, value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+# JSON schema counts 100.0 as an integer; the workflow would then name files L100.0_S50 and ask for
+# inputs no rule makes. The config's integers must be written as integers.
+STRICT_VALIDATOR = jsonschema.validators.extend(
+    jsonschema.Draft202012Validator,
+    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine("integer", _strict_integer),
+)
+
+
+def check_integers(config: dict, schema: dict) -> None:
+    """Refuse a float (even a whole one) where the schema asks for an integer, naming the key."""
+    for error in STRICT_VALIDATOR(schema).iter_errors(config):
+        if error.validator == "type" and isinstance(error.instance, float):
+            key = ".".join(map(str, error.absolute_path))
+            raise InputError(
+                f"config: {key}", f"{error.instance!r} is not an integer: write it without a decimal point"
+            )
+
+
 def _types(schema: dict) -> set[str]:
     kind = schema.get("type", [])
     return {kind} if isinstance(kind, str) else set(kind)

@@ -323,3 +323,37 @@ def test_online_refuses_inputs_the_model_was_not_trained_for(tiny_raw, tmp_path,
     (tmp_path / "garbage.json").write_text("{not json")
     assert "is not a scalers file" in online(scalers="garbage.json")
     assert not (tmp_path / "p.csv").exists()
+
+
+def test_online_refuses_a_window_longer_than_the_recording_and_inconsistent_model_files(tiny_raw, tmp_path, capsys):
+    """Issue 24 (hidden bad inputs): a window longer than the recording used to print "0 predictions"
+    and write an empty file; a model file recording a window of 0, or weights for another number of
+    channels than it names, ended in a traceback naming no file."""
+    from xmodal.cli import main
+    from xmodal.ingest.scaling import fit_scalers
+    from xmodal.ingest.signals import ingest_shard
+    from xmodal.raw.format import sequence_shard
+
+    shard = sequence_shard(tiny_raw, "train", "prism_wood")
+    meta = read_metadata(tiny_raw / "dataset.yaml")
+    ingest_shard(shard, meta, tmp_path / "s.parquet", 50)
+    fit_scalers([tmp_path / "s.parquet"], tmp_path / "scalers.json", 0.2, 0.8)
+
+    def online(model: str) -> str:
+        args = ["online", "--model", str(tmp_path / model), "--recording", str(next(shard.iterdir()))]
+        args += ["--metadata", str(tiny_raw / "dataset.yaml"), "--scalers", str(tmp_path / "scalers.json")]
+        assert main([*args, "--out", str(tmp_path / "p.csv")]) == 1
+        return capsys.readouterr().err
+
+    save_model(tmp_path / "long.pt", meta, {"length": 400, "stride": 50}, tmp_path / "scalers.json")
+    message = online("long.pt")
+    assert "signals.parquet" in message and "holds 300 sample(s), fewer than the model's window of 400" in message
+    save_model(tmp_path / "zero.pt", meta, {"length": 0, "stride": 50}, tmp_path / "scalers.json")
+    assert "zero.pt" in (message := online("zero.pt")) and "window_length of 0 steps" in message
+    info = HapticModelInfo.describe(
+        "none", {"length": 100, "stride": 50}, meta, CHANNEL_NAMES[:29], TARGETS, tmp_path / "scalers.json"
+    )
+    save_haptic(tmp_path / "narrow.pt", HapticLSTM().state_dict(), {"encoder_hidden": 128, "hidden": 15}, 30, info)
+    message = online("narrow.pt")
+    assert "narrow.pt" in message and "its weights read 30 channel(s) but it records 29" in message
+    assert not (tmp_path / "p.csv").exists()

@@ -9,7 +9,7 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import robustness_configs, check_config, check_config_size, check_data_source, check_finite_config, has_vision, selected_objects, typed_overrides  # noqa: E402
+from xmodal.config import robustness_configs, check_config, check_config_size, check_data_source, check_finite_config, check_integers, has_vision, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.numerics import cpu_kernel_pins  # noqa: E402
 from xmodal.core.sources import package_sources, visible_files  # noqa: E402
@@ -43,6 +43,7 @@ config.update(typed_overrides(config, CONFIG_SCHEMA))
 validate(config, "../schemas/config.schema.yaml")
 try:
     check_finite_config(config)
+    check_integers(config, CONFIG_SCHEMA)
 except InputError as err:
     raise WorkflowError(f"invalid configuration: {err}") from None
 with open(config["data"]["objects_file"]) as handle:

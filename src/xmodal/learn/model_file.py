@@ -57,9 +57,22 @@ class HapticModelInfo:
     @classmethod
     def from_dict(cls, raw: dict, where: Path | str) -> HapticModelInfo:
         try:
-            return cls(**{**raw, **{k: tuple(raw[k]) for k in ("channels", "targets", "box_inner_mm")}})
+            info = cls(**{**raw, **{k: tuple(raw[k]) for k in ("channels", "targets", "box_inner_mm")}})
         except (TypeError, KeyError) as err:
             raise InputError(where, f"the model's description is incomplete ({err})") from err
+        info._check(where)
+        return info
+
+    def _check(self, where: Path | str) -> None:
+        """Refuse a description no model could have been trained with (a hand-edited or damaged file)."""
+        for name in ("window_length", "window_stride"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise InputError(where, f"records a {name} of {value!r} steps: it must be a positive integer")
+        if not isinstance(self.rate_hz, int | float) or not self.rate_hz > 0:
+            raise InputError(where, f"records a window rate of {self.rate_hz!r} Hz: it must be positive")
+        if not self.channels:
+            raise InputError(where, "records no input channels")
 
     def check_inputs(self, meta: DatasetMetadata, scalers: dict, scalers_path: Path | str, where: Path | str) -> None:
         """Refuse a dataset or scalers other than the model was trained for, naming every difference."""
@@ -102,5 +115,11 @@ def read_haptic(path: Path | str) -> dict:
         raise InputError(
             path, "does not record its window, channels and scalers (an older xmodal wrote it): train it again"
         )
-    saved["info"] = HapticModelInfo.from_dict(saved["info"], path)
+    saved["info"] = info = HapticModelInfo.from_dict(saved["info"], path)
+    if saved["n_channels"] != len(info.channels):
+        raise InputError(
+            path,
+            f"its weights read {saved['n_channels']} channel(s) but it records {len(info.channels)} "
+            f"({list(info.channels)}): the file is inconsistent; train it again",
+        )
     return saved
