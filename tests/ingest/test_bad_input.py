@@ -73,6 +73,34 @@ def test_nan(raw_copy, tmp_path):
     expect_failure(raw_copy, tmp_path, "NaN/inf.*tactile_s2_u3.*row 42")
 
 
+def test_a_boolean_channel_is_refused_not_read_as_zero_and_one(raw_copy, tmp_path):
+    """Issue 24: pandas counts booleans as numbers, so a flag column used to become 0/1 silently."""
+    path = rewrite_signals(raw_copy, lambda f: f.assign(ft_fz=f["ft_fz"] > 0))
+    assert expect_failure(raw_copy, tmp_path, "column 'ft_fz' holds booleans").where == str(path)
+
+
+def test_an_int64_sentinel_is_refused_not_squashing_the_channel(raw_copy, tmp_path):
+    """Issue 24: one INT64_MAX among integer samples flattened the scaled channel to 0.2, with only a warning."""
+
+    def sentinel(frame):
+        counts = (frame["mic_1"] * 1000).round().astype("int64")
+        counts.iloc[7] = np.iinfo(np.int64).max
+        return frame.assign(mic_1=counts)
+
+    path = rewrite_signals(raw_copy, sentinel)
+    assert expect_failure(raw_copy, tmp_path, r"'mic_1' holds 9223372036854775807 at row 7, beyond").where == str(path)
+
+
+def test_a_folder_where_a_file_belongs_is_named_as_such(raw_copy, tmp_path):
+    """Issue 24: a folder named signals.parquet was reported as a missing file."""
+    path = recording(raw_copy) / "signals.parquet"
+    path.unlink()
+    path.mkdir()
+    assert expect_failure(raw_copy, tmp_path, "is a folder where the recording's signals file belongs").where == str(
+        path
+    )
+
+
 def test_non_monotonic_time(raw_copy, tmp_path):
     def swap(frame):
         frame.loc[10, "time_s"], frame.loc[11, "time_s"] = frame.loc[11, "time_s"], frame.loc[10, "time_s"]
@@ -292,8 +320,11 @@ def test_a_label_table_labels_its_recording(raw_copy, tmp_path):
         ("0.0,4.0,-2.0,30.0\n1.0,,-2.0,30.0\n", "'x_mm' holds an empty"),
         ("0.0,4.0,-2.0,30.0\n1.0,4.0,-2.0,\n", "'theta_deg' holds an empty"),  # a prism has an orientation
         ("0.0,4.0,-2.0,30.0\n1.0,four,-2.0,30.0\n", "'x_mm' is not numeric"),
+        # issue 24: label tables get the plausibility a camera's labels have by construction
+        ("0.0,4.0,-2.0,30.0\n1.0,60.0,-2.0,30.0\n", r"row 1 .*\(60, -2\) mm, outside the box's inner floor"),
+        ("0.0,4.0,-2.0,30.0\n0.001,40.0,-2.0,30.0\n", "moves 36000 mm/s between rows 0 and 1"),
     ],
-    ids=["one_row", "time_repeats", "no_position", "no_orientation", "text"],
+    ids=["one_row", "time_repeats", "no_position", "no_orientation", "text", "outside_box", "too_fast"],
 )
 def test_a_bad_label_table_names_the_file(raw_copy, tmp_path, rows, message):
     rec = recording(raw_copy)

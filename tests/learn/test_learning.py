@@ -624,6 +624,12 @@ def test_the_twin_checks_channel_names_before_any_job(config):
     config["experiments"]["modality_pose"]["channels"] = ["poses"]
     with pytest.raises(InputError, match=r"experiments.modality_pose.channels.*\['poses'\]"):
         check_experiments(config)
+    # a setting in learning.phase2 is blamed there, not on an experiment that inherits it (issue 24)
+    config = copy.deepcopy(config)
+    config["experiments"]["modality_pose"]["channels"] = ["pose"]
+    config["learning"]["phase2"]["channels"] = ["forcetorque"]
+    with pytest.raises(InputError, match=r"^config: learning.phase2.channels: .*\['forcetorque'\]"):
+        check_experiments(config)
 
 
 # --- typed run settings (learn.settings) ----------------------------------------------------------

@@ -18,6 +18,7 @@ from xmodal.raw.metadata import DatasetMetadata
 
 log = logging.getLogger("xmodal.ingest.signals")
 RATE_TOLERANCE = 0.05  # measured rate may differ from the declared one by 5 %
+FLOAT_EXACT_INTEGER = 2**53  # integer samples beyond this are sentinels, not readings
 MAX_GAP_PERIODS = 3  # a pause longer than 3 sample periods is a gap, not jitter
 SHARD_COLUMNS = ("recording", "source", "step")  # what an ingested table holds beside time_s and the channels
 
@@ -34,8 +35,20 @@ def read_signals(path: Path, channels: list[str]) -> pd.DataFrame:
     if missing:
         raise InputError(path, f"missing channel column(s) {missing} (dataset.yaml lists them)")
     for col in columns:
-        if not pd.api.types.is_numeric_dtype(frame[col]):
+        values = frame[col]
+        if pd.api.types.is_bool_dtype(values):  # pandas counts booleans as numbers: they would become 0/1
+            raise InputError(path, f"column '{col}' holds booleans, not measurements: write the sensor's values")
+        if not pd.api.types.is_numeric_dtype(values):
             raise InputError(path, f"column '{col}' is not numeric")
+        if pd.api.types.is_integer_dtype(values) and len(values):
+            beyond = np.abs(values.to_numpy().astype(float)) > FLOAT_EXACT_INTEGER
+            if beyond.any():  # an int64 sentinel would squash the channel's scaling to a constant
+                row = int(np.argmax(beyond))
+                raise InputError(
+                    path,
+                    f"column '{col}' holds {values.iloc[row]} at row {row}, beyond the integers a float64 holds "
+                    "exactly (2^53): a placeholder for a missing value? Remove those samples from the recording",
+                )
     return frame[columns].astype(float)
 
 
@@ -77,6 +90,9 @@ def resample(frame: pd.DataFrame, rate_hz: float) -> pd.DataFrame:
 def labelled_by_table(rec: Path) -> bool:
     """Whether a recording is labelled by its label table (True) or its camera frames (False); it must
     hold exactly one of the two."""
+    for name in (LABEL_TABLE, FRAME_INDEX):
+        if (rec / name).is_dir():
+            raise InputError(rec / name, "is a folder where a file belongs")
     table, frames = (rec / LABEL_TABLE).is_file(), (rec / FRAME_INDEX).is_file()
     if table == frames:
         what = "both" if table else "neither"
@@ -84,9 +100,11 @@ def labelled_by_table(rec: Path) -> bool:
     return table
 
 
-def read_label_table(path: Path, is_sphere: bool) -> pd.DataFrame:
+def read_label_table(path: Path, is_sphere: bool, box_inner_mm=None) -> pd.DataFrame:
     """A recording's labels.csv, checked: numeric, finite, time strictly increasing, at least two rows
-    (a pose known for the whole recording is its first and last time); a sphere's theta_deg may be empty or absent."""
+    (a pose known for the whole recording is its first and last time); a sphere's theta_deg may be empty or absent.
+    With the box's inner size, also physical: every position on the box's inner floor, and no faster
+    motion between two rows than MAX_LABEL_SPEED_MM_S (the checks a camera's labels pass by construction)."""
     try:
         table = pd.read_csv(path)
     except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
@@ -109,7 +127,33 @@ def read_label_table(path: Path, is_sphere: bool) -> pd.DataFrame:
         table[col] = values
     if (np.diff(table["time_s"].to_numpy()) <= 0).any():
         raise InputError(path, "label times are not strictly increasing")
+    if box_inner_mm is not None:
+        _check_label_plausibility(path, table, box_inner_mm)
     return table
+
+
+MAX_LABEL_SPEED_MM_S = 2000.0  # an object tumbling inside a swung box moves about 1 m/s at most
+
+
+def _check_label_plausibility(path: Path, table: pd.DataFrame, box_inner_mm) -> None:
+    xy = table[["x_mm", "y_mm"]].to_numpy(dtype=float)
+    half = np.asarray(box_inner_mm[:2], dtype=float) / 2
+    outside = (np.abs(xy) > half).any(axis=1)
+    if outside.any():
+        row = int(np.argmax(outside))
+        raise InputError(
+            path,
+            f"row {row} puts the object at ({xy[row, 0]:g}, {xy[row, 1]:g}) mm, outside the box's inner floor "
+            f"(x within ±{half[0]:g}, y within ±{half[1]:g} mm of its centre; dataset.yaml box.inner_mm)",
+        )
+    speed = np.linalg.norm(np.diff(xy, axis=0), axis=1) / np.diff(table["time_s"].to_numpy(dtype=float))
+    if (speed > MAX_LABEL_SPEED_MM_S).any():
+        row = int(np.argmax(speed > MAX_LABEL_SPEED_MM_S))
+        raise InputError(
+            path,
+            f"the object moves {speed[row]:.0f} mm/s between rows {row} and {row + 1}, faster than "
+            f"{MAX_LABEL_SPEED_MM_S:g} mm/s: times in another unit (ms?) or positions in another (m?)",
+        )
 
 
 def validate_frames_index(rec_dir: Path) -> None:
@@ -166,13 +210,15 @@ def ingest_shard(
     parts = []
     for rec in recordings:
         signals_path = rec / "signals.parquet"
+        if signals_path.is_dir():
+            raise InputError(signals_path, "is a folder where the recording's signals file belongs")
         if not signals_path.is_file():
             raise InputError(signals_path, "signals file is missing")
         frame = read_signals(signals_path, meta.channel_names)
         validate_signals(signals_path, frame, float(meta.rate_hz))
         out = resample(frame, rate_hz)
         if labelled_by_table(rec):  # the labelling stage reads the table; the camera's index is checked here
-            read_label_table(rec / LABEL_TABLE, meta.object(Path(shard).name, shard).is_sphere)
+            read_label_table(rec / LABEL_TABLE, meta.object(Path(shard).name, shard).is_sphere, meta.box_inner_mm)
         else:
             validate_frames_index(rec)
         out.insert(0, "step", np.arange(len(out)))  # SHARD_COLUMNS, in that order

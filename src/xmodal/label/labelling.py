@@ -129,7 +129,7 @@ def label_frames(
     tables = []
     for rec in recordings_in(shard):
         if labelled_by_table(rec):
-            table = table_labels(rec, obj)
+            table = table_labels(rec, obj, meta.box_inner_mm)
             log.info("%s: %d labels from %s", rec.name, len(table), LABEL_TABLE)
         else:
             table = camera_labels(rec, obj, meta, params)
@@ -158,10 +158,10 @@ def camera_labels(rec: Path, obj: DatasetObject, meta: DatasetMetadata, params: 
     return table
 
 
-def table_labels(rec: Path, obj: DatasetObject) -> pd.DataFrame:
+def table_labels(rec: Path, obj: DatasetObject, box_inner_mm) -> pd.DataFrame:
     """Labels from the recording's labels.csv (motion capture, or a placement known beforehand): the
     object's pose at each time; the shape is the object's own. Same columns as the camera's labels."""
-    table = read_label_table(rec / LABEL_TABLE, obj.is_sphere)
+    table = read_label_table(rec / LABEL_TABLE, obj.is_sphere, box_inner_mm)
     theta = table["theta_deg"].to_numpy(dtype=float) % 180.0
     turn = np.radians(2 * theta)
     return pd.DataFrame(

@@ -153,7 +153,9 @@ def check_experiments(config: dict) -> None:
                 f"{exp['windows']['length']} steps is longer than simulation.sequence_steps ({steps})",
             )
         if config["data"]["source"] == "simulate":  # a recorded dataset's channels are known once it is read
-            select_channels(TWIN_CHANNELS, exp["phase2"]["channels"], f"{where}.channels")
+            own = "channels" in (experiment_overrides(config)[name] or {})
+            setting = f"{where}.channels" if own else "config: learning.phase2.channels"
+            select_channels(TWIN_CHANNELS, exp["phase2"]["channels"], setting)
         uses_transfer = any(parse_run(run)[1] in TRANSFER_STRATEGIES for run in exp["strategies"])
         if needs_pool(config, exp):
             simulated = config["simulation"]["sequences_per_object"]["train"]
