@@ -161,6 +161,13 @@ def check_config(config: dict, objects: ObjectSet) -> None:
             raise InputError("config: data.objects", f"unknown object id(s) {unknown}")
     if not selected_objects(config, objects, "train"):
         raise InputError("config: data.objects", "selects no training object")
+    if data["source"] == "simulate":
+        for obj in objects.objects:
+            if obj.id in selected_objects(config, objects, obj.set) and obj.missing_for_twin():
+                raise InputError(
+                    f"config: data.objects_file ({data['objects_file']})",
+                    f"object {obj.id!r} lacks {obj.missing_for_twin()}, which the twin needs to simulate it",
+                )
     check_comparisons(config["claims"]["comparisons"])
     check_experiments(config)
 

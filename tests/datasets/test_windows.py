@@ -56,7 +56,7 @@ def test_window_target_is_the_label_at_its_last_step(tmp_path):
     labels.to_parquet(tmp_path / "obj_labels.parquet")
     scalers = fit_scalers([tmp_path / "obj.parquet"], tmp_path / "s.json", 0.2, 0.8)
     data = make_windows(
-        [tmp_path / "obj.parquet"], [tmp_path / "obj_labels.parquet"], scalers, 100, 50, 10, tmp_path / "w.npz"
+        [tmp_path / "obj.parquet"], [tmp_path / "obj_labels.parquet"], scalers, 100, 50, 0.1, tmp_path / "w.npz"
     )
     assert data["X"].shape == (7, 100, 30)
     assert np.array_equal(data["end_step"], np.arange(99, 400, 50))

@@ -251,7 +251,7 @@ def run_data_stages(
             scalers,
             WINDOW,
             STRIDE,
-            meta.frame_rate_hz,
+            meta.label_period_s,
             work / f"windows/{split}.npz",
         )
         for split, pairs in paths.items()

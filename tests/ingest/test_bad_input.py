@@ -227,7 +227,7 @@ def test_sequence_shorter_than_a_window(raw_copy, tmp_path):
             scalers,
             400,
             50,
-            10,
+            0.1,
             out,
         )
     assert info.value.where == signals["source"].iloc[0]

@@ -45,7 +45,8 @@ def test_the_twin_metadata_reads_back(tiny_raw):
         (lambda m: m.update(format_version=7), "format_version 7 is not 1"),
         (lambda m: m.update(rate_hz=-5), "rate_hz: -5 is less than or equal to the minimum of 0"),
         (lambda m: m.update(frame_rate_hz=True), "frame_rate_hz: True is not of type 'number'"),  # not 1 Hz
-        (lambda m: m["objects"][0].pop("geometry"), "objects.0: 'geometry' is a required property"),
+        (lambda m: m["objects"][0].pop("geometry"), "objects.0 (prism_wood): geometry and size_mm are required with a"),
+        (lambda m: m.pop("frame_rate_hz"), "frame_rate_hz: the camera's frame rate is required"),
         (lambda m: m["objects"][0].update(id="../x"), "objects.0.id: '../x' does not match"),
         (lambda m: m["camera"].update(width_px="96"), "camera.width_px: '96' is not of type 'integer'"),
         (lambda m: m["camera"].update(fovy_deg=0), "camera.fovy_deg: 0 is less than or equal to the minimum of 0"),
@@ -80,3 +81,20 @@ def test_a_dataset_may_hold_any_channels(tiny_raw, tmp_path):
     meta = read_metadata(path)
     assert meta.channel_names == ["ft_fx", "ft_fy", "ft_fz", "ft_tx", "ft_ty", "ft_tz", "gripper_width"]
     assert meta.channel_groups[-1] == ("gripper_width", "gripper")
+
+
+def test_without_a_camera_no_frame_rate_geometry_or_size_is_asked_for(tiny_raw, tmp_path):
+    """Issue 24, item 6: a camera-free dataset lists neither a frame rate nor object sizes (they were
+    demanded as placeholders); its labels are then read to one sample outside their table."""
+    raw = yaml.safe_load((tiny_raw / "dataset.yaml").read_text())
+    raw["camera"] = None
+    raw.pop("frame_rate_hz")
+    for obj in raw["objects"]:
+        obj.pop("size_mm")
+    raw["objects"][0].pop("geometry")
+    path = tmp_path / "dataset.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    meta = read_metadata(path)
+    assert meta.frame_rate_hz is None and meta.label_period_s == pytest.approx(1 / 50)
+    assert meta.objects[0].geometry is None and not meta.objects[0].is_sphere
+    assert meta.object("sphere_small").is_sphere  # a sphere still says so: it has no orientation

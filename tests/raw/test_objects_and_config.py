@@ -47,3 +47,31 @@ def test_paper_config_passes(config, quick_config, objects):
     check_config(config, objects)
     check_config(quick_config, objects)
     assert selected_objects(quick_config, objects, "untrained") == ["u_sphere_medium"]
+
+
+def test_a_lab_lists_only_what_it_knows_of_its_objects(config, objects):
+    """Issue 24, item 6: without a camera or the twin, geometry, size, mass and friction were demanded
+    as placeholders, and shape classes needed made-up values in [0, 1]. Now the shape class is all an
+    object needs; the twin refuses, when the DAG starts, an object it cannot simulate."""
+    raw = {
+        "shape_classes": ["mug", "ball", "block"],  # names only: values spread over 0.2-0.8 in this order
+        "objects": [
+            {"id": "mug_1", "set": "train", "shape": "mug"},
+            {"id": "ball_1", "set": "train", "shape": "ball", "geometry": "sphere"},  # no orientation
+            {"id": "block_1", "set": "untrained", "shape": "block", "geometry": "box", "size_mm": [40, 20, 10]},
+        ],
+    }
+    lab = parse_objects(raw, "lab.yaml")
+    assert lab.shape_classes == {"mug": 0.2, "ball": 0.5, "block": 0.8}
+    assert lab.get("mug_1").geometry is None and lab.get("mug_1").mass_g is None
+    assert lab.get("ball_1").is_sphere and not lab.get("mug_1").is_sphere
+    assert lab.get("mug_1").missing_for_twin() == ["geometry", "size_mm", "mass_g"]
+    assert objects.get("prism_wood").missing_for_twin() == []
+    with pytest.raises(InputError, match=r"objects\[0\].*size_mm needs the object's geometry"):
+        parse_objects({"shape_classes": ["mug"], "objects": [{"id": "m", "shape": "mug", "size_mm": [1]}]}, "x")
+    with pytest.raises(InputError, match="shape_classes must list distinct names"):
+        parse_objects({"shape_classes": ["mug", "mug"], "objects": []}, "x")
+    simulated = copy.deepcopy(config)
+    simulated["data"]["objects"] = ["mug_1"]
+    with pytest.raises(InputError, match=r"data.objects_file.*'mug_1' lacks \['geometry', 'size_mm', 'mass_g'\]"):
+        check_config(simulated, lab)

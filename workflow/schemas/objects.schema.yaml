@@ -4,17 +4,17 @@ type: object
 additionalProperties: false
 required: [shape_classes, objects]
 properties:
-  shape_classes:
-    type: object
-    minProperties: 1
-    additionalProperties: {type: number, minimum: 0, maximum: 1}
+  shape_classes:                 # name -> label value, or a list of names (values spread over 0.2-0.8)
+    oneOf:
+      - {type: object, minProperties: 1, additionalProperties: {type: number, minimum: 0, maximum: 1}}
+      - {type: array, minItems: 1, uniqueItems: true, items: {type: string}}
   objects:
     type: array
     minItems: 1
     items:
       type: object
       additionalProperties: false
-      required: [id, set, shape, geometry, size_mm, mass_g, friction]
+      required: [id, set, shape]   # geometry and size: for a camera and the twin; mass, friction: the twin
       properties:
         id: {type: string, pattern: "^[A-Za-z0-9_]+$"}
         set: {enum: [train, untrained]}

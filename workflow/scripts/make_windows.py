@@ -13,7 +13,7 @@ run_step(
         load_scalers(sm.input.scalers),
         p.length,
         p.stride,
-        read_metadata(sm.input.metadata).frame_rate_hz,
+        read_metadata(sm.input.metadata).label_period_s,
         sm.output[0],
     ),
 )

@@ -45,11 +45,12 @@ def make_windows(
     scalers: dict,
     length: int,
     stride: int,
-    frame_rate_hz: float,
+    label_period_s: float,
     out_path: Path | str,
 ) -> dict:
     """Slice every sequence into windows of `length` steps every `stride` steps; the target of a
-    window is the label at its last step. Signals are normalised with the training-split scalers."""
+    window is the label at its last step, read at most `label_period_s` outside the labels (the
+    metadata's label_period_s). Signals are normalised with the training-split scalers."""
     channels = list(scalers["channels"])  # the dataset's, in its order
     xs, ys, recs, objs, ends = [], [], [], [], []
     seen: dict[str, str] = {}
@@ -75,9 +76,7 @@ def make_windows(
             rec_labels = labels[labels["recording"] == rec]
             if rec_labels.empty:
                 raise InputError(lab_path, f"no labels for recording {rec}")
-            ys.append(
-                labels_at(rec_labels, sig["time_s"].to_numpy()[end_steps], 1.0 / frame_rate_hz, f"{lab_path} ({rec})")
-            )
+            ys.append(labels_at(rec_labels, sig["time_s"].to_numpy()[end_steps], label_period_s, f"{lab_path} ({rec})"))
             xs.append(np.stack([values[s : s + length] for s in starts]))
             recs += [rec] * len(starts)
             objs += [object_id] * len(starts)

@@ -28,7 +28,7 @@ SHAPE_COLOURS = ["tab:red", "tab:orange", "tab:green", "tab:blue", "tab:purple"]
 
 def track_recordings(make_recognizer, shards: list, label_paths: list, meta: DatasetMetadata) -> pd.DataFrame:
     """Replay every recording of the shards; join each 10 Hz prediction with the label at its time."""
-    period = 1.0 / meta.frame_rate_hz
+    period = meta.label_period_s
     parts = []
     for shard, label_path in zip(shards, label_paths):
         shard = Path(shard)

@@ -117,7 +117,7 @@ class Rig:
     """Output rates, camera and box: what every recording of one rig shares."""
 
     rate_hz: float
-    frame_rate_hz: float
+    frame_rate_hz: float | None  # the camera's; None without one
     camera: dict | None  # None: the rig has no camera; every recording then brings a label table
     box: dict
     max_gap_s: float
@@ -129,13 +129,15 @@ class Rig:
         return [c["name"] for c in self.channels]
 
 
-RIG_REQUIRED = ("rate_hz", "frame_rate_hz", "box")
-RIG_OPTIONAL = ("max_gap_s", "pause_s", "own_channels", "camera")
+RIG_REQUIRED = ("rate_hz", "box")
+RIG_OPTIONAL = ("max_gap_s", "pause_s", "own_channels", "camera", "frame_rate_hz")  # frame_rate_hz: with a camera
 
 
 def parse_rig(path: Path, raw: dict, feeds: list[tuple[str, str]]) -> Rig:
     """The rig block, with the channels that `feeds` (channel, where it comes from) give the dataset."""
     camera = None if raw.get("camera") is None else parse_camera(path, raw["camera"])
+    if camera is not None and raw.get("frame_rate_hz") is None:
+        raise InputError(path, "frame_rate_hz: the rate at which frames are taken is required with a camera")
     box = check_keys(path, raw["box"], "box", ("inner_mm",))
     inner = box["inner_mm"]
     if not isinstance(inner, list) or len(inner) != 3:
@@ -148,7 +150,7 @@ def parse_rig(path: Path, raw: dict, feeds: list[tuple[str, str]]) -> Rig:
         raise InputError(path, f"pause_s ({pause_s}) must be at least max_gap_s ({max_gap_s})")
     return Rig(
         rate_hz=positive(path, raw["rate_hz"], "rate_hz"),
-        frame_rate_hz=positive(path, raw["frame_rate_hz"], "frame_rate_hz"),
+        frame_rate_hz=None if camera is None else positive(path, raw["frame_rate_hz"], "frame_rate_hz"),
         camera=camera,
         box={"inner_mm": list(inner)},
         max_gap_s=max_gap_s,

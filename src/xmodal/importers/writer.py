@@ -43,6 +43,12 @@ def check_output(out: Path, inputs: list[Path]) -> None:
 
 
 def metadata(recordings: Recordings, rig: Rig, source: str) -> dict:
+    if rig.camera is not None:  # the labeller back-projects each object's outline from its size
+        unsized = [r["id"] for r in recordings.used_objects() if r["geometry"] is None or r["size_mm"] is None]
+        if unsized:
+            raise InputError(
+                recordings.objects_file, f"objects {unsized} need geometry and size_mm: the mapping describes a camera"
+            )
     return dataset_metadata(
         recordings.name,
         source,

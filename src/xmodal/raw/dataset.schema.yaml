@@ -1,7 +1,7 @@
 # JSON schema of dataset.yaml (docs/raw-format.md): checked every time a stage reads it.
 $schema: "https://json-schema.org/draft/2020-12/schema"
 type: object
-required: [format_version, name, rate_hz, frame_rate_hz, channels, objects, shape_classes, camera, box]
+required: [format_version, name, rate_hz, channels, objects, shape_classes, camera, box]
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
 properties:
@@ -9,7 +9,7 @@ properties:
   name: {type: string, minLength: 1}
   source: {type: [string, "null"]}
   rate_hz: {$ref: "#/$defs/positive"}
-  frame_rate_hz: {$ref: "#/$defs/positive"}
+  frame_rate_hz: {type: [number, "null"], exclusiveMinimum: 0}   # required with a camera: its frame rate
   channels:
     type: array
     minItems: 1
@@ -28,11 +28,11 @@ properties:
     type: [array, "null"]
     items:
       type: object
-      required: [id, geometry, size_mm, shape_label]
+      required: [id, shape_label]   # geometry and size_mm: required with a camera (the labeller reads them)
       properties:
         id: {type: string, pattern: "^[A-Za-z0-9_]+$"}
-        geometry: {enum: [box, cylinder, sphere]}
-        size_mm: {type: array, minItems: 1, maxItems: 3, items: {$ref: "#/$defs/positive"}}
+        geometry: {enum: [box, cylinder, sphere, null]}
+        size_mm: {type: [array, "null"], minItems: 1, maxItems: 3, items: {$ref: "#/$defs/positive"}}
         shape_label: {type: number}
   box:
     type: object

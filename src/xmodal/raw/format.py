@@ -101,7 +101,7 @@ def dataset_metadata(
     name: str,
     source: str,
     rate_hz: float,
-    frame_rate_hz: float,
+    frame_rate_hz: float | None,
     objects: list[dict],
     shape_classes: dict,
     box_inner_mm: list,

@@ -28,7 +28,6 @@ METADATA_KEYS = (
     "format_version",
     "name",
     "rate_hz",
-    "frame_rate_hz",
     "channels",
     "objects",
     "shape_classes",
@@ -79,8 +78,8 @@ class DatasetObject:
     """What a dataset records of each object: enough to label its frames and score predictions."""
 
     id: str
-    geometry: str
-    size_mm: tuple[float, ...]
+    geometry: str | None  # None: not given (a dataset without a camera; not a sphere)
+    size_mm: tuple[float, ...] | None
     shape_label: float
 
     @property
@@ -98,7 +97,7 @@ class DatasetMetadata:
     name: str
     source: str | None
     rate_hz: float
-    frame_rate_hz: float
+    frame_rate_hz: float | None  # the camera's; None without a camera
     channels: tuple[Channel, ...]
     objects: tuple[DatasetObject, ...]
     shape_classes: dict[str, float]
@@ -108,6 +107,12 @@ class DatasetMetadata:
     @property
     def channel_names(self) -> list[str]:
         return [c.name for c in self.channels]
+
+    @property
+    def label_period_s(self) -> float:
+        """How far outside its labels a target may be read: one camera frame; without a camera, one
+        sample (a label table must cover its recording, docs/raw-format.md)."""
+        return 1.0 / (self.frame_rate_hz or self.rate_hz)
 
     @property
     def channel_groups(self) -> list[tuple[str, str]]:
@@ -185,6 +190,12 @@ def _check(path: Path, meta: object) -> dict:
         where = ".".join(str(p) for p in error.absolute_path) or "dataset.yaml"
         raise InputError(path, f"{where}: {error.message}")
     check_finite(meta, path)
+    if meta["camera"] is not None and meta.get("frame_rate_hz") is None:
+        raise InputError(path, "frame_rate_hz: the camera's frame rate is required where a camera is described")
+    if meta["camera"] is not None:  # the labeller back-projects each object's outline from its size
+        for i, obj in enumerate(meta["objects"] or []):
+            if obj.get("geometry") is None or obj.get("size_mm") is None:
+                raise InputError(path, f"objects.{i} ({obj['id']}): geometry and size_mm are required with a camera")
     check_channels(path, meta["channels"])
     return meta
 
@@ -219,10 +230,15 @@ def parse_metadata(raw: object, path: Path | str = "dataset.yaml") -> DatasetMet
         name=meta["name"],
         source=meta.get("source"),
         rate_hz=meta["rate_hz"],
-        frame_rate_hz=meta["frame_rate_hz"],
+        frame_rate_hz=meta.get("frame_rate_hz"),
         channels=tuple(Channel(c["name"], c["unit"], c["group"]) for c in meta["channels"]),
         objects=tuple(
-            DatasetObject(str(o["id"]), o["geometry"], tuple(o["size_mm"]), o["shape_label"])
+            DatasetObject(
+                str(o["id"]),
+                o.get("geometry"),
+                None if o.get("size_mm") is None else tuple(o["size_mm"]),
+                o["shape_label"],
+            )
             for o in meta["objects"] or []
         ),
         shape_classes=dict(meta["shape_classes"]),
