@@ -24,9 +24,9 @@ reproduce: install
 quick: install
 	$(BIN)/snakemake --cores 2 --configfile config/quick.yaml
 
-# two workers: the tests that share the quick run stay on one of them (xdist_group, tests/conftest.py)
+# two workers (pytest-xdist); each builds the quick run it needs once (a session fixture)
 test: install
-	$(BIN)/pytest -n 2 --dist loadgroup
+	$(BIN)/pytest -n 2
 
 # the quick DAG through a single-node SLURM cluster started on this machine (root, apt-get; ~15 min)
 test-cluster: install

@@ -60,14 +60,6 @@ def raw_copy(tiny_raw, tmp_path) -> Path:
     return dest
 
 
-def pytest_collection_modifyitems(items):
-    """Under pytest-xdist (`make test`: two workers) a session fixture is built once per worker: the
-    tests that read the quick run are kept on one worker, so that it runs once."""
-    for item in items:
-        if "quick_run" in getattr(item, "fixturenames", ()):
-            item.add_marker(pytest.mark.xdist_group("quick_run"))
-
-
 @pytest.fixture(scope="session")
 def quick_run(tmp_path_factory):
     """A private copy of the workflow after the quick configuration ran through every rule."""

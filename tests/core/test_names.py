@@ -34,7 +34,7 @@ def test_a_path_outside_its_root_is_refused(tmp_path):
     [
         ({"id": "../../../x"}, "object id '../../../x' may hold only"),
         ({"id": "a.b"}, "object id 'a.b' may hold only"),
-        ({"mass_g": None}, "mass_g must be a finite number, got None"),
+        ({"mass_g": True}, "mass_g must be a finite number, got True"),  # left out is fine: only the twin needs it
         ({"mass_g": "heavy"}, "mass_g must be a finite number"),
         ({"mass_g": float("nan")}, "mass_g must be a finite number"),
         ({"size_mm": [60, True, 20]}, "size_mm must be a finite number"),
