@@ -439,6 +439,37 @@ def test_a_csv_log_without_header_and_with_a_fixed_pose_imports(tmp_path):
         import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw2")
 
 
+def test_a_header_only_or_boolean_csv_log_is_named_for_what_it_is(tmp_path):
+    """Issue 24 (hidden bad inputs): a header-only CSV was reported as "not numeric"; a True/False
+    column was read as 0/1."""
+    from xmodal.importers import import_csv
+
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    write_csv_recording(logs / "run.csv", load_objects(OBJECTS_FILE).get("prism_wood"), 0)
+    table = pd.read_csv(logs / "run.csv")
+    mapping = yaml.safe_load(CSV_MAPPING.read_text())
+    mapping.pop("camera")
+    (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
+    entry = {
+        "split": "train",
+        "object": "prism_wood",
+        "path": "logs/run.csv",
+        "pose": {"x_mm": 1, "y_mm": 2, "theta_deg": 3},
+    }
+    recordings = tmp_path / "recordings.yaml"
+    recordings.write_text(yaml.safe_dump({"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": [entry]}))
+    table.iloc[:0].to_csv(logs / "run.csv", index=False)
+    with pytest.raises(InputError, match="run.csv: holds no data rows below its header"):
+        import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw")
+    flagged = table.copy()
+    flagged[flagged.columns[1]] = flagged[flagged.columns[1]] > flagged[flagged.columns[1]].median()
+    flagged.to_csv(logs / "run.csv", index=False)
+    with pytest.raises(InputError, match=f"column '{flagged.columns[1]}' .* holds booleans"):
+        import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw")
+    assert not (tmp_path / "raw").exists()
+
+
 # --- bad bags and bad mappings ----------------------------------------------------------------
 
 

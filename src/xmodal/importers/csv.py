@@ -113,6 +113,10 @@ def read_table(
 def numeric_column(table: pd.DataFrame, name: str, path: Path, purpose: str) -> np.ndarray:
     if name not in table.columns:
         raise InputError(path, f"column '{name}' ({purpose}) is missing; the file has {list(table.columns)}")
+    if table.empty:  # pandas reads a header-only file as text columns: say what is wrong instead
+        raise InputError(path, f"holds no data rows below its header {list(table.columns)}")
+    if pd.api.types.is_bool_dtype(table[name]):  # counted as numbers by pandas: they would become 0/1
+        raise InputError(path, f"column '{name}' ({purpose}) holds booleans, not measurements")
     if not pd.api.types.is_numeric_dtype(table[name]):
         raise InputError(path, f"column '{name}' ({purpose}) is not numeric")
     return table[name].to_numpy(dtype=float)
