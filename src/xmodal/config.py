@@ -162,11 +162,12 @@ def check_config(config: dict, objects: ObjectSet) -> None:
     if not selected_objects(config, objects, "train"):
         raise InputError("config: data.objects", "selects no training object")
     if data["source"] == "simulate":
-        for obj in objects.objects:
-            if obj.id in selected_objects(config, objects, obj.set) and obj.missing_for_twin():
+        for oid in selected_objects(config, objects, "train") + selected_objects(config, objects, "untrained"):
+            missing = objects.get(oid).missing_for_twin()
+            if missing:
                 raise InputError(
                     f"config: data.objects_file ({data['objects_file']})",
-                    f"object {obj.id!r} lacks {obj.missing_for_twin()}, which the twin needs to simulate it",
+                    f"object {oid!r} lacks {missing}, which the twin needs to simulate it",
                 )
     check_comparisons(config["claims"]["comparisons"])
     check_experiments(config)

@@ -406,18 +406,14 @@ def test_csv_import_runs_through_the_data_stages(tmp_path):
     assert np.abs(labels["x_mm"] - truth[:, 0]).max() < 1.0
 
 
-def test_a_csv_log_without_header_and_with_a_fixed_pose_imports(tmp_path):
-    """column_names name the columns of a log without a header row; no camera: a pose per recording."""
-    from xmodal.importers import import_csv
-
-    logs = tmp_path / "logs"
-    logs.mkdir()
-    write_csv_recording(logs / "run.csv", load_objects(OBJECTS_FILE).get("prism_wood"), 0)
-    header = list(pd.read_csv(logs / "run.csv").columns)
-    pd.read_csv(logs / "run.csv").to_csv(logs / "run.csv", index=False, header=False)
+def camera_free_csv_lab(tmp_path) -> tuple[Path, dict, Path]:
+    """One CSV log of prism_wood (logs/run.csv), the CSV mapping without its camera (written to
+    mapping.yaml, returned to change) and a recordings file that gives the log a fixed pose."""
+    log = tmp_path / "logs" / "run.csv"
+    log.parent.mkdir()
+    write_csv_recording(log, load_objects(OBJECTS_FILE).get("prism_wood"), 0)
     mapping = yaml.safe_load(CSV_MAPPING.read_text())
     mapping.pop("camera")
-    mapping["column_names"] = header
     (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
     entry = {
         "split": "train",
@@ -427,6 +423,18 @@ def test_a_csv_log_without_header_and_with_a_fixed_pose_imports(tmp_path):
     }
     recordings = tmp_path / "recordings.yaml"
     recordings.write_text(yaml.safe_dump({"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": [entry]}))
+    return log, mapping, recordings
+
+
+def test_a_csv_log_without_header_and_with_a_fixed_pose_imports(tmp_path):
+    """column_names name the columns of a log without a header row; no camera: a pose per recording."""
+    from xmodal.importers import import_csv
+
+    log, mapping, recordings = camera_free_csv_lab(tmp_path)
+    header = list(pd.read_csv(log).columns)
+    pd.read_csv(log).to_csv(log, index=False, header=False)
+    mapping["column_names"] = header
+    (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
     import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw")
     rec = sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000"
     signals = pd.read_parquet(rec / "signals.parquet")
@@ -444,27 +452,14 @@ def test_a_header_only_or_boolean_csv_log_is_named_for_what_it_is(tmp_path):
     column was read as 0/1."""
     from xmodal.importers import import_csv
 
-    logs = tmp_path / "logs"
-    logs.mkdir()
-    write_csv_recording(logs / "run.csv", load_objects(OBJECTS_FILE).get("prism_wood"), 0)
-    table = pd.read_csv(logs / "run.csv")
-    mapping = yaml.safe_load(CSV_MAPPING.read_text())
-    mapping.pop("camera")
-    (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
-    entry = {
-        "split": "train",
-        "object": "prism_wood",
-        "path": "logs/run.csv",
-        "pose": {"x_mm": 1, "y_mm": 2, "theta_deg": 3},
-    }
-    recordings = tmp_path / "recordings.yaml"
-    recordings.write_text(yaml.safe_dump({"name": "csvlab", "objects_file": str(OBJECTS_FILE), "sequences": [entry]}))
-    table.iloc[:0].to_csv(logs / "run.csv", index=False)
+    log, _, recordings = camera_free_csv_lab(tmp_path)
+    table = pd.read_csv(log)
+    table.iloc[:0].to_csv(log, index=False)
     with pytest.raises(InputError, match="run.csv: holds no data rows below its header"):
         import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw")
     flagged = table.copy()
     flagged[flagged.columns[1]] = flagged[flagged.columns[1]] > flagged[flagged.columns[1]].median()
-    flagged.to_csv(logs / "run.csv", index=False)
+    flagged.to_csv(log, index=False)
     with pytest.raises(InputError, match=f"column '{flagged.columns[1]}' .* holds booleans"):
         import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw")
     assert not (tmp_path / "raw").exists()

@@ -190,10 +190,10 @@ def _check(path: Path, meta: object) -> dict:
         where = ".".join(str(p) for p in error.absolute_path) or "dataset.yaml"
         raise InputError(path, f"{where}: {error.message}")
     check_finite(meta, path)
-    if meta["camera"] is not None and meta.get("frame_rate_hz") is None:
-        raise InputError(path, "frame_rate_hz: the camera's frame rate is required where a camera is described")
-    if meta["camera"] is not None:  # the labeller back-projects each object's outline from its size
-        for i, obj in enumerate(meta["objects"] or []):
+    if meta["camera"] is not None:
+        if meta.get("frame_rate_hz") is None:
+            raise InputError(path, "frame_rate_hz: the camera's frame rate is required where a camera is described")
+        for i, obj in enumerate(meta["objects"] or []):  # the labeller back-projects outlines from their size
             if obj.get("geometry") is None or obj.get("size_mm") is None:
                 raise InputError(path, f"objects.{i} ({obj['id']}): geometry and size_mm are required with a camera")
     check_channels(path, meta["channels"])
