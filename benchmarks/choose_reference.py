@@ -33,7 +33,7 @@ from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
-CANDIDATES = ["32:0.003", "64:0.003", "64:0.001", "128:0.001"]  # units:lr[:patch_steps]
+CANDIDATES = ["32:0.003", "64:0.003", "64:0.001", "128:0.001"]  # units:lr[:patch_steps[:step_encoder]]
 TERMS = ("val_position", "val_orientation", "val_shape")  # each target's chance-scaled validation loss
 
 
@@ -74,6 +74,7 @@ def train_setting(run: str, settings: dict, seeds: list[int], exp: dict, config:
                     "run": run,
                     "units": settings.get("units", settings.get("hidden")),
                     "patch_steps": settings.get("patch_steps"),
+                    "step_encoder": settings.get("step_encoder"),
                     "lr": settings["lr"],
                     "loss_balance": settings["loss_balance"],
                     "seed": seed,
@@ -98,7 +99,7 @@ def main() -> None:
         "--candidates",
         nargs="*",
         default=CANDIDATES,
-        help="units:lr[:patch_steps] of the GRU (default patch_steps: the config's)",
+        help="units:lr[:patch_steps[:step_encoder]] of the GRU (defaults: the config's; step_encoder 0: none)",
     )
     parser.add_argument("--lstm", action="store_true", help="add the reproduction's LSTM from scratch")
     parser.add_argument("--out", default=str(ROOT / "benchmarks/results/choose_reference.json"))
@@ -115,6 +116,8 @@ def main() -> None:
         settings = {**exp["runs"]["gru_none"], "units": int(units), "lr": float(lr), **budget}
         if patch:
             settings["patch_steps"] = int(patch[0])
+        if len(patch) > 1:
+            settings["step_encoder"] = int(patch[1]) or None
         if args.loss_balance is not None:
             settings["loss_balance"] = args.loss_balance
         results += train_setting("gru_none", settings, args.seeds, exp, config, meta)

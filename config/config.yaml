@@ -120,6 +120,7 @@ learning:
     gru:                       # GRU -> sigmoid layer of the latent's size -> head; class loss for shape
       units: 64                # sized on validation with the balanced loss and the LSTM's budget, run in
       patch_steps: 5           # full as sized (no early stop): benchmarks/results/choose_reference_*.json;
+      step_encoder: null       # hidden width of a per-step encoder in front (the paper's form); null: none
       epochs: 100              # patch_steps: consecutive steps read as one input (5 = 100 ms at 50 Hz)
       min_epochs: 0
       patience: null

@@ -390,6 +390,7 @@ GRU = {
     "shape_loss": "class",
     "units": 16,
     "patch_steps": 5,
+    "step_encoder": None,
 }
 CLASS_LSTM = {**P2, "shape_loss": "class"}
 
@@ -670,6 +671,24 @@ def test_the_gru_reads_patches_of_consecutive_steps_keeping_the_most_recent():
     from xmodal.learn.settings import Architecture
 
     assert Architecture.of_saved({"model": "gru", "units": 8, "hidden": 15, "shape_loss": "class"}).patch_steps == 1
+
+
+def test_the_gru_step_encoder_feeds_latent_sized_features_into_the_patches():
+    from xmodal.learn.models.reference import GRUReference
+    from xmodal.learn.settings import Architecture
+
+    gru = GRUReference(2, 4, 3, [0.2, 0.8], patch_steps=5, step_encoder=6)
+    assert gru.gru.input_size == 3 * 5  # the encoder's latent-sized output, 5 steps side by side
+    assert gru(torch.randn(3, 12, 2))["prediction"].shape == (3, 5)
+    assert not hasattr(GRUReference(2, 4, 3, [0.2, 0.8], patch_steps=5), "encoder")
+    saved = {"model": "gru", "units": 8, "hidden": 15, "shape_loss": "class", "patch_steps": 5}
+    assert Architecture.of_saved(saved).step_encoder is None  # a model file from before the option
+    assert Architecture.of_saved({**saved, "step_encoder": 32}).step_encoder == 32
+    with pytest.raises(InputError, match=r"step_encoder.*not a positive integer or null"):
+        HapticSettings.parse({**GRU, "step_encoder": 0})
+    with pytest.raises(InputError, match=r"unknown setting\(s\) \['step_encoder'\] for a lstm run"):
+        HapticSettings.parse({**P2, "step_encoder": 32})
+    assert HapticSettings.parse({**GRU, "step_encoder": 32}).architecture.step_encoder == 32
 
 
 # --- one scale for every target (loss_balance) and a minimum epoch count ---------------------------

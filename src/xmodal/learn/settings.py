@@ -18,7 +18,8 @@ from xmodal.learn.models.outputs import LOSS_BALANCES, SHAPE_LOSSES
 
 MODELS = ("lstm", "gru")
 # the architecture fields each model has and the other lacks
-OWN_FIELDS = {"lstm": ("encoder_hidden",), "gru": ("units", "patch_steps")}
+OWN_FIELDS = {"lstm": ("encoder_hidden",), "gru": ("units", "patch_steps", "step_encoder")}
+OPTIONAL_FIELDS = ("step_encoder",)  # null: the model has no such part
 
 
 @dataclass(frozen=True)
@@ -31,19 +32,20 @@ class Architecture:
     encoder_hidden: int | None = None  # the LSTM's per-step encoder
     units: int | None = None  # the GRU's
     patch_steps: int | None = None  # the GRU's: consecutive steps read as one input
+    step_encoder: int | None = None  # the GRU's: hidden width of a per-step encoder in front (None: none)
 
     @classmethod
     def of_saved(cls, params: Mapping) -> Architecture:
         """The architecture a model file's params describe. Files from before the references record
         neither model nor shape loss: they hold the paper's regression LSTM; GRU files from before
-        patches read one step at a time."""
+        patches read one step at a time, without a step encoder."""
         model = params.get("model", "lstm")
-        saved = {"patch_steps": 1, **params}
+        saved = {"patch_steps": 1, "step_encoder": None, **params}
         return cls(
             model=model,
             shape_loss=params.get("shape_loss", "regression"),
             hidden=int(params["hidden"]),
-            **{name: int(saved[name]) for name in OWN_FIELDS[model]},
+            **{name: None if saved[name] is None else int(saved[name]) for name in OWN_FIELDS[model]},
         )
 
 
@@ -69,6 +71,7 @@ class HapticSettings:
     encoder_hidden: int | None = None  # the LSTM's (required for it, refused for the GRU)
     units: int | None = None  # the GRU's (required for it, refused for the LSTM)
     patch_steps: int | None = None  # the GRU's, as units
+    step_encoder: int | None = None  # the GRU's, as units; None: no per-step encoder
     train_sequences: int | None = None  # None: every training sequence
 
     @classmethod
@@ -112,8 +115,10 @@ class HapticSettings:
         counts += OWN_FIELDS[self.model]
         for name in counts:
             value = getattr(self, name)
+            if value is None and name in OPTIONAL_FIELDS:
+                continue
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                fail(name, "is not a positive integer")
+                fail(name, "is not a positive integer" + (" or null" if name in OPTIONAL_FIELDS else ""))
         for name, low in (("patience", 1), ("train_sequences", 2)):
             value = getattr(self, name)
             if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < low):

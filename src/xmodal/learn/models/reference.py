@@ -6,9 +6,11 @@ twin; this reference asks how much a plain sequence model extracts from the same
 the window in patches of `patch_steps` consecutive steps (at 50 Hz, 5 steps = 100 ms), each patch's
 channels side by side as one input vector: the GRU's input weights are then a learned linear patch
 embedding, and the recurrence runs over 5 times fewer steps (cheaper, and a shorter path for the
-gradient; sized on validation, docs/methods.md). Its last hidden state is projected into a sigmoid
-layer the size of the visual latent, which the phase-1 head reads (transfer strategy gru_head) or
-which is pulled towards the visual latent (gru_distill).
+gradient; sized on validation, docs/methods.md). With `step_encoder` set, each step first passes
+through an encoder of the paper's per-step form (a hidden ReLU layer of that width, then a sigmoid
+layer of the latent's size), and the patches hold those features instead of the raw channels. Its
+last hidden state is projected into a sigmoid layer the size of the visual latent, which the phase-1
+head reads (transfer strategy gru_head) or which is pulled towards the visual latent (gru_distill).
 """
 
 from __future__ import annotations
@@ -23,13 +25,27 @@ from xmodal.learn.models.stack import Stack
 
 
 class GRUReference(nn.Module):
-    def __init__(self, n_channels: int, units: int, latent_dim: int, shape_values: list[float], patch_steps: int = 1):
+    def __init__(
+        self,
+        n_channels: int,
+        units: int,
+        latent_dim: int,
+        shape_values: list[float],
+        patch_steps: int = 1,
+        step_encoder: int | None = None,
+    ):
         super().__init__()
         self.patch_steps = patch_steps
         self.register_buffer("input_mean", torch.zeros(n_channels))
         self.register_buffer("input_std", torch.ones(n_channels))
         self.register_buffer("shape_values", torch.tensor(shape_values, dtype=torch.float32))
-        self.gru = nn.GRU(n_channels * patch_steps, units, batch_first=True)
+        step_features = n_channels
+        if step_encoder is not None:
+            self.encoder = nn.Sequential(
+                nn.Linear(n_channels, step_encoder), nn.ReLU(), nn.Linear(step_encoder, latent_dim), nn.Sigmoid()
+            )
+            step_features = latent_dim
+        self.gru = nn.GRU(step_features * patch_steps, units, batch_first=True)
         self.project = nn.Linear(units, latent_dim)  # into a sigmoid layer: the visual latent's range
         self.head = nn.Linear(latent_dim, head_outputs("class", len(shape_values)))
 
@@ -42,7 +58,10 @@ class GRUReference(nn.Module):
         """x (N, T, C) -> {'hidden': the latent-sized layer (N, latent), 'prediction' (N, 5), 'shape_logits'}."""
         if h0 is not None:
             raise ValueError("the GRU reference has no initial-state transfer")
-        _, last = self.gru(self.patches((x - self.input_mean) / self.input_std))
+        steps = (x - self.input_mean) / self.input_std
+        if hasattr(self, "encoder"):
+            steps = self.encoder(steps)
+        _, last = self.gru(self.patches(steps))
         hidden = torch.sigmoid(self.project(last[0]))
         return {"hidden": hidden, **readout(self.head(hidden), self.shape_values)}
 
