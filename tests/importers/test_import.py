@@ -922,7 +922,9 @@ def test_a_bag_with_two_trials_is_cut_into_two_recordings_by_span(tmp_path):
     shard = sequence_shard(tmp_path / "raw", "train", "prism_wood")
     for name, starts in (("train-prism_wood-000", SPAN_START), ("train-prism_wood-001", 5.1)):
         signals = pd.read_parquet(shard / name / "signals.parquet")
-        assert abs(signals["time_s"].iloc[-1] - (2.9 - SPAN_START if starts < 1 else 1.9)) < 0.05
+        # each end lies up to one sample of the slowest sources (40 and 60 Hz) inside the span, which
+        # counts on the bag's receive clock: 3 ms after the header stamps here
+        assert abs(signals["time_s"].iloc[-1] - (2.9 - SPAN_START if starts < 1 else 1.9)) < 0.07
         t0 = first_sample_s(signals)
         assert abs(t0 - starts) < 0.03, (name, t0)  # where its span does, to a sample of the 40 Hz pads
 
@@ -947,8 +949,9 @@ def test_a_bag_with_two_trials_is_cut_at_its_pause_by_trial_index(tmp_path):
         assert start - 0.01 < t0 < start + 0.05, (name, t0)  # where every source has samples again
     spec["sequences"] = [{**first, "trial": 2, "name": "third"}]
     recordings.write_text(yaml.safe_dump(spec))
-    # trial 1 starts with the first source to restart, a few ms before 5 s
-    listed = r"0: \[-?0\.\d+, 2\.9\d+\] s, 1: \[4\.99\d"
+    # listed on the bag's receive clock (where span_s counts): trial 1 starts with the first message
+    # received after the pause
+    listed = r"0: \[0\.000, 2\.99\d\] s, 1: \[5\.00\d"
     with pytest.raises(InputError, match=r"trial 2: the log holds 2 trial\(s\) between pauses .*" + listed):
         import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw2")
     assert not (tmp_path / "raw2").exists()
@@ -1463,3 +1466,56 @@ def test_a_span_holds_its_start_not_its_end_and_a_trial_holds_its_last_sample():
     assert list(cut_log([log], None, 1, rig, Path("log"))[0].times) == [5.0, 5.5, 6.0]
     with pytest.raises(InputError, match=r"timestamps out of order: sample 3"):
         cut_log([series_at([0.0, 0.5, 1.0, 0.2, 3.0, 3.5])], None, 1, rig, Path("log"))
+
+
+def test_span_s_counts_on_the_bags_receive_clock_when_header_stamps_run_on_another(tmp_path):
+    """Issue 'real logs, second pass', item 3: a pose estimator stamping its headers a year before the
+    bag's clock. span_s, read off `xmodal inspect` (receive times), selected nothing; now a span counts
+    on the receive clock for every topic, and the samples keep their header stamps."""
+    from xmodal.importers import import_rosbag
+    from xmodal.importers.inspect import inspect_log
+
+    year_ns = 365 * 86_400 * 10**9
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"), seconds=4.0)
+    for topic in ("/ft_sensor/wrench", "/ee_pose"):
+        for _, msg in topics[topic][1]:
+            msg.header.stamp.sec -= year_ns // 10**9
+    for topic in ("/tactile/forces", "/mic/rms", "/camera/top/image_raw"):
+        topics.pop(topic)
+    bag = write_bag(tmp_path / "rec", topics, False)
+    listed = inspect_log(bag).set_index("topic")
+    assert listed.loc["/ee_pose", "first_s"] >= 0 and listed.loc["/ee_pose", "last_s"] < 4.1  # receive clock
+
+    def force_torque_and_pose(mapping):
+        for key in ("camera", "image"):
+            mapping.pop(key)
+        for topic in ("/tactile/forces", "/mic/rms"):
+            mapping["topics"].pop(topic)
+
+    mapping = edited_mapping(tmp_path, force_torque_and_pose)
+    recordings = one_recording(tmp_path, bag)
+    spec = yaml.safe_load(recordings.read_text())
+    pose = {"x_mm": 5.0, "y_mm": -3.0, "theta_deg": 30.0}
+    spec["sequences"] = [{**spec["sequences"][0], "span_s": [1.0, 3.0], "pose": pose}]
+    recordings.write_text(yaml.safe_dump(spec))
+    import_rosbag(mapping, recordings, tmp_path / "raw")
+    rec = sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000"
+    signals = pd.read_parquet(rec / "signals.parquet")
+    # the span's first message received at or after 1 s was stamped 3 ms before it: the signals start there
+    assert abs(first_sample_s(signals) - (1.0 - LATENCY_NS / 1e9)) < 0.021
+    assert abs(signals["time_s"].iloc[-1] - 2.0) < 0.05
+
+
+def test_a_span_and_a_trial_select_on_the_span_clock_not_on_the_stamps():
+    from xmodal.importers.mapping import Rig
+    from xmodal.importers.series import Series, cut_log
+
+    receive = np.array([0.0, 0.5, 1.0, 1.5, 2.0, 5.0, 5.5, 6.0])  # a pause from 2 to 5 s on the bag's clock
+    stamps = receive - 3.2e7  # header stamps on another clock, a year before
+    log = Series(Path("log"), "topic 'a'", stamps, receive[:, None], ("a",), None, receive)
+    rig = Rig(50.0, 10.0, None, {"inner_mm": [1, 1, 1]}, max_gap_s=0.6, pause_s=1.0, channels=())
+    spanned = cut_log([log], (0.5, 1.6), None, rig, Path("log"))[0]
+    assert list(spanned.values[:, 0]) == [0.5, 1.0, 1.5] and list(spanned.times) == list(stamps[1:4])
+    assert list(cut_log([log], None, 1, rig, Path("log"))[0].values[:, 0]) == [5.0, 5.5, 6.0]
+    with pytest.raises(InputError, match=r"holds 0 sample\(s\); the source runs 0\.000-6\.000 s"):
+        cut_log([log], (7.0, 8.0), None, rig, Path("log"))

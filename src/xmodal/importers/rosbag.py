@@ -329,8 +329,11 @@ def raw_values(feed: Feed, msg: object) -> np.ndarray:
     return values
 
 
-def topic_series(spec: TopicSpec, bag: Path, times: list[int], samples: list[list[np.ndarray]], ref_ns: int) -> Series:
-    """Stack one topic's samples per feed and turn them into channel values (scale, quaternion -> angles)."""
+def topic_series(
+    spec: TopicSpec, bag: Path, times: list[int], samples: list[list[np.ndarray]], ref_ns: int, received: list[int]
+) -> Series:
+    """Stack one topic's samples per feed and turn them into channel values (scale, quaternion -> angles).
+    times: the stamps it is read by; received: the bag's receive times, the clock spans count on."""
     where = f"topic '{spec.topic}'"
     if not times:
         raise InputError(bag, f"{where} has no messages")
@@ -340,7 +343,8 @@ def topic_series(spec: TopicSpec, bag: Path, times: list[int], samples: list[lis
         raise InputError(bag, f"{where}: {err}") from err
     channels = tuple(c for feed in spec.feeds for c in feed.channels)
     times_s = (np.array(times, dtype=np.int64) - ref_ns) / 1e9
-    return Series(bag, where, times_s, values, channels, turn_centres(spec.feeds))
+    received_s = None if times == received else (np.array(received, dtype=np.int64) - ref_ns) / 1e9
+    return Series(bag, where, times_s, values, channels, turn_centres(spec.feeds), received_s)
 
 
 @dataclass
@@ -349,6 +353,7 @@ class TopicSamples:
 
     spec: TopicSpec
     times: list[int] = dataclasses.field(default_factory=list)
+    received: list[int] = dataclasses.field(default_factory=list)  # receive times: the clock of spans
     values: list[list[np.ndarray]] = dataclasses.field(default_factory=list)
     # the first problem of each feed (by its channels) and of the stamp: each wrong field is named once
     problems: dict[tuple[str, ...], str] = dataclasses.field(default_factory=dict)
@@ -373,6 +378,7 @@ class TopicSamples:
         if len(values) == len(self.spec.feeds):
             self.values.append(values)
             self.times.append(stamp)
+            self.received.append(receive_ns)
 
     def series(self, bag: Path, ref_ns: int, problems: Problems) -> Series | None:
         for problem in self.problems.values():
@@ -382,7 +388,7 @@ class TopicSamples:
         if self.absent is not None and not self.times:
             problems.add(f"topic '{self.spec.topic}': {self.absent} in any of its messages")
             return None
-        return problems.check(topic_series, self.spec, bag, self.times, self.values, ref_ns)
+        return problems.check(topic_series, self.spec, bag, self.times, self.values, ref_ns, self.received)
 
 
 def read_signals(reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int) -> list[Series]:

@@ -29,6 +29,15 @@ class Series:
     channels: tuple[str, ...]
     # per channel: the centre a recording's median angle is brought near (quaternion angles), else None
     turn_centres: tuple[float | None, ...] | None = None
+    # per sample, its time on the clock that spans and trials count on (a bag's receive clock, in seconds
+    # from the bag's start), where that is not `times` (a topic read by header or field stamps)
+    span_times: np.ndarray | None = None
+
+    @property
+    def span_clock(self) -> np.ndarray:
+        """Times on the clock of `span_s` and of trial cuts: one clock for every source of a log, so a
+        span read off `xmodal inspect` selects the same stretch whatever stamps a source is read by."""
+        return self.times if self.span_times is None else self.span_times
 
 
 def recentre(series: Series) -> Series:
@@ -45,28 +54,30 @@ def recentre(series: Series) -> Series:
 
 
 def within(series: Series, span_s: tuple[float, float] | None) -> Series:
-    """The samples inside a trial's span (seconds on the series' clock, from the log's start), from its
+    """The samples inside a trial's span (seconds on the span clock, from the log's start), from its
     start up to, not including, its end; None: all."""
     if span_s is None:
         return series
-    keep = (series.times >= span_s[0]) & (series.times < span_s[1])
+    clock = series.span_clock
+    keep = (clock >= span_s[0]) & (clock < span_s[1])
     if keep.sum() < 2:
         raise InputError(
             series.where,
             f"{series.what}: the span {[round(t, 3) for t in span_s]} s holds {int(keep.sum())} sample(s); "
-            f"the source runs {series.times[0]:.3f}-{series.times[-1]:.3f} s from the log's start",
+            f"the source runs {clock[0]:.3f}-{clock[-1]:.3f} s from the log's start",
         )
-    return replace(series, times=series.times[keep], values=series.values[keep])
+    cut = None if series.span_times is None else series.span_times[keep]
+    return replace(series, times=series.times[keep], values=series.values[keep], span_times=cut)
 
 
 def trial_spans(series: list[Series], pause_s: float) -> list[tuple[float, float]]:
     """A log's trials: the stretches between its pauses, a pause being a silence longer than pause_s
     in any source (a recorder paused between trials). A stretch where some source has fewer than two
     samples is no trial (a lone message before a pause, a source that starts later). Seconds from the
-    log's start, in time order; the times must be checked (`check_times`)."""
-    pauses = sorted(
-        (float(t[i]), float(t[i + 1])) for t in (s.times for s in series) for i in np.flatnonzero(np.diff(t) > pause_s)
-    )
+    log's start on the span clock (Series.span_clock), in time order; the times must be checked
+    (`check_times`)."""
+    clocks = [s.span_clock for s in series]
+    pauses = sorted((float(t[i]), float(t[i + 1])) for t in clocks for i in np.flatnonzero(np.diff(t) > pause_s))
     # overlapping pauses of several sources are one pause of the log (a group of pauses): the stretch
     # before it ends with the last source to stop and the next starts with the first to restart, so
     # that sources stopping or restarting a few microseconds apart keep their edge samples
@@ -76,7 +87,7 @@ def trial_spans(series: list[Series], pause_s: float) -> list[tuple[float, float
             groups[-1].append(pause)
         else:
             groups.append([pause])
-    begin, stretches = min(float(s.times[0]) for s in series), []
+    begin, stretches = min(float(t[0]) for t in clocks), []
     for group in groups:
         starts, ends = [a for a, _ in group], [b for _, b in group]
         stop, restart = max(starts), min(ends)
@@ -85,8 +96,8 @@ def trial_spans(series: list[Series], pause_s: float) -> list[tuple[float, float
         if stop >= begin:
             stretches.append((begin, stop))
         begin = max(begin, restart)
-    stretches.append((begin, max(float(s.times[-1]) for s in series)))
-    return [(a, b) for a, b in stretches if all(((s.times >= a) & (s.times <= b)).sum() >= 2 for s in series)]
+    stretches.append((begin, max(float(t[-1]) for t in clocks)))
+    return [(a, b) for a, b in stretches if all(((t >= a) & (t <= b)).sum() >= 2 for t in clocks)]
 
 
 def cut_log(
@@ -108,7 +119,7 @@ def cut_log(
         log.info("%s: trial %d, [%.3f, %.3f] s (the log's trials: %s)", where, trial, start, end, listed)
         span_s = (start, float(np.nextafter(end, np.inf)))  # a trial ends with its last sample
     elif span_s is not None:
-        last = max(float(s.times[-1]) for s in series)
+        last = max(float(s.span_clock[-1]) for s in series)
         if span_s[1] > last:
             log.warning("%s: span_s %s ends after the log, which ends at %.3f s", where, list(span_s), last)
     cut = [recentre(within(s, span_s)) for s in series]
