@@ -527,7 +527,7 @@ def one_recording(tmp_path: Path, bag: Path) -> Path:
             {
                 "name": "bad",
                 "objects_file": str(OBJECTS_FILE),
-                "sequences": [{"split": "train", "object": "prism_wood", "path": bag.name}],
+                "sequences": [{"split": "train", "object": "prism_wood", "path": bag.relative_to(tmp_path).as_posix()}],
             }
         )
     )
@@ -564,7 +564,20 @@ def test_unknown_message_type(tmp_path):
     bag = write_bag(tmp_path / "rec", topics, ros1=False)
     with sqlite3.connect(bag / "rec.db3") as db:
         db.execute("DELETE FROM message_definitions WHERE topic_type = 'geometry_msgs/msg/WrenchStamped'")
-    expect_import_error(tmp_path, bag, ["'/ft_sensor/wrench'", "unknown"])
+    expect_import_error(tmp_path, bag, ["'/ft_sensor/wrench'", "unknown", "message_definitions in"])
+    # a wrong definition reads garbage lengths: the error names the mapping's definition, not damage
+    wrong = {
+        "geometry_msgs/msg/WrenchStamped": "std_msgs/Header header\nstring label\ngeometry_msgs/Wrench wrench\n",
+        "geometry_msgs/msg/Wrench": "geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque\n",
+        "geometry_msgs/msg/Vector3": "float64 x\nfloat64 y\nfloat64 z\n",
+    }
+    message = expect_import_error(
+        tmp_path,
+        bag,
+        ["'/ft_sensor/wrench'", "does not decode", "message_definitions", "field by field"],
+        edited_mapping(tmp_path, lambda m: m.update(message_definitions=wrong)),
+    )
+    assert "damaged" not in message
     # the mapping supplies the definitions: as .msg text, and as a .msg file beside the mapping
     (tmp_path / "Wrench.msg").write_text("geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque\n")
     definitions = {
@@ -576,6 +589,17 @@ def test_unknown_message_type(tmp_path):
     from xmodal.importers import import_rosbag
 
     import_rosbag(mapping, one_recording(tmp_path, bag), tmp_path / "raw")
+    check_recording(sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000", 0, "prism_wood")
+
+
+def test_a_ros2_folder_without_metadata_points_to_its_storage_file(tmp_path):
+    from xmodal.importers import import_rosbag
+
+    topics = Messages(False).recording(load_objects(OBJECTS_FILE).get("prism_wood"))
+    bag = write_bag(tmp_path / "rec", topics, ros1=False)
+    (bag / "metadata.yaml").unlink()
+    expect_import_error(tmp_path, bag, ["no metadata.yaml", "give the storage file itself", "rec.db3"])
+    import_rosbag(ROS_MAPPING, one_recording(tmp_path, bag / "rec.db3"), tmp_path / "raw")  # as the hint says
     check_recording(sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000", 0, "prism_wood")
 
 
@@ -768,6 +792,29 @@ def test_elements_are_selected_by_index_joint_name_and_frame_pair(tmp_path, ros1
 
     named = inspect_log(bag).set_index("topic")["elements"]  # what inspect offers for a mapping's selections
     assert named["/joint_states"].startswith("shoulder, elbow") and "base>tool0" in named["/tf"].split(", ")
+
+
+def test_a_joint_state_without_names_is_listed_with_a_word_on_selecting_by_index(tmp_path):
+    """A dVRK-like JointState whose driver leaves `name` empty: inspect says to select by index, and a
+    name selection fails naming the empty list."""
+    from xmodal.importers import import_rosbag
+    from xmodal.importers.inspect import inspect_log
+
+    topics = joints_and_tf(False)
+    for _, msg in topics["/joint_states"][1]:
+        msg.name = []
+    bag = write_bag(tmp_path / "rec", topics, False)
+    assert inspect_log(bag).set_index("topic").loc["/joint_states", "elements"] == (
+        "(no joint names: select by index, e.g. position[0])"
+    )
+    by_index = {**ELEMENTS, "elbow": "position[1]"}
+    import_rosbag(edited_mapping(tmp_path, with_joints_and_tf(by_index)), one_recording(tmp_path, bag), tmp_path / "a")
+    signals = pd.read_parquet(
+        sequence_shard(tmp_path / "a", "train", "prism_wood") / "train-prism_wood-000" / "signals.parquet"
+    )
+    assert np.allclose(signals["elbow"], 2 * (SPAN_START + signals["time_s"]), atol=1e-6)
+    words = ["'/joint_states'", "'elbow' is not in the message's name list []"]
+    expect_import_error(tmp_path, bag, words, edited_mapping(tmp_path, with_joints_and_tf(ELEMENTS)))
 
 
 @pytest.mark.parametrize(

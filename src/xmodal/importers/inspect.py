@@ -47,6 +47,13 @@ def elements(msg: object, seen: dict[str, None]) -> None:
         seen.setdefault(f"{transform.header.frame_id.lstrip('/')}>{transform.child_frame_id.lstrip('/')}")
 
 
+def unnamed_hint(msgtype: str, unreadable: bool) -> str:
+    """What to write where a JointState names no joints (a driver leaving `name` empty)."""
+    if msgtype == "sensor_msgs/msg/JointState" and not unreadable:
+        return "(no joint names: select by index, e.g. position[0])"
+    return ""
+
+
 def inspect_bag(path: Path) -> pd.DataFrame:
     with open_bag(path, get_typestore(Stores.ROS2_HUMBLE)) as reader:
         stamps: dict[str, list[int]] = {c.topic: [] for c in reader.connections}
@@ -74,7 +81,7 @@ def inspect_bag(path: Path) -> pd.DataFrame:
                 "first_s": t[0] if len(t) else np.nan,
                 "last_s": t[-1] if len(t) else np.nan,
                 f"pauses_over_{DEFAULT_PAUSE_S:g}_s": int((np.diff(t) > DEFAULT_PAUSE_S).sum()),
-                "elements": ", ".join(named[topic]),
+                "elements": ", ".join(named[topic]) or unnamed_hint(types[topic], topic in unreadable),
             }
         )
     return pd.DataFrame(rows)

@@ -17,6 +17,7 @@ import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag1 import ReaderError as Ros1ReaderError
 from rosbags.rosbag2 import ReaderError as Ros2ReaderError
+from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from xmodal.core.errors import InputError
@@ -211,13 +212,40 @@ def open_bag(path: Path, typestore, definitions: dict | None = None) -> Iterator
         if definitions:
             reader.typestore.register({k: v for k, v in definitions.items() if k not in reader.typestore.types})
     except (*BAG_ERRORS, OSError) as err:
-        raise InputError(path, f"not a readable ROS 1 or ROS 2 bag ({err})") from err
+        raise InputError(path, f"not a readable ROS 1 or ROS 2 bag ({err}){storage_hint(path)}") from err
     try:
         yield reader
     except BAG_ERRORS as err:
         raise InputError(path, f"the bag is damaged ({err})") from err
     finally:
         reader.close()
+
+
+def storage_hint(path: Path) -> str:
+    """A ROS 2 bag folder whose metadata.yaml is lost still opens by its storage file."""
+    if not path.is_dir() or (path / "metadata.yaml").exists():
+        return ""
+    storage = sorted(p.name for p in path.iterdir() if p.suffix in (".db3", ".mcap"))
+    if not storage:
+        return ""
+    return f"; the folder has no metadata.yaml: give the storage file itself as the path, e.g. {path / storage[0]}"
+
+
+def decode(reader: AnyReader, data: bytes, connection, bag: Path, definitions: dict) -> object:
+    """One message; bytes that do not decode name the topic, and the mapping's definition where the
+    type came from message_definitions (a wrong .msg reads as garbage lengths, not as damage)."""
+    try:
+        return reader.deserialize(data, connection.msgtype)
+    except (*BAG_ERRORS, SerdeError) as err:
+        where = f"topic '{connection.topic}': a {connection.msgtype} message does not decode ({err})"
+        if connection.msgtype in definitions:
+            raise InputError(
+                bag,
+                f"{where}; where the bag carries no definition of this type, the import reads it by the "
+                "mapping's message_definitions: check that definition field by field (names, types, order) "
+                "against the recorder's .msg",
+            ) from err
+        raise InputError(bag, f"{where}: the bag is damaged") from err
 
 
 def check_bag(reader: AnyReader, bag: Path, mapping: RosMapping) -> None:
@@ -239,7 +267,8 @@ def check_bag(reader: AnyReader, bag: Path, mapping: RosMapping) -> None:
             )
         elif spec.msgtype not in reader.typestore.types:
             problems.add(
-                f"topic '{spec.topic}': message type {spec.msgtype} is unknown (the bag holds no definition for it)"
+                f"topic '{spec.topic}': message type {spec.msgtype} is unknown (the bag holds no definition "
+                f"for it): give its .msg text or file under message_definitions in {mapping.path.name}"
             )
         elif info.msgcount == 0:
             problems.add(f"topic '{spec.topic}' has no messages")
@@ -397,7 +426,7 @@ def read_signals(reader: AnyReader, bag: Path, mapping: RosMapping, ref_ns: int)
     topics = {s.topic: TopicSamples(s) for s in mapping.topics}
     connections = [c for c in reader.connections if c.topic in topics]
     for connection, receive_ns, data in reader.messages(connections=connections):
-        topics[connection.topic].add(reader.deserialize(data, connection.msgtype), receive_ns, bag)
+        topics[connection.topic].add(decode(reader, data, connection, bag, mapping.definitions), receive_ns, bag)
     problems = Problems(bag)
     series = [t.series(bag, ref_ns, problems) for t in topics.values()]
     problems.raise_any()
@@ -428,11 +457,13 @@ def image_rgb(msg: object, bag: Path, topic: str) -> np.ndarray:
     return np.ascontiguousarray(pixels[..., 2::-1] if reverse else pixels[..., :3])
 
 
-def camera_frames(reader: AnyReader, bag: Path, spec: TopicSpec, ref_ns: int) -> Iterator[tuple[float, object]]:
+def camera_frames(
+    reader: AnyReader, bag: Path, spec: TopicSpec, ref_ns: int, definitions: dict
+) -> Iterator[tuple[float, object]]:
     """(time, loader) per image message; decoding waits until the frame is selected."""
     connections = [c for c in reader.connections if c.topic == spec.topic]
     for connection, receive_ns, data in reader.messages(connections=connections):
-        msg = reader.deserialize(data, connection.msgtype)
+        msg = decode(reader, data, connection, bag, definitions)
         yield (stamp_ns(msg, receive_ns, spec, bag) - ref_ns) / 1e9, functools.partial(image_rgb, msg, bag, spec.topic)
 
 
@@ -449,7 +480,7 @@ def import_bag(entry: SequenceEntry, directory: Path, mapping: RosMapping) -> No
             bag,
             ref_ns / 1e9,  # label tables count on the bag's clock, in seconds
             lambda start, end: select_frames(
-                camera_frames(reader, bag, mapping.image, ref_ns),
+                camera_frames(reader, bag, mapping.image, ref_ns, mapping.definitions),
                 (start, end),
                 mapping.rig,
                 bag,
