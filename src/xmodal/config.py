@@ -9,6 +9,7 @@ import jsonschema
 import yaml
 
 from xmodal.core.errors import InputError, check_finite
+from xmodal.core.sources import visible_files
 from xmodal.core.yamlfile import expanded_size
 from xmodal.learn.experiments import check_experiments, resolve
 from xmodal.learn.runs import parse_run
@@ -216,6 +217,8 @@ def check_raw_folder(root: Path | str, train_ids: list[str], untrained_ids: list
     missing = [str(p) for p in shards if not p.is_dir()]
     if missing:
         raise InputError(root, f"{len(missing)} shard folder(s) missing, e.g. {missing[:3]}")
+    for shard in shards:  # a link that leads nowhere, named before Snakemake takes it for a missing input
+        visible_files(shard)
     check_training_sequences(root, train_ids)
     return untrained_ids if has_untrained else []
 

@@ -58,3 +58,21 @@ def test_import_contracts_hold():
     result = subprocess.run([str(lint)], cwd=REPO, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "0 broken" in result.stdout
+
+
+def test_a_recording_link_that_leads_nowhere_is_named_before_the_dag_is_built(tmp_path):
+    """Issue 'real logs, second pass': a link loop in a recording surfaced as a missing input file (or
+    a traceback) while Snakemake built the DAG; the listing of a shard's files names it instead."""
+    from xmodal.core.errors import InputError
+    from xmodal.core.sources import visible_files
+
+    recording = tmp_path / "sequences/train/cube/train-cube-000"
+    recording.mkdir(parents=True)
+    (recording / "signals.parquet").write_bytes(b"x")
+    (recording / "up").symlink_to("..")  # a folder reached twice through a link: walked once, no error
+    assert visible_files(tmp_path / "sequences") == [str(recording / "signals.parquet")]
+    for name, target in (("self", "self"), ("a", "b"), ("gone", "no/such/file")):
+        (recording / name).symlink_to(target)
+    (recording / "b").symlink_to("a")
+    with pytest.raises(InputError, match=r"train-cube-000/(a|b|gone|self): is a link that leads nowhere"):
+        visible_files(tmp_path / "sequences")

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import grimp
 
+from xmodal.core.errors import InputError
+
 PACKAGE = "xmodal"
 NOT_CODE = {"py.typed"}
 
@@ -75,7 +77,9 @@ def package_sources(script: Path | str, src: Path | str = "src") -> list[str]:
 
 def visible_files(folder: Path | str) -> list[str]:
     """Every file under `folder`, through links, without hidden ones (Snakemake's timestamp, .DS_Store) and
-    without walking a link loop twice (the recording check reports it)."""
+    without walking a folder twice through a link to it. A link that leads nowhere (one that points to
+    itself, a loop of links, a missing target) is an InputError naming it: Snakemake would otherwise
+    take it for a missing input file while it builds the DAG."""
     found, seen = [], set()
     for dirpath, dirnames, filenames in os.walk(folder, followlinks=True):
         real = os.path.realpath(dirpath)
@@ -85,4 +89,8 @@ def visible_files(folder: Path | str) -> list[str]:
         seen.add(real)
         dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
         found += [os.path.join(dirpath, f) for f in filenames if not f.startswith(".")]
+    for path in found:
+        if not os.path.exists(path):  # os.walk lists an unresolvable link among the files
+            target = os.readlink(path) if os.path.islink(path) else "?"
+            raise InputError(path, f"is a link that leads nowhere (to {target!r}: a loop of links or a missing file)")
     return sorted(found)
