@@ -1,27 +1,33 @@
 from xmodal.core.logs import run_step
+from xmodal.core.staging import staged_files
 from xmodal.paper import write_paper
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, p = sm.input, sm.params
-run_step(
-    sm.log[0],
-    lambda: write_paper(
-        p.evaluation_dir,
-        i.claims,
-        p.figure_dir,
-        i.audit_png,
-        i.audit,
-        i.informativeness,
-        i.physics,
-        i.methods,
-        i.online,
-        dict(zip(p.ablation_axes, zip(i.ablations, i.ablation_plots))),
-        dict(zip(("claims", "table", "figure"), i.efficiency)) or None,
-        i.robustness[0] if i.robustness else None,
-        i.twin_digests,
-        p.out_dir,
-        p.command,
-        p.settings,
-        p.online_run,
-    ),
-)
+
+
+def write_staged():
+    # paper/ changes as a whole or not at all: no mix of this run's files and the last one's
+    with staged_files(p.out_dir) as (out_dir,):
+        write_paper(
+            p.evaluation_dir,
+            i.claims,
+            p.figure_dir,
+            i.audit_png,
+            i.audit,
+            i.informativeness,
+            i.physics,
+            i.methods,
+            i.online,
+            dict(zip(p.ablation_axes, zip(i.ablations, i.ablation_plots))),
+            dict(zip(("claims", "table", "figure"), i.efficiency)) or None,
+            i.robustness[0] if i.robustness else None,
+            i.twin_digests,
+            out_dir,
+            p.command,
+            p.settings,
+            p.online_run,
+        )
+
+
+run_step(sm.log[0], write_staged)

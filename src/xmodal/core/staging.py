@@ -34,3 +34,14 @@ def staged_files(*folders: Path | str) -> Iterator[list[Path]]:
     finally:
         for scratch in scratches:
             shutil.rmtree(scratch, ignore_errors=True)
+
+
+@contextmanager
+def staged_paths(*paths: Path | str) -> Iterator[list[Path]]:
+    """`staged_files` for a step's output files: yields each path moved into the scratch folder of its
+    own folder (the same name), so that a step written against its output paths needs no other change."""
+    finals = [Path(p) for p in paths]
+    folders = list(dict.fromkeys(p.parent for p in finals))
+    with staged_files(*folders) as scratches:
+        scratch_of = dict(zip(folders, scratches))
+        yield [scratch_of[p.parent] / p.name for p in finals]
