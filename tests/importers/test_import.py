@@ -17,6 +17,7 @@ config/import/recordings.example.yaml names, for workflow-level tests of an impo
 
 from __future__ import annotations
 
+import re
 import sqlite3
 import subprocess
 import sys
@@ -445,6 +446,41 @@ def test_a_csv_log_without_header_and_with_a_fixed_pose_imports(tmp_path):
     (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
     with pytest.raises(InputError, match=f"has {len(header)} columns, the mapping's column_names lists"):
         import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw2")
+
+
+def test_a_standard_channel_in_raw_counts_keeps_its_declared_unit(tmp_path):
+    """Issue 'real logs, second pass', item 6: an ADC-count force sensor had to be mislabelled "N" or
+    declared as an own channel; channel_units records its unit, marked raw_unit, not converted."""
+    from xmodal.importers import import_csv
+
+    log, mapping, recordings = camera_free_csv_lab(tmp_path)
+    mapping["channel_units"] = {"ft_fx": "counts", "mic_1": "ADC counts"}
+    (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
+    import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw")
+    meta = read_metadata(tmp_path / "raw/dataset.yaml")
+    units = {c.name: (c.unit, c.raw_unit) for c in meta.channels}
+    assert units["ft_fx"] == ("counts", True) and units["mic_1"] == ("ADC counts", True)
+    assert units["ft_fy"] == ("N", False)
+    rec = sequence_shard(tmp_path / "raw", "train", "prism_wood") / "train-prism_wood-000"
+    signals = pd.read_parquet(rec / "signals.parquet")
+    assert np.allclose(signals["ft_fx"], expected("ft_fx", signals["time_s"]), rtol=1e-6, atol=1e-5)  # as logged
+    # dataset.yaml without the mark: the unit is refused, with the way to declare it
+    described = yaml.safe_load((tmp_path / "raw/dataset.yaml").read_text())
+    for channel in described["channels"]:
+        channel.pop("raw_unit", None)
+    (tmp_path / "unmarked.yaml").write_text(yaml.safe_dump(described))
+    with pytest.raises(InputError, match=r"channel 'ft_fx' has unit 'counts', expected 'N' .*raw_unit: true"):
+        read_metadata(tmp_path / "unmarked.yaml")
+    mapping["columns"].pop("tactile_s1_u1")
+    for units, words in (
+        ({"gripper": "mm"}, "channel_units.gripper: not one of the 30 channels"),
+        ({"tactile_s1_u1": "counts"}, "channel_units.tactile_s1_u1: the mapping feeds no such channel"),
+        ({"ft_fx": ""}, "channel_units.ft_fx must be the unit as text"),
+    ):
+        mapping["channel_units"] = units
+        (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
+        with pytest.raises(InputError, match=re.escape(words)):
+            import_csv(tmp_path / "mapping.yaml", recordings, tmp_path / "raw_bad")
 
 
 def test_a_header_only_or_boolean_csv_log_is_named_for_what_it_is(tmp_path):

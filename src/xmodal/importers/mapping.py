@@ -130,7 +130,14 @@ class Rig:
 
 
 RIG_REQUIRED = ("rate_hz", "box")
-RIG_OPTIONAL = ("max_gap_s", "pause_s", "own_channels", "camera", "frame_rate_hz")  # frame_rate_hz: with a camera
+RIG_OPTIONAL = (  # frame_rate_hz: with a camera
+    "max_gap_s",
+    "pause_s",
+    "own_channels",
+    "channel_units",
+    "camera",
+    "frame_rate_hz",
+)
 
 
 def parse_rig(path: Path, raw: dict, feeds: list[tuple[str, str]]) -> Rig:
@@ -155,7 +162,11 @@ def parse_rig(path: Path, raw: dict, feeds: list[tuple[str, str]]) -> Rig:
         box={"inner_mm": list(inner)},
         max_gap_s=max_gap_s,
         pause_s=pause_s,
-        channels=dataset_channels(path, feeds, parse_own_channels(path, raw.get("own_channels", {}))),
+        channels=with_raw_units(
+            path,
+            dataset_channels(path, feeds, parse_own_channels(path, raw.get("own_channels", {}))),
+            raw.get("channel_units", {}),
+        ),
     )
 
 
@@ -299,6 +310,23 @@ def dataset_channels(path: Path, feeds: list[tuple[str, str]], own: dict[str, di
     if not fed:
         raise InputError(path, "the mapping feeds no channel")
     return tuple([c for c in CHANNELS if c["name"] in fed] + [own[name] for name in own])
+
+
+def with_raw_units(path: Path, channels: tuple[dict, ...], block: object) -> tuple[dict, ...]:
+    """`channel_units: {channel: unit}`: standard channels that the sensor reports in its own unit (ADC
+    counts, volts before an amplifier's gain), recorded with that unit and marked raw_unit, not
+    converted; models standardise each channel, so they read it alike (raw-format.md)."""
+    if not isinstance(block, dict):
+        raise InputError(path, f"channel_units must map channel names to units, got {block!r}")
+    fed = {c["name"] for c in channels}
+    for name, unit in block.items():
+        if name not in KNOWN:
+            raise InputError(path, f"channel_units.{name}: not one of the 30 channels; own_channels carry their unit")
+        if name not in fed:
+            raise InputError(path, f"channel_units.{name}: the mapping feeds no such channel")
+        if not isinstance(unit, str) or not unit.strip():
+            raise InputError(path, f"channel_units.{name} must be the unit as text, got {unit!r}")
+    return tuple({**c, "unit": block[c["name"]], "raw_unit": True} if c["name"] in block else c for c in channels)
 
 
 def turn_centres(feeds) -> tuple[float | None, ...]:

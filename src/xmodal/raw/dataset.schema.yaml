@@ -20,6 +20,7 @@ properties:
         name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
         unit: {type: string}
         group: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+        raw_unit: {type: boolean}   # true: one of the 30 channels in the sensor's own unit (ADC counts), not converted
   shape_classes:
     type: object
     minProperties: 1

@@ -71,6 +71,7 @@ class Channel:
     name: str
     unit: str
     group: str
+    raw_unit: bool = False  # one of the 30 channels in the sensor's own unit, declared by the lab (raw-format.md)
 
 
 @dataclass(frozen=True)
@@ -210,9 +211,20 @@ def check_channels(path: Path, channels: list[dict]) -> None:
             raise InputError(path, f"channels: {name!r} is listed twice or is the time column")
         seen.add(name)
         known = KNOWN.get(name)
-        for key in ("unit", "group"):
-            if known is not None and channel[key] != known[key]:
-                raise InputError(path, f"channel '{name}' has {key} {channel[key]!r}, expected {known[key]!r}")
+        if known is None:
+            if channel.get("raw_unit"):
+                raise InputError(
+                    path, f"channel '{name}': raw_unit applies to the 30 channels only; its unit is its own"
+                )
+            continue
+        if channel["group"] != known["group"]:
+            raise InputError(path, f"channel '{name}' has group {channel['group']!r}, expected {known['group']!r}")
+        if channel["unit"] != known["unit"] and not channel.get("raw_unit"):
+            raise InputError(
+                path,
+                f"channel '{name}' has unit {channel['unit']!r}, expected {known['unit']!r} (a sensor that "
+                "reports raw values, such as ADC counts, marks the channel raw_unit: true)",
+            )
 
 
 def read_metadata(path: Path | str) -> DatasetMetadata:
@@ -231,7 +243,7 @@ def parse_metadata(raw: object, path: Path | str = "dataset.yaml") -> DatasetMet
         source=meta.get("source"),
         rate_hz=meta["rate_hz"],
         frame_rate_hz=meta.get("frame_rate_hz"),
-        channels=tuple(Channel(c["name"], c["unit"], c["group"]) for c in meta["channels"]),
+        channels=tuple(Channel(c["name"], c["unit"], c["group"], bool(c.get("raw_unit"))) for c in meta["channels"]),
         objects=tuple(
             DatasetObject(
                 str(o["id"]),
