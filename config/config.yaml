@@ -117,11 +117,11 @@ learning:
                                # (pose, force_torque, tactile, mic; or a dataset's own, docs/raw-format.md)
   references:                  # beside the paper's model, on the same windows, validation splits and seeds;
                                # sizes chosen on the validation split (docs/methods.md)
-    gru:                       # GRU -> sigmoid layer of the latent's size -> head; class loss for shape
-      units: 64                # sized on validation with the balanced loss and the LSTM's budget, run in
-      patch_steps: 5           # full as sized (no early stop): benchmarks/results/choose_reference_*.json;
-      step_encoder: null       # hidden width of a per-step encoder in front (the paper's form); null: none
-      epochs: 100              # patch_steps: consecutive steps read as one input (5 = 100 ms at 50 Hz)
+    gru:                       # step encoder -> patches -> GRU -> sigmoid layer of the latent's size -> head; class loss
+      units: 32                # sized on validation with the balanced loss and the LSTM's budget, run in
+      patch_steps: 10          # full as sized (no early stop): benchmarks/results/choose_reference_*.json;
+      step_encoder: 128        # patch_steps: consecutive steps read as one input (10 = 200 ms at 50 Hz);
+      epochs: 100              # step_encoder: hidden width of a per-step encoder in front (the paper's form), or null
       min_epochs: 0
       patience: null
       batch_size: 64

@@ -22,7 +22,7 @@ learning:
   phase1: {epochs: 3, batch_size: 8}
   phase2: {epochs: 3, batch_size: 16}
   references:
-    gru: {units: 8, patch_steps: 5, epochs: 3, batch_size: 16}
+    gru: {units: 8, patch_steps: 5, step_encoder: 16, epochs: 3, batch_size: 16}
     trees: {n_estimators: 10}
 experiments:
   window_short: {window_length: 50}
