@@ -1,19 +1,6 @@
-"""Six layouts of real lab logs (issue 'Real logs from other labs, second pass'), each written with
-rosbags (or as text) the way its lab's recorder writes it, imported camera-free with a mapping
-written from docs/import.md alone, its values checked against the log's own messages, and taken
-through the data stages (ingestion, label tables, scalers, windows).
-
-- vio_pose: a ROS 1 TransformStamped pose log whose header stamps run a year before the bag's clock;
-  spans read off `xmodal inspect`.
-- unnamed_joints: a ROS 1 dVRK-like JointState without joint names, its first header stamp 0.1 ms
-  before the bag's first message: joints by index, the first message kept.
-- abb_field_time: a ROS 1 custom Cartesian type (defined in the bag) with its time in a message field
-  and its quaternion as four scalars, w first.
-- int32_trials: ROS 2 (sqlite) Int32 force and position topics at 10 Hz, three trials whose sources
-  restart microseconds apart; the force in ADC counts.
-- vicon_custom: a ROS 2 Vicon-like custom type the bag holds no definition of (message_definitions).
-- ati_text: a headerless ATI F/T + quaternion text log (.txt) through import-csv.
-"""
+"""Six layouts of real lab logs (tests/helpers/lab_layouts.py), imported camera-free with a mapping
+written from docs/import.md alone, their values checked against the logs' own, and taken through the
+data stages (ingestion, label tables, scalers, windows)."""
 
 from __future__ import annotations
 
@@ -21,269 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from rosbags.rosbag1 import Writer as Ros1Writer
-from rosbags.rosbag2 import Writer as Ros2Writer
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-from scipy.spatial.transform import Rotation
 
-from helpers.workflow import REPO
+from helpers.lab_layouts import LABELLING, LAYOUTS, OBJECTS_FILE, POSE, import_layout, vicon_custom
 from xmodal.raw.format import sequence_shard
 from xmodal.raw.metadata import read_metadata
-
-OBJECTS_FILE = REPO / "config/objects.yaml"
-LABELLING = yaml.safe_load((REPO / "config/config.yaml").read_text())["labelling"]
-T0_NS = 1_700_000_000 * 10**9  # the bag's clock: seconds since 1970, as real bags have
-YEAR_NS = 365 * 86_400 * 10**9
-POSE = {"x_mm": 5.0, "y_mm": -3.0, "theta_deg": 30.0}  # no camera: the object was held in place
-RIG = {"rate_hz": 50, "box": {"inner_mm": [87.4, 107.4, 57.4]}}
-VICON_MSG = (
-    "string subject_name\nstring segment_name\nfloat32 x_trans\nfloat32 y_trans\nfloat32 z_trans\n"
-    "float32 x_rot\nfloat32 y_rot\nfloat32 z_rot\nfloat32 w\nint32 frame_number\n"
-)
-ABB_MSG = "float64 timestamp\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 q0\nfloat64 q1\nfloat64 q2\nfloat64 q3\n"
-
-
-def ns(t: float) -> int:
-    return T0_NS + round(t * 1e9)
-
-
-def quat(yaw_deg: float) -> np.ndarray:
-    """x, y, z, w of a hand pointing down (roll 180°) turned by yaw."""
-    return Rotation.from_euler("ZYX", [yaw_deg, 5.0, 180.0], degrees=True).as_quat()
-
-
-def store(ros1: bool, custom: dict[str, str] | None = None):
-    types = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
-    for name, text in (custom or {}).items():
-        types.register(get_types_from_msg(text, name))
-    return types
-
-
-def write_bag(path, ros1: bool, types, topics: dict) -> None:
-    """topics: {topic: (msgtype, [(receive ns, message)])}."""
-    writer = Ros1Writer(path) if ros1 else Ros2Writer(path, version=9)
-    serialize = types.serialize_ros1 if ros1 else types.serialize_cdr
-    with writer:
-        for topic, (msgtype, items) in topics.items():
-            connection = writer.add_connection(topic, msgtype, typestore=types)
-            for receive_ns, msg in items:
-                writer.write(connection, receive_ns, serialize(msg, msgtype))
-
-
-def header(types, stamp_ns: int, ros1: bool):
-    stamp = types.types["builtin_interfaces/msg/Time"](sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9)
-    return types.types["std_msgs/msg/Header"](stamp=stamp, frame_id="world", **({"seq": 0} if ros1 else {}))
-
-
-# --- the six layouts: each writes its log and returns (log, mapping, entries, checks, first_s) ----------
-# checks: {channel: f(t)}, t in seconds on the log's data clock from its first sample; first_s: where the
-# first recording starts on that clock
-
-
-def vio_pose(root):
-    types, times = store(True), np.arange(0.0, 10.0, 1 / 30)
-    msgs = []
-    for t in times:
-        q = quat(5.0 * t)
-        transform = types.types["geometry_msgs/msg/Transform"](
-            translation=types.types["geometry_msgs/msg/Vector3"](x=0.1 + 0.01 * t, y=0.2, z=0.3 - 0.002 * t),
-            rotation=types.types["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3]),
-        )
-        msg = types.types["geometry_msgs/msg/TransformStamped"](
-            header=header(types, ns(t) - YEAR_NS, True), child_frame_id="imu", transform=transform
-        )
-        msgs.append((ns(t) + 2_000_000, msg))  # received 2 ms after the estimator's (other) clock ticks
-    log = root / "vio.bag"
-    write_bag(log, True, types, {"/vio/pose": ("geometry_msgs/msg/TransformStamped", msgs)})
-    mapping = {
-        **RIG,
-        "topics": {
-            "/vio/pose": {
-                "type": "geometry_msgs/TransformStamped",
-                "fields": {
-                    "ee_x": {"field": "transform.translation.x", "scale": 1000},
-                    "ee_z": {"field": "transform.translation.z", "scale": 1000},
-                },
-                "quaternion": {
-                    "field": "transform.rotation",
-                    "channels": ["ee_yaw", "ee_pitch", "ee_roll"],
-                    "centre_deg": [0, 0, 180],
-                },
-            }
-        },
-    }
-    entries = [{"span_s": [0.5, 4.5]}, {"span_s": [5.0, 9.5]}]  # read off `xmodal inspect` (receive clock)
-    return log, mapping, entries, {"ee_x": lambda t: 100 + 10 * t, "ee_yaw": lambda t: 5.0 * t}, 0.5
-
-
-def unnamed_joints(root):
-    types, times = store(True), np.arange(0.0, 10.0, 0.01)
-    empty = np.array([], dtype=np.float64)
-    msgs = [
-        (
-            ns(t) + 100_000 * (k == 0),  # the first message arrives 0.1 ms after its stamp, and opens the bag
-            types.types["sensor_msgs/msg/JointState"](
-                header=header(types, ns(t), True),
-                name=[],
-                position=np.array([0.5 + 0.1 * t, -0.2 * t, 0.05 * t]),
-                velocity=empty,
-                effort=np.array([1.0 + t, 0.0, 0.0]),
-            ),
-        )
-        for k, t in enumerate(times)
-    ]
-    log = root / "dvrk.bag"
-    write_bag(log, True, types, {"/PSM1/measured_js": ("sensor_msgs/msg/JointState", msgs)})
-    joint = {"unit": "rad", "group": "joint_position"}
-    mapping = {
-        **RIG,
-        "own_channels": {"q_0": joint, "q_1": joint, "tau_0": {"unit": "N m", "group": "joint_effort"}},
-        "topics": {
-            "/PSM1/measured_js": {
-                "type": "sensor_msgs/JointState",
-                "fields": {"q_0": "position[0]", "q_1": "position[1]", "tau_0": "effort[0]"},
-            }
-        },
-    }
-    entries = [{"span_s": [0.0, 5.0]}, {"span_s": [5.0, 10.0]}]
-    return log, mapping, entries, {"q_0": lambda t: 0.5 + 0.1 * t, "tau_0": lambda t: 1.0 + t}, 0.0
-
-
-def abb_field_time(root):
-    types = store(True, {"abb_msgs/msg/CartesianLog": ABB_MSG})
-    rng = np.random.default_rng(0)
-    msgs = []
-    for t in np.arange(0.0, 10.0, 0.004):  # 250 Hz, received with up to 3 ms of jitter (never reordered)
-        q = quat(20.0 + 2.0 * t)
-        msg = types.types["abb_msgs/msg/CartesianLog"](
-            timestamp=1000.0 + t, x=400.0 + 3.0 * t, y=0.0, z=600.0, q0=q[3], q1=q[0], q2=q[1], q3=q[2]
-        )
-        msgs.append((ns(t) + int(rng.integers(0, 3_000_000)), msg))
-    log = root / "abb.bag"
-    write_bag(log, True, types, {"/egm/cartesian": ("abb_msgs/msg/CartesianLog", msgs)})
-    mapping = {
-        **RIG,
-        "topics": {
-            "/egm/cartesian": {
-                "type": "abb_msgs/CartesianLog",
-                "stamp": {"field": "timestamp"},
-                "fields": {"ee_x": "x", "ee_y": "y", "ee_z": "z"},  # mm already
-                "quaternion": {
-                    "fields": ["q1", "q2", "q3", "q0"],  # ABB logs w first
-                    "channels": ["ee_yaw", "ee_pitch", "ee_roll"],
-                    "centre_deg": [0, 0, 180],
-                },
-            }
-        },
-    }
-    entries = [{"span_s": [0.0, 4.9]}, {"span_s": [5.0, 9.9]}]
-    return log, mapping, entries, {"ee_x": lambda t: 400.0 + 3.0 * t, "ee_yaw": lambda t: 20.0 + 2.0 * t}, 0.0
-
-
-def int32_trials(root):
-    types = store(False)
-    int32 = types.types["std_msgs/msg/Int32"]
-    topics = {"/force": ("std_msgs/msg/Int32", []), "/position": ("std_msgs/msg/Int32", [])}
-    for begin in (0.0, 5.0, 10.0):  # three trials, the recorder paused 2 s between them
-        for t in begin + np.arange(0.0, 3.0, 0.1):
-            topics["/force"][1].append((ns(t), int32(data=int(round(1000 + 100 * t)))))
-            topics["/position"][1].append((ns(t) + 3_000, int32(data=int(round(20 * t)))))  # 3 µs later
-    log = root / "int32"
-    write_bag(log, False, types, topics)
-    mapping = {
-        **RIG,
-        "max_gap_s": 0.25,  # 10 Hz sources: 0.1 s between samples
-        "channel_units": {"ft_fz": "counts"},  # the load cell's ADC counts
-        "own_channels": {"slider": {"unit": "counts", "group": "slider"}},
-        "topics": {
-            "/force": {"type": "std_msgs/msg/Int32", "fields": {"ft_fz": "data"}},
-            "/position": {"type": "std_msgs/msg/Int32", "fields": {"slider": "data"}},
-        },
-    }
-    entries = [{"trial": 0}, {"trial": 1}, {"trial": 2}]
-    checks = {"ft_fz": lambda t: 1000 + 100 * t, "slider": lambda t: 20 * (t - 3e-6)}
-    return log, mapping, entries, checks, 3e-6  # the trial starts with the later source's first sample
-
-
-def vicon_custom(root):
-    import sqlite3
-
-    types = store(False, {"vicon_msgs/msg/Position": VICON_MSG})
-    position = types.types["vicon_msgs/msg/Position"]
-    msgs = []
-    for k, t in enumerate(np.arange(0.0, 10.0, 0.01)):
-        q = quat(175.0 + 2.0 * t)  # yaw crosses 180° in the second recording
-        msgs.append(
-            (
-                ns(t),
-                position(
-                    subject_name="box", segment_name="box", x_trans=100.0 + t, y_trans=50.0, z_trans=300.0,
-                    x_rot=q[0], y_rot=q[1], z_rot=q[2], w=q[3], frame_number=k,
-                ),
-            )
-        )  # fmt: skip
-    log = root / "vicon"
-    write_bag(log, False, types, {"/vicon/box/box": ("vicon_msgs/msg/Position", msgs)})
-    with sqlite3.connect(log / "vicon.db3") as db:  # recorded before the type's definition was stored
-        db.execute("DELETE FROM message_definitions WHERE topic_type = 'vicon_msgs/msg/Position'")
-    (root / "Position.msg").write_text(VICON_MSG)
-    mapping = {
-        **RIG,
-        "message_definitions": {"vicon_msgs/msg/Position": "Position.msg"},
-        "topics": {
-            "/vicon/box/box": {
-                "type": "vicon_msgs/msg/Position",
-                "fields": {"ee_x": "x_trans", "ee_y": "y_trans", "ee_z": "z_trans"},
-                "quaternion": {
-                    "fields": ["x_rot", "y_rot", "z_rot", "w"],
-                    "channels": ["ee_yaw", "ee_pitch", "ee_roll"],
-                    "centre_deg": [180, 0, 180],
-                },
-            }
-        },
-    }
-    entries = [{"span_s": [1.0, 4.5]}, {"span_s": [5.0, 9.5]}]
-    return log, mapping, entries, {"ee_x": lambda t: 100.0 + t, "ee_yaw": lambda t: 175.0 + 2.0 * t}, 1.0
-
-
-def ati_text(root):
-    t = 1234.5 + np.arange(0.0, 10.0, 0.002)  # 500 Hz, the logger's own clock in seconds
-    q = np.array([quat(10.0 + (s - 1234.5)) for s in t])
-    force = np.column_stack([0.5 + 0.1 * (t - 1234.5), -0.2 + 0 * t, 9.0 + 0 * t, 0 * t, 0.01 + 0 * t, 0 * t])
-    log = root / "ati.txt"
-    np.savetxt(log, np.column_stack([t, force, q]), delimiter=",", fmt="%.9f")  # no header row
-    names = ["t", "fx", "fy", "fz", "tx", "ty", "tz", "qx", "qy", "qz", "qw"]
-    mapping = {
-        **RIG,
-        "column_names": names,
-        "time": {"column": "t", "scale": 1.0},
-        "columns": {f"ft_{c}": c for c in names[1:7]},
-        "quaternion": {"columns": names[7:], "channels": ["ee_yaw", "ee_pitch", "ee_roll"], "centre_deg": [0, 0, 180]},
-    }
-    entries = [{"span_s": [0.0, 4.9]}, {"span_s": [5.0, 9.9]}]
-    return log, mapping, entries, {"ft_fx": lambda s: 0.5 + 0.1 * s, "ee_yaw": lambda s: 10.0 + s}, 0.0
-
-
-LAYOUTS = {f.__name__: f for f in (vio_pose, unnamed_joints, abb_field_time, int32_trials, vicon_custom, ati_text)}
-
-
-def import_layout(root, name):
-    """Write the layout's log, mapping and recordings file into root; run the CLI as docs/import.md shows."""
-    from xmodal.cli import main
-
-    root.mkdir()
-    log, mapping, entries, checks, first_s = LAYOUTS[name](root)
-    assert main(["inspect", str(log)]) == 0  # what a lab looks at before writing the mapping
-    (root / "mapping.yaml").write_text(yaml.safe_dump(mapping))
-    sequences = [
-        {"split": "train", "object": "prism_wood", "path": log.name, "pose": POSE, **entry} for entry in entries
-    ]
-    recordings = {"name": name, "objects_file": str(OBJECTS_FILE), "sequences": sequences}
-    (root / "recordings.yaml").write_text(yaml.safe_dump(recordings))
-    command = "import-csv" if log.suffix == ".txt" else "import-rosbag"
-    args = [command, "--mapping", str(root / "mapping.yaml"), "--recordings", str(root / "recordings.yaml")]
-    assert main([*args, "--out", str(root / "raw")]) == 0
-    return root / "raw", len(entries), checks, first_s
 
 
 @pytest.mark.parametrize("name", sorted(LAYOUTS))
@@ -293,12 +21,13 @@ def test_a_labs_log_imports_camera_free_from_the_docs_and_reaches_the_windows(tm
     from xmodal.ingest.signals import ingest_shard
     from xmodal.label.labelling import label_frames
 
-    raw, count, checks, first_s = import_layout(tmp_path / "lab", name)
+    raw, checks, first_s = import_layout(tmp_path / "lab", name)
     meta = read_metadata(raw / "dataset.yaml")
     assert meta.camera is None and meta.frame_rate_hz is None
     shard = sequence_shard(raw, "train", "prism_wood")
     recordings = sorted(p for p in shard.iterdir() if p.is_dir())
-    assert len(recordings) == count
+    count = len(recordings)
+    assert count == 2 and len(list(sequence_shard(raw, "test", "prism_wood").iterdir())) == 1
     signals = pd.read_parquet(recordings[0] / "signals.parquet")
     t = first_s + signals["time_s"].to_numpy()
     for channel, expected in checks.items():  # the log's own values, on the recording's clock
