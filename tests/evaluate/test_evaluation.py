@@ -243,3 +243,20 @@ def test_the_training_summary_leaves_out_what_the_evaluation_left_out(tmp_path):
     assert "shape_accuracy_mean" in stats and not any(c.startswith(("position", "orientation")) for c in stats)
     assert "position is left out: fixed pose." in (tmp_path / "s.md").read_text()
     assert "position_error_mm_mean" in summarise([], [metrics], tmp_path / "t.csv", tmp_path / "t.md")
+
+
+def test_the_training_curves_constant_is_the_training_means_error_on_the_test_windows(tmp_path):
+    """Issue 'Models that learn every target', item 4: the curves show what one constant answer scores."""
+    from xmodal.core import targets as tg
+    from xmodal.evaluate.evaluation import constant_curve_level
+
+    rows = []
+    for split, values in (("train", [0.2, 0.4]), ("test", [0.5, 0.7])):
+        for v in values:
+            rows.append({"split": split, **{f"true_{c}": v for c in tg.TARGETS}})
+    path = tmp_path / "predictions.parquet"
+    pd.DataFrame(rows).to_parquet(path)
+    # training mean 0.3 in every output; test errors 0.2 and 0.4 in each of the five outputs
+    expected = 5 * (0.2**2 + 0.4**2) / 2
+    assert constant_curve_level([{"predictions": path, "history": "h.csv"}]) == pytest.approx(expected)
+    assert constant_curve_level([{"predictions": path, "history": None}]) is None  # trees only: no curves

@@ -114,6 +114,20 @@ def constant_guess(train: pd.DataFrame, meta: DatasetMetadata) -> np.ndarray:
     return guess
 
 
+def constant_curve_level(runs: list[dict]) -> float | None:
+    """The training curves' error (learn.models.outputs.prediction_error: squared error summed over the
+    five outputs on the model scale, mean over test windows) of one constant answer, the training
+    windows' mean of every output; None without a phase-2 run."""
+    paths = [r["predictions"] for r in runs if r.get("history") is not None]
+    if not paths:
+        return None
+    pred = pd.read_parquet(paths[0])  # every run of an experiment has the same windows
+    columns = [f"true_{c}" for c in tg.TARGETS]
+    train = pred.loc[pred["split"] == "train", columns].to_numpy(dtype=float)
+    test = pred.loc[pred["split"] == "test", columns].to_numpy(dtype=float)
+    return float(((test - train.mean(axis=0)) ** 2).sum(axis=1).mean())
+
+
 def collapse_flags(runs: list[dict], meta: DatasetMetadata) -> pd.DataFrame:
     """Per (model, seed): whether its test-window predictions are constant, per target, by the rule
     training applies to the validation windows (learn.metrics.collapse_flags), the test labels'
@@ -476,7 +490,7 @@ def evaluate_experiment(
     order = [VISION] * bool(vision_latents) + [MODEL_NAMES[s] for s in dict.fromkeys(strategies)]
     if vision_latents:
         figures.latent_pca(vision_latents[0], meta.shape_classes, figure_stems["latent_pca"])
-    figures.training_curves(histories, figure_stems["training_curves"])
+    figures.training_curves(histories, figure_stems["training_curves"], constant_curve_level(runs))
     figures.error_boxplots(errors, order + [CONSTANT], figure_stems["error_boxplots"])
     tables = figures.confusion_tables(errors, order, shape_names, figure_stems["shape_confusion"])
     for model, table in tables.items():

@@ -17,7 +17,7 @@ from sklearn.metrics import confusion_matrix  # noqa: E402
 
 from xmodal.core import targets as tg  # noqa: E402
 from xmodal.core.plotting import save_figure  # noqa: E402
-from xmodal.evaluate.models import palette  # noqa: E402
+from xmodal.evaluate.models import CONSTANT, palette  # noqa: E402
 
 sns.set_theme(style="whitegrid", context="paper", font_scale=0.9)
 # the experiment figures (evaluate_experiment) and the online ones (evaluate_online), by file stem
@@ -83,9 +83,12 @@ def latent_pca(latent_npz: Path | str, shape_classes: dict[str, float], stem) ->
     save_figure(fig, stem)
 
 
-def training_curves(histories: dict[str, list[Path]], stem) -> None:
-    """Test prediction error per epoch: mean over seeds with a min-max band, per strategy."""
+def training_curves(histories: dict[str, list[Path]], stem, constant: float | None = None) -> None:
+    """Test prediction error per epoch: mean over seeds with a min-max band, per strategy; `constant`:
+    the same error of one constant answer (evaluation.constant_curve_level), drawn as a line."""
     fig, ax = plt.subplots(figsize=(3.6, 2.6), constrained_layout=True)
+    if constant is not None:
+        ax.axhline(constant, color="grey", lw=0.9, ls="--", label="constant guess (training means)")
     for name, paths in histories.items():
         frames = [pd.read_csv(p)[["epoch", "test_prediction"]] for p in paths]
         table = pd.concat(frames).groupby("epoch")["test_prediction"]
@@ -162,6 +165,11 @@ def confusion_tables(errors: pd.DataFrame, order: list[str], shape_names: list[s
         ax.set_xlabel("predicted")
         ax.set_ylabel("true")
         ax.tick_params(labelsize=6)
+    majority = test[test["model"] == CONSTANT]["shape_correct"].mean()
+    if np.isfinite(majority):  # the constant guess answers the training set's majority shape
+        fig.suptitle(
+            f"Test shape, all seeds; the constant guess (the training majority) scores {majority:.1%}", fontsize=8
+        )
     save_figure(fig, stem)
     return tables
 
