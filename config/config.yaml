@@ -173,7 +173,7 @@ data_efficiency:               # `snakemake --cores 2 data_efficiency`: recognit
 robustness:                    # `snakemake --cores 2 robustness`: the reproduction's claims on further twins, each
   dataset_seeds: [1, 2]        # simulated with its own simulation.seed (the default twin is the first dataset);
   seeds: [0, 1, 2, 3, 4]       # the training seeds on each (the default twin's are the first of its own)
-  strategies: [head, none, trees]   # add gru_none, gru_head for the GRU's claims (about 50 more core-minutes)
+  strategies: [head, none, trees, gru_none, gru_head]   # the paper's pair and the references
 
 reproduce: reproduction        # the experiment that `snakemake` (rule all) runs and paper/ reports
 paper_dir: paper

@@ -1,10 +1,13 @@
 import copy
+import json
 import os
 import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
 import yaml
+from filelock import FileLock
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -60,9 +63,33 @@ def raw_copy(tiny_raw, tmp_path) -> Path:
     return dest
 
 
+QUICK_RUN = ("--cores", "2", "all", "ablations", "--configfile", "config/quick.yaml")
+
+
+def build_quick_run(workdir: Path) -> subprocess.CompletedProcess:
+    copy_workflow(workdir)
+    return snakemake(workdir, *QUICK_RUN)
+
+
 @pytest.fixture(scope="session")
 def quick_run(tmp_path_factory):
-    """A private copy of the workflow after the quick configuration ran through every rule."""
-    workdir = copy_workflow(tmp_path_factory.mktemp("quick"))
-    result = snakemake(workdir, "--cores", "2", "all", "ablations", "--configfile", "config/quick.yaml")
-    return workdir, result
+    """A private copy of the workflow after the quick configuration ran through every rule.
+
+    Under pytest-xdist the run is built once for the whole test run, by the first worker that asks
+    (the others wait on a lock), and each worker gets its own copy of it (mtimes kept, so Snakemake
+    finds it up to date): tests that edit or corrupt their workdir never meet another worker's."""
+    if os.environ.get("PYTEST_XDIST_WORKER") is None:
+        workdir = tmp_path_factory.mktemp("quick")
+        return workdir, build_quick_run(workdir)
+    shared = tmp_path_factory.getbasetemp().parent  # one folder for all workers of this run
+    built, record = shared / "quick_run", shared / "quick_run.json"
+    with FileLock(shared / "quick_run.lock"):
+        if not record.exists():
+            result = build_quick_run(built)
+            record.write_text(
+                json.dumps({"returncode": result.returncode, "stdout": result.stdout, "stderr": result.stderr})
+            )
+    done = json.loads(record.read_text())
+    workdir = tmp_path_factory.mktemp("quick")
+    shutil.copytree(built, workdir, symlinks=True, dirs_exist_ok=True)
+    return workdir, subprocess.CompletedProcess(QUICK_RUN, done["returncode"], done["stdout"], done["stderr"])
