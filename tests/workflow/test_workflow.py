@@ -76,8 +76,8 @@ def test_the_robustness_target_adds_independent_twins_as_modules(workdir):
     assert result.returncode == 0, result.stderr
     jobs = planned_jobs(result.stdout + result.stderr)
     for twin in ("twin_sim1", "twin_sim2"):
-        # 5 seeds of head, none and trees on each further twin
-        assert jobs[f"{twin}_train_vision"] == 5 and jobs[f"{twin}_train_haptic"] == 3
+        # 5 seeds of head, none, the GRU pair and trees on each further twin
+        assert jobs[f"{twin}_train_vision"] == 5 and jobs[f"{twin}_train_haptic"] == 5
         assert jobs[f"{twin}_simulate_sequences"] == jobs["simulate_sequences"]
     assert jobs["decide_robustness"] == 1 and jobs["train_vision"] == 10
     assert "results/twin_sim1/reproduction/evaluation/per_seed.csv" in result.stdout + result.stderr
