@@ -21,6 +21,8 @@ learning:
   phase2:
     shape_loss: class  # the objects' classes have no order (docs/import.md)
     val_sequences_per_object: 2   # of the 14 training grasps per object
+  references:
+    gru: {patch_steps: 3}  # two patches per 6-slice window (the twin's 10 do not fit; not sized here)
 robustness: null       # the robustness target simulates twins: not for recorded data
 reproduce: reproduction
 paper_dir: results/icub_grasp/paper

@@ -96,6 +96,7 @@ def test_the_robustness_target_adds_independent_twins_as_modules(workdir):
         ({"data": {"source": "path"}}, "data.path"),
         ({"data": {"source": "path", "path": "no/such/folder"}}, "no/such/folder"),
         ({"data": {"source": "ftp"}}, "ftp"),
+        ({"learning": {"references": {"gru": {"patch_steps": 300}}}}, "patches of 300 steps do not fit"),
         ({"data": {"source": "dvc"}}, "data/raw/twin.dvc is missing"),
     ],
 )

@@ -157,6 +157,13 @@ def check_experiments(config: dict) -> None:
             setting = f"{where}.channels" if own else "config: learning.phase2.channels"
             select_channels(TWIN_CHANNELS, exp["phase2"]["channels"], setting)
         uses_transfer = any(parse_run(run)[1] in TRANSFER_STRATEGIES for run in exp["strategies"])
+        patch = config["learning"]["references"]["gru"]["patch_steps"]
+        if any(parse_run(run)[0] == "gru" for run in exp["strategies"]) and patch > exp["windows"]["length"]:
+            raise InputError(
+                "config: learning.references.gru.patch_steps",
+                f"patches of {patch} steps do not fit the {exp['windows']['length']}-step windows of "
+                f"experiment {name}: the GRU reads at least one whole patch",
+            )
         if needs_pool(config, exp):
             simulated = config["simulation"]["sequences_per_object"]["train"]
             latent = sorted(r for r in exp["strategies"] if parse_run(r)[1] in LATENT_STRATEGIES)
