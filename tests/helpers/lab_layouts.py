@@ -8,7 +8,7 @@ docs/import.md alone. Used by tests/importers/test_layouts.py and benchmarks/lab
   before the bag's first message: joints by index, the first message kept.
 - abb_field_time: a ROS 1 custom Cartesian type (defined in the bag) with its time in a message field
   and its quaternion as four scalars, w first.
-- int32_trials: ROS 2 (sqlite) Int32 force and position topics at 10 Hz, three trials whose sources
+- int32_trials: ROS 2 (sqlite) Int32 force and position topics at 10 Hz, four trials whose sources
   restart microseconds apart; the force in ADC counts.
 - vicon_custom: a ROS 2 Vicon-like custom type the bag holds no definition of (message_definitions).
 - ati_text: a headerless ATI F/T + quaternion text log (.txt) through import-csv.
@@ -29,7 +29,13 @@ OBJECTS_FILE = REPO / "config/objects.yaml"
 LABELLING = yaml.safe_load((REPO / "config/config.yaml").read_text())["labelling"]
 T0_NS = 1_700_000_000 * 10**9  # the bag's clock: seconds since 1970, as real bags have
 YEAR_NS = 365 * 86_400 * 10**9
-POSE = {"x_mm": 5.0, "y_mm": -3.0, "theta_deg": 30.0}  # no camera: the object was held in place
+# no camera: the object was held in place, in another pose for each recording
+POSES = [
+    {"x_mm": 5.0, "y_mm": -3.0, "theta_deg": 30.0},
+    {"x_mm": -12.0, "y_mm": 8.0, "theta_deg": 75.0},
+    {"x_mm": 10.0, "y_mm": 4.0, "theta_deg": 120.0},
+    {"x_mm": -6.0, "y_mm": -9.0, "theta_deg": 160.0},
+]
 RIG = {"rate_hz": 50, "box": {"inner_mm": [87.4, 107.4, 57.4]}}
 VICON_MSG = (
     "string subject_name\nstring segment_name\nfloat32 x_trans\nfloat32 y_trans\nfloat32 z_trans\n"
@@ -107,7 +113,7 @@ def vio_pose(root):
             }
         },
     }
-    entries = [{"span_s": [0.5, 3.5]}, {"span_s": [3.5, 6.5]}, {"span_s": [6.5, 9.5]}]  # read off `xmodal inspect`
+    entries = [{"span_s": [a, a + 2.2]} for a in (0.5, 2.8, 5.1, 7.4)]  # read off `xmodal inspect`
     return log, mapping, entries, {"ee_x": lambda t: 100 + 10 * t, "ee_yaw": lambda t: 5.0 * t}, 0.5
 
 
@@ -140,7 +146,7 @@ def unnamed_joints(root):
             }
         },
     }
-    entries = [{"span_s": [0.0, 3.3]}, {"span_s": [3.3, 6.6]}, {"span_s": [6.6, 10.0]}]
+    entries = [{"span_s": [a, a + 2.4]} for a in (0.0, 2.5, 5.0, 7.5)]
     return log, mapping, entries, {"q_0": lambda t: 0.5 + 0.1 * t, "tau_0": lambda t: 1.0 + t}, 0.0
 
 
@@ -171,7 +177,7 @@ def abb_field_time(root):
             }
         },
     }
-    entries = [{"span_s": [0.0, 3.2]}, {"span_s": [3.3, 6.5]}, {"span_s": [6.6, 9.9]}]
+    entries = [{"span_s": [a, a + 2.4]} for a in (0.0, 2.5, 5.0, 7.5)]
     return log, mapping, entries, {"ee_x": lambda t: 400.0 + 3.0 * t, "ee_yaw": lambda t: 20.0 + 2.0 * t}, 0.0
 
 
@@ -179,7 +185,7 @@ def int32_trials(root):
     types = store(False)
     int32 = types.types["std_msgs/msg/Int32"]
     topics = {"/force": ("std_msgs/msg/Int32", []), "/position": ("std_msgs/msg/Int32", [])}
-    for begin in (0.0, 5.0, 10.0):  # three trials, the recorder paused 2 s between them
+    for begin in (0.0, 5.0, 10.0, 15.0):  # four trials, the recorder paused 2 s between them
         for t in begin + np.arange(0.0, 3.0, 0.1):
             topics["/force"][1].append((ns(t), int32(data=int(round(1000 + 100 * t)))))
             topics["/position"][1].append((ns(t) + 3_000, int32(data=int(round(20 * t)))))  # 3 µs later
@@ -195,7 +201,7 @@ def int32_trials(root):
             "/position": {"type": "std_msgs/msg/Int32", "fields": {"slider": "data"}},
         },
     }
-    entries = [{"trial": 0}, {"trial": 1}, {"trial": 2}]
+    entries = [{"trial": k} for k in range(4)]
     checks = {"ft_fz": lambda t: 1000 + 100 * t, "slider": lambda t: 20 * (t - 3e-6)}
     return log, mapping, entries, checks, 3e-6  # the trial starts with the later source's first sample
 
@@ -237,7 +243,7 @@ def vicon_custom(root):
             }
         },
     }
-    entries = [{"span_s": [1.0, 3.5]}, {"span_s": [4.0, 6.5]}, {"span_s": [7.0, 9.5]}]
+    entries = [{"span_s": [a, a + 2.1]} for a in (1.0, 3.3, 5.6, 7.8)]
     return log, mapping, entries, {"ee_x": lambda t: 100.0 + t, "ee_yaw": lambda t: 175.0 + 2.0 * t}, 1.0
 
 
@@ -255,14 +261,15 @@ def ati_text(root):
         "columns": {f"ft_{c}": c for c in names[1:7]},
         "quaternion": {"columns": names[7:], "channels": ["ee_yaw", "ee_pitch", "ee_roll"], "centre_deg": [0, 0, 180]},
     }
-    entries = [{"span_s": [0.0, 3.2]}, {"span_s": [3.3, 6.5]}, {"span_s": [6.6, 9.9]}]
+    entries = [{"span_s": [a, a + 2.4]} for a in (0.0, 2.5, 5.0, 7.5)]
     return log, mapping, entries, {"ft_fx": lambda s: 0.5 + 0.1 * s, "ee_yaw": lambda s: 10.0 + s}, 0.0
 
 
 LAYOUTS = {f.__name__: f for f in (vio_pose, unnamed_joints, abb_field_time, int32_trials, vicon_custom, ati_text)}
 
 
-SPLITS = ("train", "train", "test")  # each layout's three recordings, of one object held in place
+# each layout's four recordings of one object: phase 2 holds one training recording out for validation
+SPLITS = ("train", "train", "train", "test")
 
 
 def import_layout(root, name):
@@ -274,8 +281,8 @@ def import_layout(root, name):
     assert main(["inspect", str(log)]) == 0  # what a lab looks at before writing the mapping
     (root / "mapping.yaml").write_text(yaml.safe_dump(mapping))
     sequences = [
-        {"split": split, "object": "prism_wood", "path": log.name, "pose": POSE, **entry}
-        for split, entry in zip(SPLITS, entries)
+        {"split": split, "object": "prism_wood", "path": log.name, "pose": pose, **entry}
+        for split, pose, entry in zip(SPLITS, POSES, entries)
     ]
     recordings = {"name": name, "objects_file": str(OBJECTS_FILE), "sequences": sequences}
     (root / "recordings.yaml").write_text(yaml.safe_dump(recordings))

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from helpers.lab_layouts import LABELLING, LAYOUTS, OBJECTS_FILE, POSE, import_layout, vicon_custom
+from helpers.lab_layouts import LABELLING, LAYOUTS, OBJECTS_FILE, POSES, import_layout, vicon_custom
 from xmodal.raw.format import sequence_shard
 from xmodal.raw.metadata import read_metadata
 
@@ -27,7 +27,7 @@ def test_a_labs_log_imports_camera_free_from_the_docs_and_reaches_the_windows(tm
     shard = sequence_shard(raw, "train", "prism_wood")
     recordings = sorted(p for p in shard.iterdir() if p.is_dir())
     count = len(recordings)
-    assert count == 2 and len(list(sequence_shard(raw, "test", "prism_wood").iterdir())) == 1
+    assert count == 3 and len(list(sequence_shard(raw, "test", "prism_wood").iterdir())) == 1
     signals = pd.read_parquet(recordings[0] / "signals.parquet")
     t = first_s + signals["time_s"].to_numpy()
     for channel, expected in checks.items():  # the log's own values, on the recording's clock
@@ -44,7 +44,9 @@ def test_a_labs_log_imports_camera_free_from_the_docs_and_reaches_the_windows(tm
         [work / "signals.parquet"], [work / "labels.parquet"], scalers, 50, 25, meta.label_period_s, work / "w.npz"
     )
     assert windows["X"].shape[1:] == (50, len(meta.channel_names)) and len(set(windows["recording"])) == count
-    assert np.isfinite(windows["X"]).all() and np.ptp(windows["y"], axis=0).max() == 0  # one fixed pose
+    assert np.isfinite(windows["X"]).all()
+    for rec in set(windows["recording"]):  # each recording's pose, fixed over it
+        assert np.ptp(windows["y"][windows["recording"] == rec], axis=0).max() == 0
 
 
 def test_the_vicon_bag_really_lacks_its_definition(tmp_path):
@@ -55,7 +57,7 @@ def test_the_vicon_bag_really_lacks_its_definition(tmp_path):
     log, mapping, entries, _, _ = vicon_custom(tmp_path)
     mapping.pop("message_definitions")
     (tmp_path / "mapping.yaml").write_text(yaml.safe_dump(mapping))
-    sequences = [{"split": "train", "object": "prism_wood", "path": log.name, "pose": POSE, **e} for e in entries]
+    sequences = [{"split": "train", "object": "prism_wood", "path": log.name, "pose": POSES[0], **e} for e in entries]
     (tmp_path / "recordings.yaml").write_text(
         yaml.safe_dump({"name": "vicon", "objects_file": str(OBJECTS_FILE), "sequences": sequences})
     )
