@@ -1317,16 +1317,18 @@ def test_the_whole_dag_runs_on_imported_bags(imported, tmp_path):
     assert not (workdir / "data/raw").exists() and not (workdir / "results/lab/label_audit").exists()
 
 
+def force_torque_and_pose(mapping: dict) -> None:
+    """The example mapping edited down to a camera-free rig with force/torque and pose only."""
+    for key in ("camera", "image"):
+        mapping.pop(key)
+    for topic in ("/tactile/forces", "/mic/rms"):
+        mapping["topics"].pop(topic)
+
+
 def camera_free_inputs(tmp_path: Path) -> tuple[Path, Path]:
     """The example bags through a mapping with force/torque and pose only, no camera; the recordings
     labelled by tables instead: every other one by the object's pose over time (on the bag's clock),
     the rest by a fixed pose. No snapshots."""
-
-    def force_torque_and_pose(mapping):
-        for key in ("camera", "image"):
-            mapping.pop(key)
-        for topic in ("/tactile/forces", "/mic/rms"):
-            mapping["topics"].pop(topic)
 
     mapping = edited_mapping(tmp_path, force_torque_and_pose)
     recordings = write_example_inputs(tmp_path / "lab")
@@ -1568,12 +1570,6 @@ def test_span_s_counts_on_the_bags_receive_clock_when_header_stamps_run_on_anoth
     bag = write_bag(tmp_path / "rec", topics, False)
     listed = inspect_log(bag).set_index("topic")
     assert listed.loc["/ee_pose", "first_s"] >= 0 and listed.loc["/ee_pose", "last_s"] < 4.1  # receive clock
-
-    def force_torque_and_pose(mapping):
-        for key in ("camera", "image"):
-            mapping.pop(key)
-        for topic in ("/tactile/forces", "/mic/rms"):
-            mapping["topics"].pop(topic)
 
     mapping = edited_mapping(tmp_path, force_torque_and_pose)
     recordings = one_recording(tmp_path, bag)
