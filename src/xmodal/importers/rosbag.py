@@ -372,7 +372,7 @@ def topic_series(
         raise InputError(bag, f"{where}: {err}") from err
     channels = tuple(c for feed in spec.feeds for c in feed.channels)
     times_s = (np.array(times, dtype=np.int64) - ref_ns) / 1e9
-    received_s = None if times == received else (np.array(received, dtype=np.int64) - ref_ns) / 1e9
+    received_s = (np.array(received, dtype=np.int64) - ref_ns) / 1e9
     return Series(bag, where, times_s, values, channels, turn_centres(spec.feeds), received_s)
 
 

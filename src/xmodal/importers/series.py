@@ -29,8 +29,8 @@ class Series:
     channels: tuple[str, ...]
     # per channel: the centre a recording's median angle is brought near (quaternion angles), else None
     turn_centres: tuple[float | None, ...] | None = None
-    # per sample, its time on the clock that spans and trials count on (a bag's receive clock, in seconds
-    # from the bag's start), where that is not `times` (a topic read by header or field stamps)
+    # per sample, its time on the clock that spans and trials count on: a bag's receive clock, in seconds
+    # from the bag's start, whatever stamps `times` holds; None for a CSV log (its one clock is `times`)
     span_times: np.ndarray | None = None
 
     @property

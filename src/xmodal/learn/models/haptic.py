@@ -211,9 +211,7 @@ class HapticLSTM(nn.Module):
         self.register_buffer("input_std", torch.ones(n_channels))
         if shape_values is not None:
             self.register_buffer("shape_values", torch.tensor(shape_values, dtype=torch.float32))
-        self.encoder = nn.Sequential(
-            nn.Linear(n_channels, encoder_hidden), nn.ReLU(), nn.Linear(encoder_hidden, latent_dim), nn.Sigmoid()
-        )
+        self.encoder = step_encoder(n_channels, encoder_hidden, latent_dim)
         self.w_ih = nn.Parameter(torch.empty(4 * latent_dim, latent_dim))
         self.w_hh = nn.Parameter(torch.empty(4 * latent_dim, latent_dim))
         self.bias = nn.Parameter(torch.zeros(4 * latent_dim))
@@ -245,6 +243,12 @@ class HapticLSTM(nn.Module):
             c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
             h = torch.sigmoid(o) * torch.sigmoid(c)
         return {"hidden": h, **readout(self.head(h), getattr(self, "shape_values", None))}
+
+
+def step_encoder(n_channels: int, hidden: int, latent_dim: int) -> nn.Sequential:
+    """The paper's per-step encoder: channels -> hidden ReLU layer -> latent-sized sigmoid layer (its
+    parameter names, encoder.0 and encoder.2, are what stacked_forward and transfer read)."""
+    return nn.Sequential(nn.Linear(n_channels, hidden), nn.ReLU(), nn.Linear(hidden, latent_dim), nn.Sigmoid())
 
 
 def input_scaling(windows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

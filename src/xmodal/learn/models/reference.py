@@ -20,6 +20,7 @@ from torch import nn
 from torch.func import functional_call
 
 from xmodal.learn.models.haptic import input_scaling
+from xmodal.learn.models.haptic import step_encoder as paper_step_encoder
 from xmodal.learn.models.outputs import head_outputs, readout
 from xmodal.learn.models.stack import Stack
 
@@ -41,9 +42,7 @@ class GRUReference(nn.Module):
         self.register_buffer("shape_values", torch.tensor(shape_values, dtype=torch.float32))
         step_features = n_channels
         if step_encoder is not None:
-            self.encoder = nn.Sequential(
-                nn.Linear(n_channels, step_encoder), nn.ReLU(), nn.Linear(step_encoder, latent_dim), nn.Sigmoid()
-            )
+            self.encoder = paper_step_encoder(n_channels, step_encoder, latent_dim)
             step_features = latent_dim
         self.gru = nn.GRU(step_features * patch_steps, units, batch_first=True)
         self.project = nn.Linear(units, latent_dim)  # into a sigmoid layer: the visual latent's range
