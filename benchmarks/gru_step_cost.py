@@ -1,0 +1,77 @@
+"""What one training step of the GRU reference costs per setting: the cost side of its sizing
+(docs/methods.md, the references).
+
+    python benchmarks/gru_step_cost.py [--settings 64:5:0 32:5:128 32:10:128] [--steps 25]
+
+A setting is units:patch_steps:step_encoder (0: no encoder). Each step is a forward pass, the loss
+on both heads, backward and an Adam update on one batch of 64 paper-scale windows (250 steps × 30
+channels), on one thread; the median over the steps after 5 warm-up steps. Writes
+benchmarks/results/gru_step_cost.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import torch
+
+from xmodal.learn.models.reference import GRUReference
+
+ROOT = Path(__file__).resolve().parents[1]
+SHAPES = [0.2, 0.35, 0.5, 0.65, 0.8]
+WARM_UP = 5
+
+
+def step_ms(units: int, patch_steps: int, encoder: int | None, steps: int) -> float:
+    torch.manual_seed(0)
+    model = GRUReference(30, units, 15, SHAPES, patch_steps, encoder)
+    optimizer = torch.optim.Adam(model.parameters(), lr=1e-3)
+    x = torch.randn(64, 250, 30)
+    times = []
+    for _ in range(WARM_UP + steps):
+        start = time.perf_counter()
+        out = model(x)
+        loss = out["prediction"].square().mean() + out["shape_logits"].square().mean()
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+        times.append(time.perf_counter() - start)
+    return 1000 * statistics.median(times[WARM_UP:])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--settings", nargs="+", default=["64:5:0", "32:5:128", "32:10:128"])
+    parser.add_argument("--steps", type=int, default=25)
+    parser.add_argument("--out", default=str(ROOT / "benchmarks/results/gru_step_cost.json"))
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    rows = []
+    for setting in args.settings:
+        units, patch, encoder = (int(v) for v in setting.split(":"))
+        rows.append(
+            {
+                "units": units,
+                "patch_steps": patch,
+                "step_encoder": encoder or None,
+                "ms_per_step": round(step_ms(units, patch, encoder or None, args.steps), 1),
+            }
+        )
+        print(json.dumps(rows[-1]), flush=True)
+    record = {
+        "command": f"python benchmarks/gru_step_cost.py --settings {' '.join(args.settings)} --steps {args.steps}",
+        "machine": {"cpu": platform.machine(), "python": platform.python_version(), "torch": torch.__version__},
+        "batch": [64, 250, 30],
+        "threads": 1,
+        "results": rows,
+    }
+    Path(args.out).write_text(json.dumps(record, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
