@@ -2,7 +2,7 @@
 validation split only (the test numbers are never read), at the paper's data size.
 
     python benchmarks/choose_reference.py [--epochs 100] [--patience 25] [--seeds 0 1 2]
-        [--loss-balance chance] [--candidates 32:0.003 64:0.001:5] [--lstm]
+        [--loss-balance chance] [--candidates 32:0.003 64:0.001:5 32:0.003:10:128:1:0.3] [--lstm]
         [--out benchmarks/results/choose_reference.json]
 
 Needs the default run's windows and scalers (data/processed/twin). Writes, per setting and seed, the
@@ -33,7 +33,8 @@ from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
-CANDIDATES = ["32:0.003", "64:0.003", "64:0.001", "128:0.001"]  # units:lr[:patch_steps[:step_encoder]]
+# units:lr[:patch_steps[:step_encoder[:summary_readout (0 | 1)[:dropout]]]]
+CANDIDATES = ["32:0.003", "64:0.003", "64:0.001", "128:0.001"]
 TERMS = ("val_position", "val_orientation", "val_shape")  # each target's chance-scaled validation loss
 
 
@@ -75,6 +76,8 @@ def train_setting(run: str, settings: dict, seeds: list[int], exp: dict, config:
                     "units": settings.get("units", settings.get("hidden")),
                     "patch_steps": settings.get("patch_steps"),
                     "step_encoder": settings.get("step_encoder"),
+                    "summary_readout": settings.get("summary_readout"),
+                    "dropout": settings.get("dropout"),
                     "lr": settings["lr"],
                     "loss_balance": settings["loss_balance"],
                     "seed": seed,
@@ -99,7 +102,8 @@ def main() -> None:
         "--candidates",
         nargs="*",
         default=CANDIDATES,
-        help="units:lr[:patch_steps[:step_encoder]] of the GRU (defaults: the config's; step_encoder 0: none)",
+        help="units:lr[:patch_steps[:step_encoder[:summary_readout[:dropout]]]] of the GRU (defaults: the "
+        "config's; step_encoder 0: none; summary_readout 0 or 1)",
     )
     parser.add_argument("--lstm", action="store_true", help="add the reproduction's LSTM from scratch")
     parser.add_argument("--out", default=str(ROOT / "benchmarks/results/choose_reference.json"))
@@ -118,6 +122,10 @@ def main() -> None:
             settings["patch_steps"] = int(patch[0])
         if len(patch) > 1:
             settings["step_encoder"] = int(patch[1]) or None
+        if len(patch) > 2:
+            settings["summary_readout"] = bool(int(patch[2]))
+        if len(patch) > 3:
+            settings["dropout"] = float(patch[3])
         if args.loss_balance is not None:
             settings["loss_balance"] = args.loss_balance
         results += train_setting("gru_none", settings, args.seeds, exp, config, meta)

@@ -1,9 +1,10 @@
 """What one training step of the GRU reference costs per setting: the cost side of its sizing
 (docs/methods.md, the references).
 
-    python benchmarks/gru_step_cost.py [--settings 64:5:0 32:5:128 32:10:128] [--steps 25]
+    python benchmarks/gru_step_cost.py [--settings 64:5:0 32:5:128 32:10:128 32:10:128:1] [--steps 25]
 
-A setting is units:patch_steps:step_encoder (0: no encoder). Each step is a forward pass, the loss
+A setting is units:patch_steps:step_encoder[:summary_readout] (step_encoder 0: no encoder;
+summary_readout 0 or 1, default 0). Each step is a forward pass, the loss
 on both heads, backward and an Adam update on one batch of 64 paper-scale windows (250 steps × 30
 channels), on one thread; the median over the steps after 5 warm-up steps. Writes
 benchmarks/results/gru_step_cost.json.
@@ -27,9 +28,9 @@ SHAPES = [0.2, 0.35, 0.5, 0.65, 0.8]
 WARM_UP = 5
 
 
-def step_ms(units: int, patch_steps: int, encoder: int | None, steps: int) -> float:
+def step_ms(units: int, patch_steps: int, encoder: int | None, summary: bool, steps: int) -> float:
     torch.manual_seed(0)
-    model = GRUReference(30, units, 15, SHAPES, patch_steps, encoder)
+    model = GRUReference(30, units, 15, SHAPES, patch_steps, encoder, summary)
     optimizer = torch.optim.Adam(model.parameters(), lr=1e-3)
     x = torch.randn(64, 250, 30)
     times = []
@@ -53,13 +54,15 @@ def main() -> None:
     torch.set_num_threads(1)
     rows = []
     for setting in args.settings:
-        units, patch, encoder = (int(v) for v in setting.split(":"))
+        units, patch, encoder, *summary = (int(v) for v in setting.split(":"))
+        readout = bool(summary and summary[0])
         rows.append(
             {
                 "units": units,
                 "patch_steps": patch,
                 "step_encoder": encoder or None,
-                "ms_per_step": round(step_ms(units, patch, encoder or None, args.steps), 1),
+                "summary_readout": readout,
+                "ms_per_step": round(step_ms(units, patch, encoder or None, readout, args.steps), 1),
             }
         )
         print(json.dumps(rows[-1]), flush=True)

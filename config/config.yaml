@@ -121,7 +121,10 @@ learning:
       units: 32                # sized on validation with the balanced loss and the LSTM's budget, run in
       patch_steps: 10          # full as sized (no early stop): benchmarks/results/choose_reference_*.json;
       step_encoder: 128        # patch_steps: consecutive steps read as one input (10 = 200 ms at 50 Hz);
-      epochs: 100              # step_encoder: hidden width of a per-step encoder in front (the paper's form), or null
+      summary_readout: true    # step_encoder: hidden width of a per-step encoder in front (the paper's form), or null;
+      dropout: 0.0             # summary_readout: the readout also reads each channel's mean, std, max and min over
+                               # the window; dropout: fraction of patches and readout zeroed while training
+      epochs: 100
       min_epochs: 0
       patience: null
       batch_size: 64

@@ -391,7 +391,11 @@ GRU = {
     "units": 16,
     "patch_steps": 5,
     "step_encoder": None,
+    "summary_readout": False,
+    "dropout": 0.0,
 }
+# the form config/config.yaml trains: window statistics in the readout, dropout while training
+GRU_REGULARISED = {**GRU, "summary_readout": True, "dropout": 0.3}
 CLASS_LSTM = {**P2, "shape_loss": "class"}
 
 
@@ -444,8 +448,10 @@ def test_head_transfer_into_a_class_head_copies_position_and_orientation_rows(ti
             assert torch.equal(proposed[name], value), name
 
 
-def test_gru_seeds_trained_together_equal_each_seed_trained_alone(tiny, tmp_path):
-    over = {**GRU, "epochs": 8, "patience": 2}
+@pytest.mark.parametrize("params", [GRU, GRU_REGULARISED], ids=["plain", "regularised"])
+def test_gru_seeds_trained_together_equal_each_seed_trained_alone(tiny, tmp_path, params):
+    """With dropout too: each model draws its masks from its own stream, not the shared one."""
+    over = {**params, "epochs": 8, "patience": 2}
     together = phase2(tiny, tmp_path / "together", "gru_none", None, seeds=(0, 1), **over)
     alone = [phase2(tiny, tmp_path / f"alone{seed}", "gru_none", None, seeds=(seed,), **over) for seed in (0, 1)]
     for ours, theirs in zip(together, alone):
@@ -456,7 +462,7 @@ def test_a_saved_reference_and_class_model_load_for_use(tiny, tmp_path):
     from xmodal.learn.haptic import load_haptic
 
     x = torch.from_numpy(np.load(tiny / "win_test.npz")["X"])
-    for name, strategy, params in (("gru", "gru_none", GRU), ("class", "none", CLASS_LSTM)):
+    for name, strategy, params in (("gru", "gru_none", GRU_REGULARISED), ("class", "none", CLASS_LSTM)):
         phase2(tiny, tmp_path / name, strategy, None, **{**params, "epochs": 2})
         model, info = load_haptic(tmp_path / name / "model")
         assert info.strategy == strategy
@@ -689,6 +695,46 @@ def test_the_gru_step_encoder_feeds_latent_sized_features_into_the_patches():
     with pytest.raises(InputError, match=r"unknown setting\(s\) \['step_encoder'\] for a lstm run"):
         HapticSettings.parse({**P2, "step_encoder": 32})
     assert HapticSettings.parse({**GRU, "step_encoder": 32}).architecture.step_encoder == 32
+
+
+def test_the_gru_summary_readout_reads_window_statistics_and_dropout_acts_only_while_training():
+    from xmodal.learn.models.reference import GRUReference
+    from xmodal.learn.settings import Architecture
+
+    torch.manual_seed(0)
+    gru = GRUReference(2, 4, 3, [0.2, 0.8], patch_steps=5, summary_readout=True, dropout=0.5)
+    assert gru.project.in_features == 4 + 4 * 2  # the last state, then mean, std, max, min per channel
+    x = torch.randn(3, 12, 2)
+    with torch.no_grad():
+        gru.project.weight[:, :4] = 0  # the readout then sees the statistics only
+        gru.eval()
+        plain = gru(x)["hidden"]
+        torch.testing.assert_close(gru(x)["hidden"], plain)  # no dropout in evaluation
+        shifted = x.clone()
+        shifted[:, 3] += 5  # one step's value moves the window's mean, spread and maximum
+        assert not torch.allclose(gru(shifted)["hidden"], plain)
+        gru.train()
+        first, second = gru(x)["hidden"], gru(x)["hidden"]
+    assert not torch.allclose(first, second) and int(gru.noise_step) == 2  # a new mask each training step
+    # model files from before the options were trained without them
+    saved = {"model": "gru", "units": 8, "hidden": 15, "shape_loss": "class", "patch_steps": 5}
+    assert Architecture.of_saved(saved).summary_readout is False and Architecture.of_saved(saved).dropout == 0.0
+    with pytest.raises(InputError, match=r"dropout.*not a number in \[0, 1\)"):
+        HapticSettings.parse({**GRU, "dropout": 1.0})
+    with pytest.raises(InputError, match=r"summary_readout.*not true or false"):
+        HapticSettings.parse({**GRU, "summary_readout": "yes"})
+    with pytest.raises(InputError, match=r"unknown setting\(s\) \['dropout'\] for a lstm run"):
+        HapticSettings.parse({**P2, "dropout": 0.3})
+
+
+def test_a_gru_with_dropout_killed_midway_resumes_to_the_same_result(tiny, tmp_path):
+    over = {**GRU_REGULARISED, "epochs": 6, "patience": None}
+    reference = phase2(tiny, tmp_path / "straight", "gru_none", None, **over)
+    with pytest.raises(Interrupted):
+        phase2(tiny, tmp_path / "killed", "gru_none", None, stop_after=3, **over)
+    resumed = phase2(tiny, tmp_path / "killed", "gru_none", None, **over)
+    assert resumed.pop("resumed_at") == 3 and reference.pop("resumed_at") is None
+    assert resumed == reference
 
 
 # --- one scale for every target (loss_balance) and a minimum epoch count ---------------------------

@@ -231,13 +231,22 @@ properties:
           gru:
             type: object
             additionalProperties: false
-            required: [units, patch_steps, step_encoder, epochs, min_epochs, patience, batch_size, lr, loss_balance]
+            required:
+              [units, patch_steps, step_encoder, summary_readout, dropout, epochs, min_epochs, patience, batch_size, lr, loss_balance]
             properties:
               units: {$ref: "#/$defs/count"}
               patch_steps: {$ref: "#/$defs/count"}
               step_encoder:
                 description: hidden width of a per-step encoder in front of the GRU; null for none
                 oneOf: [{$ref: "#/$defs/count"}, {type: "null"}]
+              summary_readout:
+                description: the readout also reads each channel's mean, std, max and min over the window
+                type: boolean
+              dropout:
+                description: fraction of the patches and of the readout zeroed while training
+                type: number
+                minimum: 0
+                exclusiveMaximum: 1
               epochs: {$ref: "#/$defs/epochs"}
               min_epochs: {type: integer, minimum: 0}
               loss_balance: {$ref: "#/$defs/loss_balance"}

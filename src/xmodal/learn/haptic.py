@@ -115,7 +115,16 @@ def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object
 def new_model(n_channels: int, arch: Architecture, shape_values: list[float]) -> torch.nn.Module:
     """An untrained model of arch.model: the paper's LSTM (under its shape loss) or the GRU."""
     if arch.model == "gru":
-        return GRUReference(n_channels, arch.units, arch.hidden, shape_values, arch.patch_steps, arch.step_encoder)
+        return GRUReference(
+            n_channels,
+            arch.units,
+            arch.hidden,
+            shape_values,
+            arch.patch_steps,
+            arch.step_encoder,
+            arch.summary_readout,
+            arch.dropout,
+        )
     values = shape_values if arch.shape_loss == "class" else None
     return HapticLSTM(n_channels, arch.encoder_hidden, arch.hidden, values)
 

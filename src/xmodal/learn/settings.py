@@ -18,8 +18,14 @@ from xmodal.learn.models.outputs import LOSS_BALANCES, SHAPE_LOSSES
 
 MODELS = ("lstm", "gru")
 # the architecture fields each model has and the other lacks
-OWN_FIELDS = {"lstm": ("encoder_hidden",), "gru": ("units", "patch_steps", "step_encoder")}
+OWN_FIELDS = {
+    "lstm": ("encoder_hidden",),
+    "gru": ("units", "patch_steps", "step_encoder", "summary_readout", "dropout"),
+}
+COUNT_FIELDS = {"lstm": ("encoder_hidden",), "gru": ("units", "patch_steps", "step_encoder")}
 OPTIONAL_FIELDS = ("step_encoder",)  # null: the model has no such part
+# what a model file written before a GRU field existed was trained as
+GRU_BEFORE = {"patch_steps": 1, "step_encoder": None, "summary_readout": False, "dropout": 0.0}
 
 
 @dataclass(frozen=True)
@@ -33,19 +39,21 @@ class Architecture:
     units: int | None = None  # the GRU's
     patch_steps: int | None = None  # the GRU's: consecutive steps read as one input
     step_encoder: int | None = None  # the GRU's: hidden width of a per-step encoder in front (None: none)
+    summary_readout: bool | None = None  # the GRU's: its readout also reads window statistics per channel
+    dropout: float | None = None  # the GRU's: fraction of patches and readout zeroed while training
 
     @classmethod
     def of_saved(cls, params: Mapping) -> Architecture:
         """The architecture a model file's params describe. Files from before the references record
         neither model nor shape loss: they hold the paper's regression LSTM; GRU files from before
-        patches read one step at a time, without a step encoder."""
+        a GRU field existed were trained without it (GRU_BEFORE)."""
         model = params.get("model", "lstm")
-        saved = {"patch_steps": 1, "step_encoder": None, **params}
+        saved = {**GRU_BEFORE, **params}
+        own = {name: None if saved[name] is None else int(saved[name]) for name in COUNT_FIELDS[model]}
+        if model == "gru":
+            own |= {"summary_readout": bool(saved["summary_readout"]), "dropout": float(saved["dropout"])}
         return cls(
-            model=model,
-            shape_loss=params.get("shape_loss", "regression"),
-            hidden=int(params["hidden"]),
-            **{name: None if saved[name] is None else int(saved[name]) for name in OWN_FIELDS[model]},
+            model=model, shape_loss=params.get("shape_loss", "regression"), hidden=int(params["hidden"]), **own
         )
 
 
@@ -72,6 +80,8 @@ class HapticSettings:
     units: int | None = None  # the GRU's (required for it, refused for the LSTM)
     patch_steps: int | None = None  # the GRU's, as units
     step_encoder: int | None = None  # the GRU's, as units; None: no per-step encoder
+    summary_readout: bool | None = None  # the GRU's, as units
+    dropout: float | None = None  # the GRU's, as units: in [0, 1)
     train_sequences: int | None = None  # None: every training sequence
 
     @classmethod
@@ -112,7 +122,7 @@ class HapticSettings:
         if self.model == "gru" and self.shape_loss != "class":
             fail("shape_loss", "is not the GRU reference's: it is trained with the class loss")
         counts = ["hidden", "epochs", "batch_size", "val_sequences_per_object", "curve_every", "threads"]
-        counts += OWN_FIELDS[self.model]
+        counts += COUNT_FIELDS[self.model]
         for name in counts:
             value = getattr(self, name)
             if value is None and name in OPTIONAL_FIELDS:
@@ -123,6 +133,11 @@ class HapticSettings:
             value = getattr(self, name)
             if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < low):
                 fail(name, f"is neither null nor an integer of at least {low}")
+        if self.model == "gru":
+            if not isinstance(self.summary_readout, bool):
+                fail("summary_readout", "is not true or false")
+            if not isinstance(self.dropout, int | float) or isinstance(self.dropout, bool) or not 0 <= self.dropout < 1:
+                fail("dropout", "is not a number in [0, 1)")
         if not isinstance(self.lr, int | float) or isinstance(self.lr, bool) or not self.lr > 0:
             fail("lr", "is not a positive number")
         if not isinstance(self.distill_weight, int | float) or self.distill_weight < 0:

@@ -11,6 +11,13 @@ through an encoder of the paper's per-step form (a hidden ReLU layer of that wid
 layer of the latent's size), and the patches hold those features instead of the raw channels. Its
 last hidden state is projected into a sigmoid layer the size of the visual latent, which the phase-1
 head reads (transfer strategy gru_head) or which is pulled towards the visual latent (gru_distill).
+
+With `summary_readout`, that projection also reads each channel's mean, spread, maximum and minimum
+over the standardised window: the statistics the ExtraTrees reference reaches 60 % shape accuracy
+with, which a recurrent state of a few dozen units does not carry to its last step by itself.
+`dropout` zeroes that fraction of the patches and of the readout while training. Its masks come from
+the model's own counter-based stream (a seed drawn at initialisation and a step count, both buffers),
+so a seed trains the same alone or stacked with others, and a resumed job draws what it would have.
 """
 
 from __future__ import annotations
@@ -34,9 +41,13 @@ class GRUReference(nn.Module):
         shape_values: list[float],
         patch_steps: int = 1,
         step_encoder: int | None = None,
+        summary_readout: bool = False,
+        dropout: float = 0.0,
     ):
         super().__init__()
         self.patch_steps = patch_steps
+        self.summary_readout = summary_readout
+        self.dropout = dropout
         self.register_buffer("input_mean", torch.zeros(n_channels))
         self.register_buffer("input_std", torch.ones(n_channels))
         self.register_buffer("shape_values", torch.tensor(shape_values, dtype=torch.float32))
@@ -45,8 +56,13 @@ class GRUReference(nn.Module):
             self.encoder = paper_step_encoder(n_channels, step_encoder, latent_dim)
             step_features = latent_dim
         self.gru = nn.GRU(step_features * patch_steps, units, batch_first=True)
-        self.project = nn.Linear(units, latent_dim)  # into a sigmoid layer: the visual latent's range
+        read = units + (len(SUMMARIES) * n_channels if summary_readout else 0)
+        self.project = nn.Linear(read, latent_dim)  # into a sigmoid layer: the visual latent's range
         self.head = nn.Linear(latent_dim, head_outputs("class", len(shape_values)))
+        if dropout > 0:
+            # drawn after every weight, so that the weights are those of the same model without dropout
+            self.register_buffer("noise_seed", torch.randint(2**31 - 1, (), dtype=torch.int64))
+            self.register_buffer("noise_step", torch.zeros((), dtype=torch.int64))
 
     def set_input_scaling(self, windows: torch.Tensor) -> None:
         mean, std = input_scaling(windows)
@@ -57,12 +73,30 @@ class GRUReference(nn.Module):
         """x (N, T, C) -> {'hidden': the latent-sized layer (N, latent), 'prediction' (N, 5), 'shape_logits'}."""
         if h0 is not None:
             raise ValueError("the GRU reference has no initial-state transfer")
-        steps = (x - self.input_mean) / self.input_std
-        if hasattr(self, "encoder"):
-            steps = self.encoder(steps)
-        _, last = self.gru(self.patches(steps))
-        hidden = torch.sigmoid(self.project(last[0]))
+        scaled = (x - self.input_mean) / self.input_std
+        steps = self.encoder(scaled) if hasattr(self, "encoder") else scaled
+        noise = self._noise()
+        _, last = self.gru(self._drop(self.patches(steps), noise))
+        read = last[0]
+        if self.summary_readout:
+            read = torch.cat([read, window_summary(scaled)], dim=-1)
+        hidden = torch.sigmoid(self.project(self._drop(read, noise)))
         return {"hidden": hidden, **readout(self.head(hidden), self.shape_values)}
+
+    def _noise(self) -> torch.Generator | None:
+        """This training step's dropout stream: the model's seed and step count, then one step on."""
+        if not (self.training and self.dropout > 0):
+            return None
+        generator = torch.Generator(device=self.noise_seed.device)
+        generator.manual_seed(int(self.noise_seed) * 1_000_003 + int(self.noise_step))
+        self.noise_step.add_(1)  # in place: under a stack, this model's slot of the stacked buffer
+        return generator
+
+    def _drop(self, values: torch.Tensor, noise: torch.Generator | None) -> torch.Tensor:
+        if noise is None:
+            return values
+        keep = torch.rand(values.shape, generator=noise, device=values.device) >= self.dropout
+        return values * keep / (1 - self.dropout)
 
     def patches(self, x: torch.Tensor) -> torch.Tensor:
         """(N, T, C) -> (N, T // p, p * C). A window whose length p does not divide loses its oldest
@@ -72,6 +106,20 @@ class GRUReference(nn.Module):
         if steps < p:
             raise ValueError(f"a window of {steps} steps is shorter than one patch of {p}")
         return x[:, steps % p :].reshape(n, steps // p, p * channels)
+
+
+SUMMARIES = ("mean", "std", "max", "min")  # what the summary readout reads of each channel, in this order
+
+
+def window_summary(x: torch.Tensor) -> torch.Tensor:
+    """(N, T, C) -> (N, 4 C): each channel's mean, standard deviation (n - 1), maximum and minimum over
+    the window. Reduced over a contiguous time axis, with a two-pass deviation: torch's strided
+    reductions over the middle axis cost a sixth of a whole training step of this model."""
+    steps = x.transpose(1, 2).contiguous()
+    mean = steps.mean(-1)
+    spread = ((steps - mean.unsqueeze(-1)).square().sum(-1) / (steps.shape[-1] - 1)).sqrt()
+    low, high = torch.aminmax(steps, dim=-1)
+    return torch.cat([mean, spread, high, low], dim=-1)
 
 
 class FunctionalStack(Stack):
@@ -92,6 +140,12 @@ class FunctionalStack(Stack):
 
     def __len__(self) -> int:
         return next(iter(self.stacked.values())).shape[0]
+
+    def train(self, mode: bool = True) -> FunctionalStack:
+        """The template is not a child module (see __init__), so its mode, which dropout reads, is set here."""
+        super().train(mode)
+        self._template[0].train(mode)
+        return self
 
     def tensors(self, j: int) -> dict[str, torch.Tensor]:
         return {
