@@ -30,6 +30,7 @@ from xmodal.core import targets as tg
 from xmodal.learn.experiments import resolve
 from xmodal.learn.haptic import seed_outputs, train_haptic, validation_sequences
 from xmodal.learn.metrics import recognition_metrics
+from xmodal.learn.settings import GRU_BEFORE
 from xmodal.raw.metadata import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,8 +103,9 @@ def main() -> None:
         "--candidates",
         nargs="*",
         default=CANDIDATES,
-        help="units:lr[:patch_steps[:step_encoder[:summary_readout[:dropout]]]] of the GRU (defaults: the "
-        "config's; step_encoder 0: none; summary_readout 0 or 1)",
+        help="units:lr[:patch_steps[:step_encoder[:summary_readout[:dropout]]]] of the GRU (a field left out:"
+        " the GRU before that option, i.e. 1 step per input, no encoder, no summary, no dropout; step_encoder 0:"
+        " none; summary_readout 0 or 1)",
     )
     parser.add_argument("--lstm", action="store_true", help="add the reproduction's LSTM from scratch")
     parser.add_argument("--out", default=str(ROOT / "benchmarks/results/choose_reference.json"))
@@ -116,16 +118,24 @@ def main() -> None:
     if args.lstm:
         results += train_setting("none", {**exp["runs"]["none"], **budget}, args.seeds, exp, config, meta)
     for candidate in args.candidates:
-        units, lr, *patch = candidate.split(":")
-        settings = {**exp["runs"]["gru_none"], "units": int(units), "lr": float(lr), **budget}
-        if patch:
-            settings["patch_steps"] = int(patch[0])
-        if len(patch) > 1:
-            settings["step_encoder"] = int(patch[1]) or None
-        if len(patch) > 2:
-            settings["summary_readout"] = bool(int(patch[2]))
-        if len(patch) > 3:
-            settings["dropout"] = float(patch[3])
+        units, lr, *more = candidate.split(":")
+        # a field left out means the GRU before that option (GRU_BEFORE), whatever the config says, so
+        # that a recorded command trains what its rows describe
+        given = dict(zip(("patch_steps", "step_encoder", "summary_readout", "dropout"), more))
+        parsers = {
+            "patch_steps": int,
+            "step_encoder": lambda v: int(v) or None,
+            "summary_readout": lambda v: bool(int(v)),
+            "dropout": float,
+        }
+        settings = {
+            **exp["runs"]["gru_none"],
+            **GRU_BEFORE,
+            **{name: parsers[name](value) for name, value in given.items()},
+            "units": int(units),
+            "lr": float(lr),
+            **budget,
+        }
         if args.loss_balance is not None:
             settings["loss_balance"] = args.loss_balance
         results += train_setting("gru_none", settings, args.seeds, exp, config, meta)

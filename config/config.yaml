@@ -123,7 +123,7 @@ learning:
       step_encoder: 128        # patch_steps: consecutive steps read as one input (10 = 200 ms at 50 Hz);
       summary_readout: true    # step_encoder: hidden width of a per-step encoder in front (the paper's form), or null;
       dropout: 0.0             # summary_readout: the readout also reads each channel's mean, std, max and min over
-                               # the window; dropout: fraction of patches and readout zeroed while training
+                               # the window; dropout: fraction of the GRU's and the readout's inputs zeroed in training
       epochs: 100
       min_epochs: 0
       patience: null

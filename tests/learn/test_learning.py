@@ -394,7 +394,7 @@ GRU = {
     "summary_readout": False,
     "dropout": 0.0,
 }
-# the form config/config.yaml trains: window statistics in the readout, dropout while training
+# window statistics in the readout (as config/config.yaml trains it) and dropout (an option it leaves at 0)
 GRU_REGULARISED = {**GRU, "summary_readout": True, "dropout": 0.3}
 CLASS_LSTM = {**P2, "shape_loss": "class"}
 
@@ -716,6 +716,20 @@ def test_the_gru_summary_readout_reads_window_statistics_and_dropout_acts_only_w
         gru.train()
         first, second = gru(x)["hidden"], gru(x)["hidden"]
     assert not torch.allclose(first, second) and int(gru.noise_step) == 2  # a new mask each training step
+    # the statistics are each channel's mean, std (n - 1), max and min over the window, in that order
+    from xmodal.learn.models.reference import FunctionalStack, window_summary
+
+    y = x * 3 + 1
+    torch.testing.assert_close(window_summary(y), torch.cat([y.mean(1), y.std(1), y.amax(1), y.amin(1)], dim=-1))
+    # stacked, each model's step count moves on in its own slot while training, and not in evaluation
+    states = [GRUReference(2, 4, 3, [0.2, 0.8], patch_steps=5, dropout=0.5).state_dict() for _ in range(2)]
+    stack = FunctionalStack(GRUReference(2, 4, 3, [0.2, 0.8], patch_steps=5, dropout=0.5), states).train()
+    z = torch.randn(2, 3, 12, 2)
+    with torch.no_grad():
+        out = [stack(z)["hidden"] for _ in range(2)]
+        assert stack.buffer_noise_step.tolist() == [2, 2] and not torch.allclose(out[0], out[1])
+        stack.eval()(z)
+    assert stack.buffer_noise_step.tolist() == [2, 2]
     # model files from before the options were trained without them
     saved = {"model": "gru", "units": 8, "hidden": 15, "shape_loss": "class", "patch_steps": 5}
     assert Architecture.of_saved(saved).summary_readout is False and Architecture.of_saved(saved).dropout == 0.0

@@ -243,7 +243,7 @@ properties:
                 description: the readout also reads each channel's mean, std, max and min over the window
                 type: boolean
               dropout:
-                description: fraction of the patches and of the readout zeroed while training
+                description: fraction of the values fed to the GRU and to the readout zeroed while training
                 type: number
                 minimum: 0
                 exclusiveMaximum: 1

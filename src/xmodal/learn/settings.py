@@ -40,7 +40,7 @@ class Architecture:
     patch_steps: int | None = None  # the GRU's: consecutive steps read as one input
     step_encoder: int | None = None  # the GRU's: hidden width of a per-step encoder in front (None: none)
     summary_readout: bool | None = None  # the GRU's: its readout also reads window statistics per channel
-    dropout: float | None = None  # the GRU's: fraction of patches and readout zeroed while training
+    dropout: float | None = None  # the GRU's: fraction of the GRU's and the readout's inputs zeroed in training
 
     @classmethod
     def of_saved(cls, params: Mapping) -> Architecture:

@@ -15,7 +15,7 @@ head reads (transfer strategy gru_head) or which is pulled towards the visual la
 With `summary_readout`, that projection also reads each channel's mean, spread, maximum and minimum
 over the standardised window: the statistics the ExtraTrees reference reaches 60 % shape accuracy
 with, which a recurrent state of a few dozen units does not carry to its last step by itself.
-`dropout` zeroes that fraction of the patches and of the readout while training. Its masks come from
+`dropout` zeroes that fraction of the values fed to the GRU and to the readout while training. Its masks come from
 the model's own counter-based stream (a seed drawn at initialisation and a step count, both buffers),
 so a seed trains the same alone or stacked with others, and a resumed job draws what it would have.
 """
