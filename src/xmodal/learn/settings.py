@@ -52,9 +52,7 @@ class Architecture:
         own = {name: None if saved[name] is None else int(saved[name]) for name in COUNT_FIELDS[model]}
         if model == "gru":
             own |= {"summary_readout": bool(saved["summary_readout"]), "dropout": float(saved["dropout"])}
-        return cls(
-            model=model, shape_loss=params.get("shape_loss", "regression"), hidden=int(params["hidden"]), **own
-        )
+        return cls(model=model, shape_loss=params.get("shape_loss", "regression"), hidden=int(params["hidden"]), **own)
 
 
 @dataclass(frozen=True)
