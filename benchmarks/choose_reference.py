@@ -36,6 +36,13 @@ from xmodal.raw.metadata import read_metadata
 ROOT = Path(__file__).resolve().parents[1]
 # units:lr[:patch_steps[:step_encoder[:summary_readout (0 | 1)[:dropout]]]]
 CANDIDATES = ["32:0.003", "64:0.003", "64:0.001", "128:0.001"]
+# how each optional field of a candidate is read, in the order they come
+CANDIDATE_FIELDS = {
+    "patch_steps": int,
+    "step_encoder": lambda v: int(v) or None,
+    "summary_readout": lambda v: bool(int(v)),
+    "dropout": float,
+}
 TERMS = ("val_position", "val_orientation", "val_shape")  # each target's chance-scaled validation loss
 
 
@@ -121,17 +128,11 @@ def main() -> None:
         units, lr, *more = candidate.split(":")
         # a field left out means the GRU before that option (GRU_BEFORE), whatever the config says, so
         # that a recorded command trains what its rows describe
-        given = dict(zip(("patch_steps", "step_encoder", "summary_readout", "dropout"), more))
-        parsers = {
-            "patch_steps": int,
-            "step_encoder": lambda v: int(v) or None,
-            "summary_readout": lambda v: bool(int(v)),
-            "dropout": float,
-        }
+        given = dict(zip(CANDIDATE_FIELDS, more))
         settings = {
             **exp["runs"]["gru_none"],
             **GRU_BEFORE,
-            **{name: parsers[name](value) for name, value in given.items()},
+            **{name: CANDIDATE_FIELDS[name](value) for name, value in given.items()},
             "units": int(units),
             "lr": float(lr),
             **budget,

@@ -22,7 +22,8 @@ OWN_FIELDS = {
     "lstm": ("encoder_hidden",),
     "gru": ("units", "patch_steps", "step_encoder", "summary_readout", "dropout"),
 }
-COUNT_FIELDS = {"lstm": ("encoder_hidden",), "gru": ("units", "patch_steps", "step_encoder")}
+SWITCH_FIELDS = {"summary_readout": bool, "dropout": float}  # the GRU's options that are not counts, as read
+COUNT_FIELDS = {model: tuple(f for f in names if f not in SWITCH_FIELDS) for model, names in OWN_FIELDS.items()}
 OPTIONAL_FIELDS = ("step_encoder",)  # null: the model has no such part
 # what a model file written before a GRU field existed was trained as
 GRU_BEFORE = {"patch_steps": 1, "step_encoder": None, "summary_readout": False, "dropout": 0.0}
@@ -51,7 +52,7 @@ class Architecture:
         saved = {**GRU_BEFORE, **params}
         own = {name: None if saved[name] is None else int(saved[name]) for name in COUNT_FIELDS[model]}
         if model == "gru":
-            own |= {"summary_readout": bool(saved["summary_readout"]), "dropout": float(saved["dropout"])}
+            own |= {name: read(saved[name]) for name, read in SWITCH_FIELDS.items()}
         return cls(model=model, shape_loss=params.get("shape_loss", "regression"), hidden=int(params["hidden"]), **own)
 
 
