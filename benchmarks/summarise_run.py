@@ -1,0 +1,103 @@
+"""Summarise one timed workflow run as a JSON record (benchmarks/results/default_run.json and the like).
+
+Reads the run's `/usr/bin/time -v` output (wall time, peak RSS) and the rules' benchmark files under
+`<workdir>/results/<dataset>/benchmarks/` (wall seconds and mean load of every job), and optionally a
+log of the Snakemake process's own CPU seconds, lines "<unix time> <cpu seconds> <jobs done>" as this
+sampler writes them every 30 s while the run goes (PID: the Snakemake process, not /usr/bin/time):
+
+    while kill -0 $PID; do echo "$(date +%s) $(awk '{print ($14+$15)/100}' /proc/$PID/stat) \
+        $(grep -c 'Finished job' run.log)"; sleep 30; done > cpu.log
+
+Job-seconds are summed per rule; phase-2 training is split per strategy of the given experiment. Run:
+
+    python benchmarks/summarise_run.py --workdir /tmp/fresh --time time.txt --commit abc1234 \
+        [--snakemake-cpu cpu.log] [--experiment reproduction] [--about "..."] > record.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+
+def read_time_output(path: Path) -> dict:
+    """Wall seconds and peak RSS (MB) from GNU time's verbose output."""
+    text = path.read_text()
+    wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): (\S+)", text)
+    rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", text)
+    if wall is None or rss is None:
+        raise SystemExit(f"{path}: not the output of /usr/bin/time -v")
+    seconds = 0.0
+    for part in wall.group(1).split(":"):
+        seconds = seconds * 60 + float(part)
+    return {"elapsed_s": round(seconds), "max_rss_mb": round(int(rss.group(1)) / 1024)}
+
+
+def job_seconds(benchmarks: Path, experiment: str) -> tuple[dict, dict, int]:
+    """Wall seconds and the mean load of each rule's jobs (phase-2 training per strategy)."""
+    seconds: dict[str, float] = {}
+    load: dict[str, list[float]] = {}
+    count = 0
+    for tsv in sorted(benchmarks.rglob("*.tsv")):
+        parts = tsv.relative_to(benchmarks).with_suffix("").parts
+        rule = parts[0]
+        if rule == "train_haptic":
+            if parts[1] != experiment:
+                continue
+            rule = f"train_haptic/{parts[2]}"
+        row = pd.read_csv(tsv, sep="\t").iloc[-1]
+        seconds[rule] = seconds.get(rule, 0.0) + float(row["s"])
+        load.setdefault(rule, []).append(float(row["mean_load"]))
+        count += 1
+    order = sorted(seconds, key=seconds.get, reverse=True)
+    return (
+        {r: round(seconds[r]) for r in order},
+        {r: round(sum(load[r]) / len(load[r]), 1) for r in order},
+        count,
+    )
+
+
+def snakemake_cpu(path: Path) -> dict:
+    """The Snakemake process's own CPU seconds: total, and the share of a core it used."""
+    rows = [line.split() for line in path.read_text().splitlines() if line.strip()]
+    (t0, c0, _), (t1, c1, _) = rows[0], rows[-1]
+    share = (float(c1) - float(c0)) / (float(t1) - float(t0))
+    return {"snakemake_process_cpu_s": round(float(c1)), "snakemake_process_share_of_a_core": round(share, 3)}
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workdir", type=Path, required=True, help="the checkout the run ran in")
+    parser.add_argument("--time", type=Path, required=True, help="/usr/bin/time -v output of the run")
+    parser.add_argument("--commit", required=True)
+    parser.add_argument("--dataset", default="twin")
+    parser.add_argument("--experiment", default="reproduction", help="whose phase-2 jobs to split per strategy")
+    parser.add_argument("--snakemake-cpu", type=Path, help="sampler log of the Snakemake process's CPU seconds")
+    parser.add_argument("--command", default="snakemake --cores 2")
+    parser.add_argument("--about", default="")
+    args = parser.parse_args(argv)
+
+    by_rule, mean_load, jobs = job_seconds(args.workdir / "results" / args.dataset / "benchmarks", args.experiment)
+    record = {
+        "about": args.about,
+        "commit": args.commit,
+        "command": args.command,
+        **read_time_output(args.time),
+        "benchmarked_jobs": jobs,
+        "job_seconds_total": sum(by_rule.values()),
+        "job_seconds_by_rule": by_rule,
+        "mean_load_by_rule": mean_load,
+    }
+    if args.snakemake_cpu:
+        record.update(snakemake_cpu(args.snakemake_cpu))
+    json.dump(record, sys.stdout, indent=1)
+    print()
+
+
+if __name__ == "__main__":
+    main()

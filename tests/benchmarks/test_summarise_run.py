@@ -1,0 +1,59 @@
+"""benchmarks/summarise_run.py: a timed run's record comes from its files, summed per rule."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "summarise_run.py"
+spec = importlib.util.spec_from_file_location("summarise_run", SCRIPT)
+summarise_run = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(summarise_run)
+
+TIME_OUTPUT = """\tCommand being timed: "snakemake --cores 2"
+\tElapsed (wall clock) time (h:mm:ss or m:ss): 1:02:03.50
+\tMaximum resident set size (kbytes): 1048576
+"""
+HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+
+
+def bench(path: Path, seconds: float, load: float) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(HEADER + f"{seconds}\t0:00:00\t1\t1\t1\t1\t0\t0\t{load}\t1\n")
+
+
+def test_a_run_is_summed_per_rule_and_strategy(tmp_path, capsys):
+    work = tmp_path / "run"
+    benchmarks = work / "results" / "twin" / "benchmarks"
+    bench(benchmarks / "train_vision" / "vae" / "seed0.tsv", 100.4, 90.0)
+    bench(benchmarks / "train_vision" / "vae" / "seed1.tsv", 50.2, 70.0)
+    bench(benchmarks / "train_haptic" / "reproduction" / "head.tsv", 30.0, 99.0)
+    bench(benchmarks / "train_haptic" / "ablation" / "head.tsv", 999.0, 99.0)  # another experiment
+    (tmp_path / "time.txt").write_text(TIME_OUTPUT)
+    (tmp_path / "cpu.log").write_text("1000 5.0 0\n1100 15.0 3\n")
+
+    summarise_run.main(
+        [
+            "--workdir",
+            str(work),
+            "--time",
+            str(tmp_path / "time.txt"),
+            "--commit",
+            "abc1234",
+            "--snakemake-cpu",
+            str(tmp_path / "cpu.log"),
+        ]
+    )
+    record = json.loads(capsys.readouterr().out)
+    assert record["elapsed_s"] == 3724 and record["max_rss_mb"] == 1024
+    assert record["job_seconds_by_rule"] == {"train_vision": 151, "train_haptic/head": 30}
+    assert record["mean_load_by_rule"]["train_vision"] == 80.0
+    assert record["benchmarked_jobs"] == 3
+    assert record["snakemake_process_cpu_s"] == 15 and record["snakemake_process_share_of_a_core"] == 0.1
+
+
+def test_a_file_that_is_not_time_output_is_refused(tmp_path):
+    (tmp_path / "time.txt").write_text("nothing here")
+    with pytest.raises(SystemExit, match="time.txt: not the output of /usr/bin/time -v"):
+        summarise_run.read_time_output(tmp_path / "time.txt")
