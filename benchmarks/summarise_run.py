@@ -38,13 +38,14 @@ def read_time_output(path: Path) -> dict:
     return {"elapsed_s": round(seconds), "max_rss_mb": round(int(rss.group(1)) / 1024)}
 
 
-def job_seconds(benchmarks: Path, experiment: str) -> tuple[dict, dict, int]:
-    """Wall seconds and the mean load of each rule's jobs (phase-2 training per strategy)."""
+def job_seconds(benchmarks: list[Path], experiment: str) -> tuple[dict, dict, int]:
+    """Wall seconds and the mean load of each rule's jobs over the datasets' benchmark folders (phase-2
+    training per strategy)."""
     seconds: dict[str, float] = {}
     load: dict[str, list[float]] = {}
     count = 0
-    for tsv in sorted(benchmarks.rglob("*.tsv")):
-        parts = tsv.relative_to(benchmarks).with_suffix("").parts
+    for tsv, folder in sorted((t, b) for b in benchmarks for t in b.rglob("*.tsv")):
+        parts = tsv.relative_to(folder).with_suffix("").parts
         rule = parts[0]
         if rule == "train_haptic":
             if parts[1] != experiment:
@@ -75,14 +76,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--workdir", type=Path, required=True, help="the checkout the run ran in")
     parser.add_argument("--time", type=Path, required=True, help="/usr/bin/time -v output of the run")
     parser.add_argument("--commit", required=True)
-    parser.add_argument("--dataset", default="twin")
+    parser.add_argument("--dataset", nargs="+", default=["twin"], help="the datasets whose jobs the run made")
     parser.add_argument("--experiment", default="reproduction", help="whose phase-2 jobs to split per strategy")
     parser.add_argument("--snakemake-cpu", type=Path, help="sampler log of the Snakemake process's CPU seconds")
     parser.add_argument("--command", default="snakemake --cores 2")
     parser.add_argument("--about", default="")
     args = parser.parse_args(argv)
 
-    by_rule, mean_load, jobs = job_seconds(args.workdir / "results" / args.dataset / "benchmarks", args.experiment)
+    folders = [args.workdir / "results" / d / "benchmarks" for d in args.dataset]
+    by_rule, mean_load, jobs = job_seconds(folders, args.experiment)
     record = {
         "about": args.about,
         "commit": args.commit,
