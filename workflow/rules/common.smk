@@ -126,6 +126,12 @@ def sequence_folders(splits=SEQUENCE_SPLITS):
 SNAPSHOT_FOLDERS = [f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS]
 
 
+# The jobs that read shard_files list every file of a shard (thousands of frames) as inputs, and
+# Snakemake stats every input of every waiting job each time it plans: they run as soon as their shard
+# exists, so that few wait (benchmarks/results/scheduler_overhead.json).
+SHARD_READER_PRIORITY = 2
+
+
 def shard_files(kind):
     """Input function: every file of one raw shard, so that editing a file in place reruns the jobs that
     read it (a folder's own time does not change when a file in it does). The shards the pipeline

@@ -13,9 +13,7 @@ rule ingest_sequences:
         rate_hz=SIM["rate_hz"],
         # the twin records a known number per shard; a lab's folder is read as it is
         expected=lambda w: sequences_in(w.split) if SOURCE == "simulate" else None,
-    # A shard reader lists every file of its shard (thousands of frames) as input, and Snakemake stats the
-    # inputs of every waiting job each time it plans: run it as soon as its shard exists, so that few wait.
-    priority: 2
+    priority: SHARD_READER_PRIORITY
     log:
         f"{LOGS}/ingest_sequences/{{split}}/{{object}}.log",
     benchmark:

@@ -11,9 +11,7 @@ rule label_frames:
         f"{INTERIM}/labels/{{split}}/{{object}}.parquet",
     params:
         labelling=config["labelling"],
-    # A shard reader lists every file of its shard (thousands of frames) as input, and Snakemake stats the
-    # inputs of every waiting job each time it plans: run it as soon as its shard exists, so that few wait.
-    priority: 2
+    priority: SHARD_READER_PRIORITY
     log:
         f"{LOGS}/label_frames/{{split}}/{{object}}.log",
     benchmark:
@@ -34,9 +32,7 @@ rule label_snapshots:
         f"{INTERIM}/snapshot_labels/{{split}}/{{object}}.parquet",
     params:
         labelling=config["labelling"],
-    # A shard reader lists every file of its shard (thousands of frames) as input, and Snakemake stats the
-    # inputs of every waiting job each time it plans: run it as soon as its shard exists, so that few wait.
-    priority: 2
+    priority: SHARD_READER_PRIORITY
     log:
         f"{LOGS}/label_snapshots/{{split}}/{{object}}.log",
     conda:
