@@ -1,11 +1,13 @@
-"""The CPU kernels are pinned to AVX2: on an AVX2 machine the pins change no number, and the kernel
-choice they fix does change numbers (what made a run on another CPU land elsewhere)."""
+"""The CPU kernels are pinned to AVX2: on an AVX2 machine the pins change no number, the kernel choice
+they fix does change numbers (what made a run on another CPU land elsewhere), and under them numpy's
+transcendental functions give the C library's bits on an AVX-512 CPU too."""
 
 import os
 import subprocess
 import sys
 
 import pytest
+from numpy._core._multiarray_umath import __cpu_features__
 
 from xmodal.core.numerics import PINS, cpu_kernel_pins
 
@@ -32,15 +34,51 @@ def weights_digest(**env) -> str:
 
 
 needs_avx2 = pytest.mark.skipif(not cpu_kernel_pins(), reason="the pins apply to x86-64 CPUs with AVX2 and FMA")
+HAS_AVX512 = __cpu_features__.get("AVX512F", False)
 
 
 @needs_avx2
-def test_the_pins_change_no_number_on_an_avx2_machine_and_the_kernel_choice_does():
+def test_the_kernel_choice_changes_numbers():
     assert cpu_kernel_pins() == PINS
     pinned = weights_digest(**PINS)
-    assert pinned == weights_digest()  # what the libraries choose here anyway
     assert weights_digest(ATEN_CPU_CAPABILITY="default") != pinned  # ATen's kernels sum in another order
     assert weights_digest(DNNL_MAX_CPU_ISA="SSE41") != pinned  # so do oneDNN's
+
+
+@needs_avx2
+@pytest.mark.skipif(HAS_AVX512, reason="an AVX-512 CPU chooses other kernels than the pins")
+def test_the_pins_change_no_number_on_an_avx2_machine():
+    assert weights_digest(**PINS) == weights_digest()  # what the libraries choose here anyway
+
+
+# numpy's transcendental functions, elementwise against Python's math module (the C library)
+NUMPY_PROBE = """
+import math, numpy as np
+x = np.random.default_rng(0).uniform(0.01, 3, 2000)
+pairs = {"power": (np.power(x, 2.7), lambda v: math.pow(v, 2.7)), "cube": (x**3, lambda v: v**3),
+         "exp": (np.exp(x), math.exp), "log": (np.log(x), math.log),
+         "arcsin": (np.arcsin(x / 3), lambda v: math.asin(v / 3))}
+print(" ".join(name for name, (values, f) in pairs.items() if (values != np.array([f(v) for v in x])).any()))
+"""
+
+
+def numpy_differences(**env) -> set[str]:
+    clean = {k: v for k, v in os.environ.items() if k not in PINS}
+    result = subprocess.run([sys.executable, "-c", NUMPY_PROBE], env={**clean, **env}, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    return set(result.stdout.split())
+
+
+@needs_avx2
+def test_under_the_pins_numpy_computes_as_the_c_library_does():
+    """What an AVX2 machine computes: the twin's trajectories (tau ** 3 ...) and microphones (exp)."""
+    assert numpy_differences(**PINS) == set()
+
+
+@needs_avx2
+@pytest.mark.skipif(not HAS_AVX512, reason="only an AVX-512 CPU takes numpy's other approximations")
+def test_without_the_pins_an_avx512_cpu_computes_other_bits():
+    assert {"power", "cube", "exp"} <= numpy_differences()
 
 
 def test_no_pins_off_x86(monkeypatch):
