@@ -51,11 +51,14 @@ pull: install
 	$(BIN)/dvc pull
 	$(BIN)/snakemake --touch --cores 1 published $(SMK_CONFIG)
 
+# the benchmarks into $(BENCH_OUT), then each beside its committed result in benchmarks/results
+# (the ratios; copy a file there to record it); dvc_round_trip needs data/raw/twin
+BENCH_OUT ?= benchmarks/new
+BENCHMARKS := simulator_realtime phase2_epoch online_latency dvc_round_trip
 benchmark: install
-	$(BIN)/python benchmarks/simulator_realtime.py
-	$(BIN)/python benchmarks/phase2_epoch.py
-	$(BIN)/python benchmarks/online_latency.py
-	$(BIN)/python benchmarks/dvc_round_trip.py
+	mkdir -p $(BENCH_OUT)
+	$(foreach b,$(BENCHMARKS),$(BIN)/python benchmarks/$(b).py --out $(BENCH_OUT)/$(b).json &&) true
+	$(BIN)/python benchmarks/compare.py $(foreach b,$(BENCHMARKS),$(BENCH_OUT)/$(b).json)
 
 # after the run behind paper/: record its twin's digests as the reference later runs compare with
 twin-reference: install

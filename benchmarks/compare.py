@@ -1,0 +1,99 @@
+"""Compare new benchmark results with the committed ones: every number both hold, with the ratio.
+
+Each NEW.json is compared with the file of the same name in --against (default benchmarks/results,
+the figures README quotes); ratio = new / committed, so above 1 is slower for a time and faster for a
+rate (the key's name says which). Where the two records name different machines (their "machine"
+entries), the ratios compare the machines as much as the code, and the output says so. Run by
+`make benchmark` after the benchmarks, or alone:
+
+    python benchmarks/compare.py benchmarks/new/*.json [--against benchmarks/results]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+# list entries that carry one of these keys are matched by it rather than by position
+LABEL_KEYS = ("name", "object", "rule", "strategy", "setting", "what")
+
+
+def _label(entry, index: int) -> str:
+    if isinstance(entry, dict):
+        for key in LABEL_KEYS:
+            if isinstance(entry.get(key), str):
+                return entry[key]
+        if all(isinstance(entry.get(k), int | float) for k in ("units", "patch_steps")):
+            return ":".join(str(entry.get(k)) for k in ("units", "patch_steps", "step_encoder"))
+    return str(index)
+
+
+def numbers(record, prefix: str = "") -> dict[str, float]:
+    """Every finite number of a JSON record by its path (a.b[label].c); booleans and the machine excluded."""
+    found: dict[str, float] = {}
+    if isinstance(record, dict):
+        for key, value in record.items():
+            if prefix == "" and key == "machine":
+                continue
+            found.update(numbers(value, f"{prefix}.{key}" if prefix else str(key)))
+    elif isinstance(record, list):
+        for index, entry in enumerate(record):
+            found.update(numbers(entry, f"{prefix}[{_label(entry, index)}]"))
+    elif isinstance(record, int | float) and not isinstance(record, bool) and math.isfinite(record):
+        found[prefix] = float(record)
+    return found
+
+
+def compare(new: dict, committed: dict) -> list[tuple[str, float, float, float | None]]:
+    """(path, committed, new, new / committed or None where committed is 0) for the paths both hold."""
+    old, now = numbers(committed), numbers(new)
+    rows = []
+    for path in sorted(set(old) & set(now)):
+        rows.append((path, old[path], now[path], now[path] / old[path] if old[path] else None))
+    return rows
+
+
+def report(new_path: Path, against: Path) -> str:
+    """The comparison of one new result with its committed namesake, as text."""
+    committed_path = against / new_path.name
+    if not committed_path.is_file():
+        return f"{new_path.name}: no committed result in {against} to compare with (copy it there to record it)"
+    new, committed = (json.loads(p.read_text()) for p in (new_path, committed_path))
+    lines = [f"{new_path.name}: new / committed ({committed_path})"]
+    if new.get("machine") != committed.get("machine"):
+        lines.append(
+            "  the machines differ, so the ratios compare them too: "
+            f"committed {json.dumps(committed.get('machine'))}, new {json.dumps(new.get('machine'))}"
+        )
+    rows = compare(new, committed)
+    if not rows:
+        lines.append("  no number in common")
+    width = max((len(path) for path, *_ in rows), default=0)
+    for path, old, now, ratio in rows:
+        shown = "—" if ratio is None else f"{ratio:.2f}×"
+        lines.append(f"  {path:<{width}}  {old:>12.6g}  {now:>12.6g}  {shown}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("new", nargs="+", type=Path, help="new result files (JSON)")
+    parser.add_argument("--against", type=Path, default=REPO / "benchmarks/results", help="the committed results")
+    args = parser.parse_args(argv)
+    for path in args.new:
+        if not path.is_file():
+            parser.error(f"{path}: no such file")
+        try:
+            print(report(path, args.against))
+        except json.JSONDecodeError as err:
+            print(f"{path}: not JSON ({err})", file=sys.stderr)
+            return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,62 @@
+"""benchmarks/compare.py: a new benchmark result beside the committed one, number by number."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "compare.py"
+spec = importlib.util.spec_from_file_location("compare", SCRIPT)
+compare = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(compare)
+
+MACHINE = {"cpu": "AMD EPYC", "torch": "2.13.0+cpu"}
+COMMITTED = {
+    "machine": MACHINE,
+    "elapsed_s": 2000,
+    "passed": True,
+    "job_seconds_by_rule": {"train_vision": 1000, "simulate_sequences": 0},
+    "objects": [{"object": "cube", "physics": 90.0}, {"object": "sphere", "physics": 40.0}],
+}
+
+
+def write(path: Path, record: dict) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(record))
+    return path
+
+
+def test_numbers_are_found_by_path_and_list_entries_by_their_label():
+    found = compare.numbers(COMMITTED)
+    assert found == {
+        "elapsed_s": 2000,
+        "job_seconds_by_rule.train_vision": 1000,
+        "job_seconds_by_rule.simulate_sequences": 0,
+        "objects[cube].physics": 90.0,
+        "objects[sphere].physics": 40.0,
+    }  # neither the machine nor a boolean is a number to compare
+
+
+def test_ratios_follow_entries_by_label_not_position():
+    new = {**COMMITTED, "elapsed_s": 1000, "objects": [{"object": "sphere", "physics": 80.0}]}
+    rows = {path: ratio for path, _, _, ratio in compare.compare(new, COMMITTED)}
+    assert rows["elapsed_s"] == 0.5
+    assert rows["objects[sphere].physics"] == 2.0
+    assert "objects[cube].physics" not in rows  # only what both hold
+    assert rows["job_seconds_by_rule.simulate_sequences"] is None  # no ratio to a committed 0
+
+
+def test_a_report_names_a_different_machine_and_a_missing_record(tmp_path, capsys):
+    committed = tmp_path / "results"
+    write(committed / "run.json", COMMITTED)
+    same = write(tmp_path / "new" / "run.json", {**COMMITTED, "elapsed_s": 3000})
+    assert compare.main([str(same), "--against", str(committed)]) == 0
+    out = capsys.readouterr().out
+    assert "1.50×" in out and "machines differ" not in out
+
+    other = write(tmp_path / "other" / "run.json", {**COMMITTED, "machine": {**MACHINE, "cpu": "Intel Xeon"}})
+    compare.main([str(other), "--against", str(committed)])
+    assert "the machines differ" in capsys.readouterr().out
+
+    unknown = write(tmp_path / "new" / "fresh.json", COMMITTED)
+    compare.main([str(unknown), "--against", str(committed)])
+    assert "no committed result" in capsys.readouterr().out
