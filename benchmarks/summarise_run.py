@@ -11,7 +11,10 @@ sampler writes them every 30 s while the run goes (PID: the Snakemake process, n
 Job-seconds are summed per rule; phase-2 training is split per strategy of the given experiment. Run:
 
     python benchmarks/summarise_run.py --workdir /tmp/fresh --time time.txt --commit abc1234 \
-        [--snakemake-cpu cpu.log] [--experiment reproduction] [--about "..."] > record.json
+        [--snakemake-cpu cpu.log] [--log run.log] [--experiment reproduction] [--about "..."] > record.json
+
+With --log, the Snakemake log's job start and end stamps give how busy the cores were: core-seconds
+held by the jobs' threads and left idle, and the seconds in which a core was idle.
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+
+from xmodal.sim.digests import machine
 
 
 def read_time_output(path: Path) -> dict:
@@ -71,6 +76,61 @@ def snakemake_cpu(path: Path) -> dict:
     return {"snakemake_process_cpu_s": round(float(c1)), "snakemake_process_share_of_a_core": round(share, 3)}
 
 
+STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
+STARTED = re.compile(r"^(?:local)?(?:rule|checkpoint) (\w+):$")
+JOBID = re.compile(r"^\s+jobid: (\d+)$")
+THREADS = re.compile(r"^\s+threads: (\d+)$")
+FINISHED = re.compile(r"^Finished jobid: (\d+)")
+
+
+def job_spans(log: str) -> list[dict]:
+    """Each job's rule, threads and start and end (seconds from the first job's start) from a
+    Snakemake log: a job starts at the time stamp before its 'rule NAME:' block and ends at the one
+    before its 'Finished jobid: N' (1 s resolution)."""
+    stamp, current, jobs = None, None, {}
+    for line in log.splitlines():
+        if match := STAMP.match(line):
+            stamp = pd.Timestamp(match.group(1))
+        elif (match := STARTED.match(line)) and stamp is not None:
+            current = {"rule": match.group(1), "start": stamp, "threads": 1}
+        elif (match := JOBID.match(line)) and current is not None:
+            jobs[int(match.group(1))] = current
+        elif (match := THREADS.match(line)) and current is not None:
+            current["threads"] = int(match.group(1))
+        elif (match := FINISHED.match(line)) and stamp is not None and int(match.group(1)) in jobs:
+            jobs[int(match.group(1))]["end"] = stamp
+            current = None
+    done = [job for job in jobs.values() if "end" in job]
+    if not done:
+        return []
+    t0 = min(job["start"] for job in done)
+    return [
+        {**job, "start": (job["start"] - t0).total_seconds(), "end": (job["end"] - t0).total_seconds()} for job in done
+    ]
+
+
+def core_use(spans: list[dict], cores: int) -> dict:
+    """How busy the cores were between the first job's start and the last one's end: core-seconds the
+    jobs' threads held and left idle, and the seconds in which at least one core was idle."""
+    if not spans:
+        return {}
+    end = max(job["end"] for job in spans)
+    edges = sorted({0.0, end, *(job["start"] for job in spans), *(job["end"] for job in spans)})
+    busy = idle = part_idle = 0.0
+    for a, b in zip(edges, edges[1:]):
+        held = min(cores, sum(job["threads"] for job in spans if job["start"] <= a and job["end"] >= b))
+        busy += held * (b - a)
+        idle += (cores - held) * (b - a)
+        part_idle += (b - a) if held < cores else 0.0
+    return {
+        "jobs_span_s": round(end),
+        "core_seconds_held": round(busy),
+        "core_seconds_idle": round(idle),
+        "idle_share": round(idle / (cores * end), 3) if end else 0.0,
+        "seconds_with_a_core_idle": round(part_idle),
+    }
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workdir", type=Path, required=True, help="the checkout the run ran in")
@@ -79,6 +139,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--dataset", nargs="+", default=["twin"], help="the datasets whose jobs the run made")
     parser.add_argument("--experiment", default="reproduction", help="whose phase-2 jobs to split per strategy")
     parser.add_argument("--snakemake-cpu", type=Path, help="sampler log of the Snakemake process's CPU seconds")
+    parser.add_argument("--log", type=Path, help="the run's Snakemake log: how busy the cores were")
+    parser.add_argument("--cores", type=int, default=2, help="the run's --cores")
     parser.add_argument("--command", default="snakemake --cores 2")
     parser.add_argument("--about", default="")
     args = parser.parse_args(argv)
@@ -89,6 +151,7 @@ def main(argv: list[str] | None = None) -> None:
         "about": args.about,
         "commit": args.commit,
         "command": args.command,
+        "machine": {**machine(), "cores": args.cores},  # where this summary runs: the run's machine
         **read_time_output(args.time),
         "benchmarked_jobs": jobs,
         "job_seconds_total": sum(by_rule.values()),
@@ -97,6 +160,8 @@ def main(argv: list[str] | None = None) -> None:
     }
     if args.snakemake_cpu:
         record.update(snakemake_cpu(args.snakemake_cpu))
+    if args.log:
+        record["cores"] = core_use(job_spans(args.log.read_text()), args.cores)
     json.dump(record, sys.stdout, indent=1)
     print()
 

@@ -195,6 +195,25 @@ def efficiency_section(efficiency: dict | None, figs: Path) -> list[str]:
     ]
 
 
+def pins_line(pins: dict | None) -> str:
+    """What the run pinned of the numeric libraries' CPU code paths (xmodal.core.numerics), from the
+    digest record's environment (None: a record written before it said)."""
+    if pins is None:
+        return "- The record does not say which CPU code paths were pinned (written by an older xmodal)."
+    if not pins:
+        return (
+            "- The numeric libraries' CPU code paths were not pinned (no AVX2 and FMA, or not x86-64): expect "
+            "the numbers to move against an AVX2 machine's by about a training seed's spread."
+        )
+    shown = ", ".join(f"`{k}={v}`" for k, v in pins.items())
+    return (
+        f"- Every job ran with the numeric libraries' CPU code paths pinned ({shown}; docs/twin.md, "
+        '"Numbers across machines"): PyTorch, oneDNN, MKL and numpy compute on an AVX-512 CPU as on an '
+        "AVX2 one; a CPU without AVX2, or other builds of the libraries, can still move the numbers by about "
+        "a training seed's spread."
+    )
+
+
 def provenance_section(twin_digests_json) -> list[str]:
     """The twin's content digest, the CPU and versions it was built and trained with, and how it
     compares with the twin behind the committed numbers (digest_twin)."""
@@ -204,7 +223,8 @@ def provenance_section(twin_digests_json) -> list[str]:
     lines = [
         f"- Twin: {record['recordings']} recordings and {record['snapshots']} snapshots, content digest "
         f"`{record['dataset_digest']}` (per-recording digests: `results/<dataset>/data_checks/twin_digests.json`).",
-        f"- Machine: {m['cpu']} (AVX2 {'yes' if m['avx2'] else 'no'}, AVX-512 {'yes' if m['avx512f'] else 'no'}); "
+        f"- Machine: {m['cpu']}{', ' + m['cpu_id'] if m.get('cpu_id') else ''} "
+        f"(AVX2 {'yes' if m['avx2'] else 'no'}, AVX-512 {'yes' if m['avx512f'] else 'no'}); "
         f"renderer {m['renderer']}; Python {m['python']}, {versions}.",
     ]
     comparison = record.get("comparison")
@@ -222,11 +242,7 @@ def provenance_section(twin_digests_json) -> list[str]:
             f"items; {comparison['recordings_differing']} items in all. The numbers then move by about the "
             "between-dataset spread of the robustness target."
         )
-    lines.append(
-        '- The CPU kernels of PyTorch, oneDNN and MKL are pinned to AVX2 (docs/twin.md, "Numbers across '
-        'machines"), so that an AVX-512 CPU trains with the kernels an AVX2 one uses; a CPU without AVX2, '
-        "or other builds of the libraries, can still move the numbers by about a training seed's spread."
-    )
+    lines.append(pins_line(m.get("pins")))
     return lines
 
 

@@ -57,3 +57,45 @@ def test_a_file_that_is_not_time_output_is_refused(tmp_path):
     (tmp_path / "time.txt").write_text("nothing here")
     with pytest.raises(SystemExit, match="time.txt: not the output of /usr/bin/time -v"):
         summarise_run.read_time_output(tmp_path / "time.txt")
+
+
+LOG = """[Sun Dec 20 10:00:00 2026]
+localrule simulate_sequences:
+    output: data/raw/twin/sequences/test/cube
+    jobid: 3
+
+[Sun Dec 20 10:00:00 2026]
+rule train_vision:
+    output: results/twin/phase1/seed0
+    jobid: 7
+    threads: 2
+
+[Sun Dec 20 10:00:10 2026]
+Finished jobid: 3 (Rule: simulate_sequences)
+[Sun Dec 20 10:00:40 2026]
+Finished jobid: 7 (Rule: train_vision)
+[Sun Dec 20 10:00:40 2026]
+localcheckpoint label_frames:
+    jobid: 9
+
+[Sun Dec 20 10:01:00 2026]
+Finished jobid: 9 (Rule: label_frames)
+"""
+
+
+def test_core_use_comes_from_the_jobs_start_and_end_stamps():
+    spans = summarise_run.job_spans(LOG)
+    assert [(j["rule"], j["start"], j["end"], j["threads"]) for j in spans] == [
+        ("simulate_sequences", 0, 10, 1),
+        ("train_vision", 0, 40, 2),
+        ("label_frames", 40, 60, 1),
+    ]
+    use = summarise_run.core_use(spans, cores=2)
+    # 0-40 s: both cores held (3 threads asked, 2 cores); 40-60 s: one of two
+    assert use == {
+        "jobs_span_s": 60,
+        "core_seconds_held": 100,
+        "core_seconds_idle": 20,
+        "idle_share": round(20 / 120, 3),
+        "seconds_with_a_core_idle": 20,
+    }

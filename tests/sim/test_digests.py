@@ -7,7 +7,8 @@ import shutil
 import numpy as np
 import pandas as pd
 
-from xmodal.paper import provenance_section
+from xmodal.core.numerics import PINS
+from xmodal.paper import pins_line, provenance_section
 from xmodal.raw.format import sequence_shard, snapshot_shard
 from xmodal.sim.digests import check_twin, compare_digests, difference_message
 
@@ -53,3 +54,14 @@ def test_missing_and_extra_items_count_as_differences():
     assert compare_digests(mine, {"a": {"signals": "1"}, "b": {"signals": "2"}})["identical"]
     assert compare_digests(mine, {"a": {"signals": "1", "frames": "x"}})["differing"] == {"frames": 1}
     assert json.dumps(compare_digests(mine, mine))  # serialisable as written
+
+
+def test_the_record_names_the_cpu_and_the_pins_in_effect_and_the_paper_states_them(tiny_raw, tmp_path, monkeypatch):
+    for name in PINS:
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("NPY_DISABLE_CPU_FEATURES", PINS["NPY_DISABLE_CPU_FEATURES"])
+    record = check_twin(*shards(tiny_raw), tiny_raw, None, tmp_path / "pinned.json")
+    assert record["machine"]["pins"] == {"NPY_DISABLE_CPU_FEATURES": PINS["NPY_DISABLE_CPU_FEATURES"]}
+    lines = provenance_section(tmp_path / "pinned.json")
+    assert any(f"`NPY_DISABLE_CPU_FEATURES={PINS['NPY_DISABLE_CPU_FEATURES']}`" in line for line in lines)
+    assert "not pinned" in pins_line({}) and "does not say" in pins_line(None)

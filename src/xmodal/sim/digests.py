@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import platform
 from importlib import metadata
 from pathlib import Path
@@ -83,16 +84,35 @@ def compare_digests(mine: dict, reference: dict) -> dict:
     }
 
 
-def machine() -> dict:
-    """The CPU and the versions the twin's numbers can depend on (docs/twin.md)."""
-    from numpy._core._multiarray_umath import __cpu_features__
-
+def cpu_description() -> tuple[str, str | None]:
+    """The CPU's model name and, where /proc/cpuinfo has them, its family, model and stepping (two
+    CPUs of one name can be different generations, and compute differently)."""
     cpu = platform.processor() or platform.machine()
     cpuinfo = Path("/proc/cpuinfo")
-    if cpuinfo.is_file():
-        lines = cpuinfo.read_text().splitlines()
-        names = [line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")]
-        cpu = names[0] if names else cpu
+    if not cpuinfo.is_file():
+        return cpu, None
+    fields = {}
+    for line in cpuinfo.read_text().splitlines():
+        key, _, value = line.partition(":")
+        if not key.strip():
+            break  # the first processor's block is enough
+        fields.setdefault(key.strip(), value.strip())
+    ident = [
+        f"{name} {fields[key]}"
+        for key, name in (("cpu family", "family"), ("model", "model"), ("stepping", "stepping"))
+        if key in fields
+    ]
+    return fields.get("model name", cpu), (" ".join(ident) or None)
+
+
+def machine() -> dict:
+    """The CPU, the numeric libraries' code-path pins in effect (xmodal.core.numerics) and the versions
+    the twin's numbers can depend on (docs/twin.md)."""
+    from numpy._core._multiarray_umath import __cpu_features__
+
+    from xmodal.core.numerics import PINS
+
+    cpu, ident = cpu_description()
     versions = {}
     for package in ("mujoco", "numpy", "torch", "opencv-python-headless", "scipy"):
         try:
@@ -101,8 +121,10 @@ def machine() -> dict:
             continue
     return {
         "cpu": cpu,
+        "cpu_id": ident,
         "avx2": bool(__cpu_features__.get("AVX2")),
         "avx512f": bool(__cpu_features__.get("AVX512F")),
+        "pins": {name: os.environ[name] for name in PINS if name in os.environ},
         "python": platform.python_version(),
         "versions": versions,
     }
