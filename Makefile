@@ -55,9 +55,12 @@ pull: install
 # (the ratios; copy a file there to record it); dvc_round_trip needs data/raw/twin
 BENCH_OUT ?= benchmarks/new
 BENCHMARKS := simulator_realtime phase2_epoch online_latency dvc_round_trip
+# under the CPU code-path pins every workflow job runs with (xmodal.core.numerics), so that they time
+# the kernels the workflow uses
+PINNED = env $(shell $(BIN)/python -c "from xmodal.core.numerics import cpu_kernel_pins; print(' '.join(f'{k}=\"{v}\"' for k, v in cpu_kernel_pins().items()))")
 benchmark: install
 	mkdir -p $(BENCH_OUT)
-	$(foreach b,$(BENCHMARKS),$(BIN)/python benchmarks/$(b).py --out $(BENCH_OUT)/$(b).json &&) true
+	$(foreach b,$(BENCHMARKS),$(PINNED) $(BIN)/python benchmarks/$(b).py --out $(BENCH_OUT)/$(b).json &&) true
 	$(BIN)/python benchmarks/compare.py $(foreach b,$(BENCHMARKS),$(BENCH_OUT)/$(b).json)
 
 # after the run behind paper/: record its twin's digests as the reference later runs compare with

@@ -41,8 +41,11 @@ def numbers(record, prefix: str = "") -> dict[str, float]:
                 continue
             found.update(numbers(value, f"{prefix}.{key}" if prefix else str(key)))
     elif isinstance(record, list):
-        for index, entry in enumerate(record):
-            found.update(numbers(entry, f"{prefix}[{_label(entry, index)}]"))
+        labels = [_label(entry, index) for index, entry in enumerate(record)]
+        if len(set(labels)) < len(labels):  # entries a label does not tell apart: by position
+            labels = [str(index) for index in range(len(record))]
+        for label, entry in zip(labels, record):
+            found.update(numbers(entry, f"{prefix}[{label}]"))
     elif isinstance(record, int | float) and not isinstance(record, bool) and math.isfinite(record):
         found[prefix] = float(record)
     return found
@@ -57,18 +60,50 @@ def compare(new: dict, committed: dict) -> list[tuple[str, float, float, float |
     return rows
 
 
+def machine_differences(new, committed) -> list[str]:
+    """'key: committed -> new' for each field of the two records' machines that differs (a field
+    one of them lacks included: a record that does not say cannot be taken as the same machine)."""
+    flat = [_flat(m if isinstance(m, dict) else {"cpu": m}) for m in (committed, new)]
+    keys = sorted(set(flat[0]) | set(flat[1]))
+    return [
+        f"{k}: {flat[0].get(k, 'not recorded')} -> {flat[1].get(k, 'not recorded')}"
+        for k in keys
+        if flat[0].get(k) != flat[1].get(k)
+    ]
+
+
+def _flat(record: dict, prefix: str = "") -> dict:
+    out = {}
+    for key, value in record.items():
+        name = f"{prefix}{key}"
+        out.update(_flat(value, f"{name}.") if isinstance(value, dict) else {name: value})
+    return out
+
+
+class RecordError(ValueError):
+    """A result file that is not a JSON object."""
+
+
+def read_record(path: Path) -> dict:
+    try:
+        record = json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise RecordError(f"{path}: not JSON ({err})") from None
+    if not isinstance(record, dict):
+        raise RecordError(f"{path}: not a JSON object, so not a benchmark record")
+    return record
+
+
 def report(new_path: Path, against: Path) -> str:
     """The comparison of one new result with its committed namesake, as text."""
     committed_path = against / new_path.name
     if not committed_path.is_file():
-        return f"{new_path.name}: no committed result in {against} to compare with (copy it there to record it)"
-    new, committed = (json.loads(p.read_text()) for p in (new_path, committed_path))
+        return f"{new_path.name}: NO COMMITTED RESULT in {against} to compare with (copy it there to record it)"
+    new, committed = read_record(new_path), read_record(committed_path)
     lines = [f"{new_path.name}: new / committed ({committed_path})"]
-    if new.get("machine") != committed.get("machine"):
-        lines.append(
-            "  the machines differ, so the ratios compare them too: "
-            f"committed {json.dumps(committed.get('machine'))}, new {json.dumps(new.get('machine'))}"
-        )
+    differences = machine_differences(new.get("machine"), committed.get("machine"))
+    if differences:
+        lines.append("  the machines differ, so the ratios compare them too: " + "; ".join(differences))
     rows = compare(new, committed)
     if not rows:
         lines.append("  no number in common")
@@ -84,15 +119,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("new", nargs="+", type=Path, help="new result files (JSON)")
     parser.add_argument("--against", type=Path, default=REPO / "benchmarks/results", help="the committed results")
     args = parser.parse_args(argv)
+    failed = False
     for path in args.new:
-        if not path.is_file():
-            parser.error(f"{path}: no such file")
         try:
+            if not path.is_file():
+                raise RecordError(f"{path}: no such file")
             print(report(path, args.against))
-        except json.JSONDecodeError as err:
-            print(f"{path}: not JSON ({err})", file=sys.stderr)
-            return 1
-    return 0
+        except RecordError as err:
+            print(err, file=sys.stderr)
+            failed = True
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

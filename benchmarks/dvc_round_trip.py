@@ -20,6 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from xmodal.sim.digests import machine
+
 REPO = Path(__file__).resolve().parents[1]
 DVC = [sys.executable, "-m", "dvc"]
 S3_ENV = {"AWS_ACCESS_KEY_ID": "bench", "AWS_SECRET_ACCESS_KEY": "bench", "AWS_DEFAULT_REGION": "us-east-1"}
@@ -94,6 +96,7 @@ def main() -> None:
     dataset = Path(args.dataset)
     files = [p for p in dataset.rglob("*") if p.is_file()]
     result = {
+        "machine": machine(),
         "dataset": str(dataset),
         "files": len(files),
         "megabytes": round(sum(p.stat().st_size for p in files) / 1e6, 1),

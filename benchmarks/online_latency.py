@@ -22,6 +22,7 @@ from xmodal.learn.models.haptic import HapticLSTM
 from xmodal.online.recogniser import Recognizer
 from xmodal.raw.format import dataset_metadata
 from xmodal.raw.metadata import parse_metadata
+from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 SHAPES = {"prism": 0.2, "cylinder": 0.35, "large_sphere": 0.5, "medium_sphere": 0.65, "small_sphere": 0.8}
@@ -63,6 +64,7 @@ def main() -> None:
         (emitting if out is not None else quiet).append(elapsed)
     summary = {
         "benchmark": "online_latency",
+        "machine": machine(),
         "cores": 1,
         "window": window,
         "model": args.model or "untrained",

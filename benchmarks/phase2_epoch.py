@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import time
 from pathlib import Path
 
 import torch
 
 from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM, prediction_error
+from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -101,7 +101,7 @@ def main() -> None:
     flops = epoch_flops(args.windows, args.steps, 30, 128, 15)
     summary = {
         "benchmark": "phase2_epoch",
-        "machine": platform.processor() or platform.machine(),
+        "machine": machine(),
         "torch": torch.__version__,
         "threads": args.threads,
         "windows": args.windows,

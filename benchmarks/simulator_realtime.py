@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import time
 from pathlib import Path
 
@@ -23,6 +22,7 @@ import yaml  # noqa: E402
 
 from xmodal.core.seeding import generator  # noqa: E402
 from xmodal.raw.objects import load_objects  # noqa: E402
+from xmodal.sim.digests import machine  # noqa: E402
 from xmodal.sim.twin import Twin  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -72,7 +72,7 @@ def main() -> None:
         "benchmark": "simulator_realtime",
         "cores": 1,
         "mujoco": mujoco.__version__,
-        "machine": platform.processor() or platform.machine(),
+        "machine": machine(),
         "steps": args.steps,
         "repeats": args.repeats,
         "physics_rtf_median": float(np.median([r["physics_rtf"] for r in results.values()])),

@@ -80,26 +80,29 @@ STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
 STARTED = re.compile(r"^(?:local)?(?:rule|checkpoint) (\w+):$")
 JOBID = re.compile(r"^\s+jobid: (\d+)$")
 THREADS = re.compile(r"^\s+threads: (\d+)$")
-FINISHED = re.compile(r"^Finished jobid: (\d+)")
+FINISHED = re.compile(r"^Finished (?:jobid: |job )(\d+)")  # Snakemake 9, and 8's "Finished job N."
 
 
 def job_spans(log: str) -> list[dict]:
-    """Each job's rule, threads and start and end (seconds from the first job's start) from a
-    Snakemake log: a job starts at the time stamp before its 'rule NAME:' block and ends at the one
-    before its 'Finished jobid: N' (1 s resolution)."""
-    stamp, current, jobs = None, None, {}
+    """Each finished job's rule, threads and start and end (seconds from the first job's start) from a
+    Snakemake log: a job starts at the time stamp before its 'rule NAME:' block, whose indented
+    lines name its jobid and threads, and ends at the stamp before its 'Finished jobid: N' (1 s
+    resolution). Other blocks ('Error in rule', messages) name no job; failed jobs are left out."""
+    stamp, block, jobs = None, None, {}
     for line in log.splitlines():
         if match := STAMP.match(line):
-            stamp = pd.Timestamp(match.group(1))
+            stamp, block = pd.Timestamp(match.group(1)), None
         elif (match := STARTED.match(line)) and stamp is not None:
-            current = {"rule": match.group(1), "start": stamp, "threads": 1}
-        elif (match := JOBID.match(line)) and current is not None:
-            jobs[int(match.group(1))] = current
-        elif (match := THREADS.match(line)) and current is not None:
-            current["threads"] = int(match.group(1))
-        elif (match := FINISHED.match(line)) and stamp is not None and int(match.group(1)) in jobs:
-            jobs[int(match.group(1))]["end"] = stamp
-            current = None
+            block = {"rule": match.group(1), "start": stamp, "threads": 1}
+        elif block is not None and line[:1] in (" ", "\t"):
+            if match := JOBID.match(line):
+                jobs[int(match.group(1))] = block
+            elif match := THREADS.match(line):
+                block["threads"] = int(match.group(1))
+        else:
+            block = None  # a line outside a job's block ends it
+            if (match := FINISHED.match(line)) and stamp is not None and int(match.group(1)) in jobs:
+                jobs[int(match.group(1))]["end"] = stamp
     done = [job for job in jobs.values() if "end" in job]
     if not done:
         return []
@@ -131,6 +134,15 @@ def core_use(spans: list[dict], cores: int) -> dict:
     }
 
 
+def run_machine(workdir: Path, dataset: str) -> dict:
+    """The machine as the run's own digest job recorded it (with the code-path pins that the jobs ran
+    under, which this process, outside Snakemake, does not have); else this process's view of it."""
+    record = workdir / "results" / dataset / "data_checks" / "twin_digests.json"
+    if record.is_file():
+        return json.loads(record.read_text())["machine"]
+    return {**machine(), "pins": "not recorded: the run wrote no twin_digests.json"}
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workdir", type=Path, required=True, help="the checkout the run ran in")
@@ -140,7 +152,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--experiment", default="reproduction", help="whose phase-2 jobs to split per strategy")
     parser.add_argument("--snakemake-cpu", type=Path, help="sampler log of the Snakemake process's CPU seconds")
     parser.add_argument("--log", type=Path, help="the run's Snakemake log: how busy the cores were")
-    parser.add_argument("--cores", type=int, default=2, help="the run's --cores")
+    parser.add_argument("--cores", type=int, default=2, help="the run's --cores (as in --command)")
     parser.add_argument("--command", default="snakemake --cores 2")
     parser.add_argument("--about", default="")
     args = parser.parse_args(argv)
@@ -151,7 +163,7 @@ def main(argv: list[str] | None = None) -> None:
         "about": args.about,
         "commit": args.commit,
         "command": args.command,
-        "machine": {**machine(), "cores": args.cores},  # where this summary runs: the run's machine
+        "machine": {**run_machine(args.workdir, args.dataset[0]), "cores": args.cores},
         **read_time_output(args.time),
         "benchmarked_jobs": jobs,
         "job_seconds_total": sum(by_rule.values()),
@@ -161,7 +173,10 @@ def main(argv: list[str] | None = None) -> None:
     if args.snakemake_cpu:
         record.update(snakemake_cpu(args.snakemake_cpu))
     if args.log:
-        record["cores"] = core_use(job_spans(args.log.read_text()), args.cores)
+        spans = job_spans(args.log.read_text())
+        if not spans:
+            raise SystemExit(f"{args.log}: no job start and end in it (not a Snakemake log?)")
+        record["cores"] = core_use(spans, args.cores)
     json.dump(record, sys.stdout, indent=1)
     print()
 

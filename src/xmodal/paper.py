@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from xmodal.core.numerics import PINS
 from xmodal.evaluate.models import CONSTANT
 
 # a caption per figure of the document, in its order
@@ -206,11 +207,18 @@ def pins_line(pins: dict | None) -> str:
             "the numbers to move against an AVX2 machine's by about a training seed's spread."
         )
     shown = ", ".join(f"`{k}={v}`" for k, v in pins.items())
+    if pins == PINS:
+        return (
+            f"- Every job ran with the numeric libraries' CPU code paths pinned ({shown}; docs/twin.md, "
+            '"Numbers across machines"): PyTorch, oneDNN, MKL and numpy compute on an AVX-512 CPU as on an '
+            "AVX2 one; a CPU without AVX2, or other builds of the libraries, can still move the numbers by "
+            "about a training seed's spread."
+        )
+    other = ", ".join(f"`{k}`" for k in PINS if pins.get(k) != PINS[k])
     return (
-        f"- Every job ran with the numeric libraries' CPU code paths pinned ({shown}; docs/twin.md, "
-        '"Numbers across machines"): PyTorch, oneDNN, MKL and numpy compute on an AVX-512 CPU as on an '
-        "AVX2 one; a CPU without AVX2, or other builds of the libraries, can still move the numbers by about "
-        "a training seed's spread."
+        f"- The jobs ran with {shown}, which leaves {other} other than the workflow's pins (a setting of the "
+        'user\'s; docs/twin.md, "Numbers across machines"): the numbers can move against an AVX2 machine\'s by '
+        "about a training seed's spread."
     )
 
 

@@ -59,4 +59,39 @@ def test_a_report_names_a_different_machine_and_a_missing_record(tmp_path, capsy
 
     unknown = write(tmp_path / "new" / "fresh.json", COMMITTED)
     compare.main([str(unknown), "--against", str(committed)])
-    assert "no committed result" in capsys.readouterr().out
+    assert "NO COMMITTED RESULT" in capsys.readouterr().out
+
+
+def test_entries_a_label_does_not_tell_apart_are_matched_by_position():
+    runs = {
+        "results": [
+            {"units": 8, "patch_steps": 5, "seed": 0, "s": 1.0},
+            {"units": 8, "patch_steps": 5, "seed": 1, "s": 3.0},
+        ]
+    }
+    assert compare.numbers(runs) == {
+        "results[0].units": 8,
+        "results[0].patch_steps": 5,
+        "results[0].seed": 0,
+        "results[0].s": 1.0,
+        "results[1].units": 8,
+        "results[1].patch_steps": 5,
+        "results[1].seed": 1,
+        "results[1].s": 3.0,
+    }
+
+
+def test_machines_are_compared_field_by_field_and_bad_records_are_named(tmp_path, capsys):
+    assert compare.machine_differences({"cpu": "AMD EPYC", "cpu_id": "family 26"}, {"cpu": "AMD EPYC"}) == [
+        "cpu_id: not recorded -> family 26"
+    ]
+    assert compare.machine_differences(MACHINE, dict(MACHINE)) == []
+    committed = tmp_path / "results"
+    write(committed / "run.json", COMMITTED)
+    (tmp_path / "list.json").write_text("[1, 2]")
+    (committed / "list.json").write_text("[1, 2]")
+    good = write(tmp_path / "run.json", COMMITTED)
+    assert compare.main([str(tmp_path / "list.json"), str(good), "--against", str(committed)]) == 1
+    captured = capsys.readouterr()
+    assert "not a JSON object" in captured.err and "list.json" in captured.err
+    assert "elapsed_s" in captured.out  # the other file is still compared

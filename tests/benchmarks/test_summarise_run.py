@@ -99,3 +99,24 @@ def test_core_use_comes_from_the_jobs_start_and_end_stamps():
         "idle_share": round(20 / 120, 3),
         "seconds_with_a_core_idle": 20,
     }
+
+
+ODD_LOG = """[Sun Dec 20 10:00:00 2026]
+rule train_vision:
+    jobid: 7
+
+[Sun Dec 20 10:00:05 2026]
+Error in rule make_windows:
+    jobid: 8
+    output: results/windows.npz
+
+[Sun Dec 20 10:00:09 2026]
+Finished job 8.
+[Sun Dec 20 10:00:10 2026]
+Finished job 7.
+"""
+
+
+def test_an_error_block_names_no_job_and_snakemake_8_endings_are_read():
+    spans = summarise_run.job_spans(ODD_LOG)
+    assert [(j["rule"], j["start"], j["end"]) for j in spans] == [("train_vision", 0, 10)]

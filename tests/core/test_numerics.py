@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 import pytest
-from numpy._core._multiarray_umath import __cpu_features__
+from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
 
 from xmodal.core.numerics import PINS, cpu_kernel_pins
 
@@ -34,7 +34,7 @@ def weights_digest(**env) -> str:
 
 
 needs_avx2 = pytest.mark.skipif(not cpu_kernel_pins(), reason="the pins apply to x86-64 CPUs with AVX2 and FMA")
-HAS_AVX512 = __cpu_features__.get("AVX512F", False)
+HAS_AVX512 = __cpu_features__.get("X86_V4", False)  # what numpy's AVX-512 targets need
 
 
 @needs_avx2
@@ -69,9 +69,20 @@ def numpy_differences(**env) -> set[str]:
     return set(result.stdout.split())
 
 
+def test_the_numpy_pin_turns_off_every_target_above_avx2():
+    """A numpy that names its AVX-512 targets otherwise would leave them on without this."""
+    assert set(PINS["NPY_DISABLE_CPU_FEATURES"].split()) == set(__cpu_dispatch__) - {"X86_V3"}
+
+
+def test_a_users_choice_of_numpy_targets_is_left_alone(monkeypatch):
+    monkeypatch.setenv("NPY_ENABLE_CPU_FEATURES", "X86_V3")  # numpy refuses it beside a disabled list
+    assert "NPY_DISABLE_CPU_FEATURES" not in cpu_kernel_pins()
+
+
 @needs_avx2
 def test_under_the_pins_numpy_computes_as_the_c_library_does():
-    """What an AVX2 machine computes: the twin's trajectories (tau ** 3 ...) and microphones (exp)."""
+    """What an AVX2 machine computes: the twin's trajectories (tau ** 3 ...) and microphones (exp).
+    Only an AVX-512 CPU can fail it: an AVX2 one calls the C library for these anyway."""
     assert numpy_differences(**PINS) == set()
 
 

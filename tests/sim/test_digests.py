@@ -10,7 +10,7 @@ import pandas as pd
 from xmodal.core.numerics import PINS
 from xmodal.paper import pins_line, provenance_section
 from xmodal.raw.format import sequence_shard, snapshot_shard
-from xmodal.sim.digests import check_twin, compare_digests, difference_message
+from xmodal.sim.digests import check_twin, compare_digests, cpu_description, difference_message
 
 
 def shards(root):
@@ -57,11 +57,33 @@ def test_missing_and_extra_items_count_as_differences():
 
 
 def test_the_record_names_the_cpu_and_the_pins_in_effect_and_the_paper_states_them(tiny_raw, tmp_path, monkeypatch):
-    for name in PINS:
-        monkeypatch.delenv(name, raising=False)
-    monkeypatch.setenv("NPY_DISABLE_CPU_FEATURES", PINS["NPY_DISABLE_CPU_FEATURES"])
+    for name, value in PINS.items():
+        monkeypatch.setenv(name, value)
     record = check_twin(*shards(tiny_raw), tiny_raw, None, tmp_path / "pinned.json")
-    assert record["machine"]["pins"] == {"NPY_DISABLE_CPU_FEATURES": PINS["NPY_DISABLE_CPU_FEATURES"]}
+    assert record["machine"]["pins"] == PINS
     lines = provenance_section(tmp_path / "pinned.json")
     assert any(f"`NPY_DISABLE_CPU_FEATURES={PINS['NPY_DISABLE_CPU_FEATURES']}`" in line for line in lines)
+    assert any("compute on an AVX-512 CPU as on an AVX2 one" in line for line in lines)
+
+
+def test_pins_set_otherwise_or_missing_are_named_and_not_claimed():
+    overridden = pins_line({**PINS, "ATEN_CPU_CAPABILITY": "default"})
+    assert "`ATEN_CPU_CAPABILITY`" in overridden and "AVX2 one" not in overridden
+    partial = pins_line({"NPY_DISABLE_CPU_FEATURES": PINS["NPY_DISABLE_CPU_FEATURES"]})
+    assert "`DNNL_MAX_CPU_ISA`" in partial and "`NPY_DISABLE_CPU_FEATURES`," not in partial
     assert "not pinned" in pins_line({}) and "does not say" in pins_line(None)
+
+
+X86_CPUINFO = (
+    "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 26\nmodel\t\t: 2\nmodel name\t: AMD EPYC\n"
+    "stepping\t: 1\n\nprocessor\t: 1\n"
+)
+ARM_CPUINFO = "processor\t: 0\nBogoMIPS\t: 50.00\nCPU implementer\t: 0x41\nCPU part\t: 0xd0c\nCPU variant\t: 0x3\n\n"
+
+
+def test_the_cpu_is_told_apart_by_family_and_model_or_by_its_arm_part(tmp_path):
+    (tmp_path / "x86").write_text(X86_CPUINFO)
+    assert cpu_description(tmp_path / "x86") == ("AMD EPYC", "family 26 model 2 stepping 1")
+    (tmp_path / "arm").write_text(ARM_CPUINFO)
+    assert cpu_description(tmp_path / "arm")[1] == "implementer 0x41 part 0xd0c variant 0x3"
+    assert cpu_description(tmp_path / "absent")[1] is None

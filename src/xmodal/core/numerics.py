@@ -16,21 +16,29 @@ AVX2 and FMA, or not x86-64, gets no pins.
 
 from __future__ import annotations
 
+import os
 import platform
 
 PINS = {
     "ATEN_CPU_CAPABILITY": "avx2",
     "DNNL_MAX_CPU_ISA": "AVX2",
     "MKL_CBWR": "AVX2",
-    # numpy 2.4's dispatch targets above AVX2 (the pyproject pins numpy); one it lacks is ignored
+    # numpy 2.4's dispatch targets above AVX2 (the pyproject pins numpy; a test checks the list against
+    # numpy's own); one the CPU lacks is ignored
     "NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR",
 }
 
 
 def cpu_kernel_pins() -> dict[str, str]:
-    """The environment settings that pin the kernels to AVX2, where the CPU has AVX2 and FMA."""
+    """The environment settings that pin the kernels to AVX2, where the CPU has AVX2 and FMA (numpy's
+only where the user has not chosen its targets with NPY_ENABLE_CPU_FEATURES)."""
     if platform.machine().lower() not in ("x86_64", "amd64"):
         return {}
     from numpy._core._multiarray_umath import __cpu_features__
 
-    return dict(PINS) if __cpu_features__.get("AVX2") and __cpu_features__.get("FMA3") else {}
+    if not (__cpu_features__.get("AVX2") and __cpu_features__.get("FMA3")):
+        return {}
+    pins = dict(PINS)
+    if "NPY_ENABLE_CPU_FEATURES" in os.environ:  # the user's choice of numpy targets, which numpy
+        del pins["NPY_DISABLE_CPU_FEATURES"]  # refuses to combine with a disabled list
+    return pins

@@ -84,25 +84,33 @@ def compare_digests(mine: dict, reference: dict) -> dict:
     }
 
 
-def cpu_description() -> tuple[str, str | None]:
-    """The CPU's model name and, where /proc/cpuinfo has them, its family, model and stepping (two
-    CPUs of one name can be different generations, and compute differently)."""
+CPU_ID_FIELDS = (
+    ("cpu family", "family"),
+    ("model", "model"),
+    ("stepping", "stepping"),
+    ("CPU implementer", "implementer"),  # ARM
+    ("CPU part", "part"),
+    ("CPU variant", "variant"),
+)
+
+
+def cpu_description(cpuinfo: Path | str = "/proc/cpuinfo") -> tuple[str, str | None]:
+    """The CPU's model name and, where cpuinfo has them, its family, model and stepping (ARM: its
+    implementer, part and variant): two CPUs of one name can be different generations, and compute
+    differently."""
     cpu = platform.processor() or platform.machine()
-    cpuinfo = Path("/proc/cpuinfo")
-    if not cpuinfo.is_file():
+    try:
+        text = Path(cpuinfo).read_text()
+    except OSError:
         return cpu, None
-    fields = {}
-    for line in cpuinfo.read_text().splitlines():
+    fields: dict[str, str] = {}
+    for line in text.splitlines():
         key, _, value = line.partition(":")
         if not key.strip():
             break  # the first processor's block is enough
         fields.setdefault(key.strip(), value.strip())
-    ident = [
-        f"{name} {fields[key]}"
-        for key, name in (("cpu family", "family"), ("model", "model"), ("stepping", "stepping"))
-        if key in fields
-    ]
-    return fields.get("model name", cpu), (" ".join(ident) or None)
+    ident = " ".join(f"{name} {fields[key]}" for key, name in CPU_ID_FIELDS if key in fields)
+    return fields.get("model name", cpu), (ident or None)
 
 
 def machine() -> dict:
