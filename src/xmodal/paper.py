@@ -217,7 +217,7 @@ def pins_line(pins: dict | None) -> str:
     other = ", ".join(f"`{k}`" for k in PINS if pins.get(k) != PINS[k])
     return (
         f"- The jobs ran with {shown}, which leaves {other} other than the workflow's pins (a setting of the "
-        'user\'s; docs/twin.md, "Numbers across machines"): the numbers can move against an AVX2 machine\'s by '
+        "user's; docs/twin.md, \"Numbers across machines\"): the numbers can move against an AVX2 machine's by "
         "about a training seed's spread."
     )
 

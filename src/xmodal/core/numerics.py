@@ -31,7 +31,7 @@ PINS = {
 
 def cpu_kernel_pins() -> dict[str, str]:
     """The environment settings that pin the kernels to AVX2, where the CPU has AVX2 and FMA (numpy's
-only where the user has not chosen its targets with NPY_ENABLE_CPU_FEATURES)."""
+    only where the user has not chosen its targets with NPY_ENABLE_CPU_FEATURES)."""
     if platform.machine().lower() not in ("x86_64", "amd64"):
         return {}
     from numpy._core._multiarray_umath import __cpu_features__
