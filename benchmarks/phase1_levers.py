@@ -1,0 +1,127 @@
+"""What each float32 lever buys phase 1, alone and in one run: one VAE training step (a batch of
+snapshots, 96 x 96, the paper's loss, fused Adam, as `learn.vision` trains) as it is, with the
+channels_last memory format, compiled with `torch.compile` (inductor), and both.
+
+For each: the median step time, its speed-up, the FLOP rate (convolution and matmul FLOPs of forward
+and backward, counted by torch's FlopCounterMode) as a fraction of this machine's measured one-thread
+matmul ceiling, and whether the lever changes the numbers (the largest weight difference after the
+measured steps from the same start, against the step as it is: 0 means the same bits). Run under the
+workflow's CPU code-path pins, as `make benchmark` does, to time the kernels the jobs use:
+
+    python benchmarks/phase1_levers.py [--steps 20] [--batch 32] [--out benchmarks/new/phase1_levers.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from pathlib import Path
+
+import torch
+from torch.utils.flop_counter import FlopCounterMode
+
+from xmodal.learn.models.vision import VisionVAE, vae_loss
+from xmodal.sim.digests import machine
+
+REPO = Path(__file__).resolve().parents[1]
+VARIANTS = {  # name -> (channels_last, torch.compile)
+    "as_trained": (False, False),
+    "channels_last": (True, False),
+    "compiled": (False, True),
+    "compiled_channels_last": (True, True),
+}
+WARMUP = 3  # steps before timing: kernel choice, and compilation for the compiled variants
+
+
+def matmul_ceiling_gflops(n: int = 2048, repeats: int = 5) -> float:
+    a, b = torch.rand(n, n), torch.rand(n, n)
+    a @ b
+    start = time.perf_counter()
+    for _ in range(repeats):
+        a @ b
+    return 2 * n**3 * repeats / (time.perf_counter() - start) / 1e9
+
+
+def batch(size: int) -> tuple[torch.Tensor, torch.Tensor]:
+    generator = torch.Generator().manual_seed(0)
+    return torch.rand(size, 3, 96, 96, generator=generator), torch.rand(size, 5, generator=generator) * 0.6 + 0.2
+
+
+def step_flops(size: int) -> float:
+    """Convolution and matmul FLOPs of one training step (forward and backward)."""
+    torch.manual_seed(0)
+    model = VisionVAE()
+    images, targets = batch(size)
+    with FlopCounterMode(display=False) as counter:
+        vae_loss(model(images, sample=False), images, targets, 0.25, 0.5)["loss"].backward()
+    return float(counter.get_total_flops())
+
+
+def run_variant(channels_last: bool, compiled: bool, steps: int, size: int) -> tuple[float, list[torch.Tensor]]:
+    """Median seconds per training step and the weights after WARMUP + steps steps."""
+    torch.manual_seed(0)
+    model = VisionVAE()
+    images, targets = batch(size)
+    if channels_last:
+        model = model.to(memory_format=torch.channels_last)
+        images = images.contiguous(memory_format=torch.channels_last)
+    forward = torch.compile(model) if compiled else model
+    optimiser = torch.optim.Adam(model.parameters(), 1e-3, fused=True)
+    times = []
+    for _ in range(WARMUP + steps):
+        start = time.perf_counter()
+        # sample=False: the reparameterisation's noise would differ between variants' streams
+        loss = vae_loss(forward(images, sample=False), images, targets, 0.25, 0.5)["loss"]
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times[WARMUP:]), [p.detach().contiguous().clone() for p in model.parameters()]
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--batch", type=int, default=32)
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    parser.add_argument("--out", type=Path, default=REPO / "benchmarks/new/phase1_levers.json")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)  # as a training job runs
+    ceiling = matmul_ceiling_gflops()
+    flops = step_flops(args.batch)
+    seconds, weights = {}, {}
+    for name in args.variants:
+        seconds[name], weights[name] = run_variant(*VARIANTS[name], args.steps, args.batch)
+        print(f"{name:24s} {seconds[name]:.4f} s/step", flush=True)
+    base = args.variants[0]
+    result = {
+        "benchmark": "phase1_levers",
+        "machine": machine(),
+        "threads": 1,
+        "batch": args.batch,
+        "steps": args.steps,
+        "matmul_ceiling_gflops": round(ceiling, 1),
+        "step_gflop": round(flops / 1e9, 3),
+        "variants": [
+            {
+                "name": name,
+                "step_s": round(seconds[name], 5),
+                "speedup": round(seconds[base] / seconds[name], 3),
+                "gflops": round(flops / seconds[name] / 1e9, 1),
+                "fraction_of_ceiling": round(flops / seconds[name] / 1e9 / ceiling, 3),
+                "max_weight_difference": float(
+                    max((a - b).abs().max() for a, b in zip(weights[name], weights[base], strict=True))
+                ),
+            }
+            for name in args.variants
+        ],
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(result, indent=1) + "\n")
+    print(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()
