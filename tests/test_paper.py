@@ -43,6 +43,40 @@ def test_the_reproduction_table_has_the_papers_column_only_where_the_evaluation_
     assert "| paper | twin (mean over seeds) |" in twin and "| 42.08 | 12.00 |" in twin
 
 
+def test_the_headline_table_carries_the_spread_between_twins_when_the_robustness_target_ran():
+    import pandas as pd
+
+    from xmodal.paper import between_twins_sentence, reproduction_markdown
+
+    rows = [
+        {"model": m, "metric": "position_error_mm", "value": 12.0, "ci_low": 11.0, "ci_high": 13.0}
+        for m in ("vision (phase 1)", "baseline (none)")
+    ]
+    twin = pd.DataFrame(rows).assign(dataset="twin", seeds=10, n_per_seed=135, paper=42.08)
+    spread = pd.DataFrame(
+        [
+            {
+                "model": "baseline (none)",
+                "metric": "position_error_mm",
+                "mean_twin": 12.1,
+                "mean_twin_sim1": 11.5,
+                "mean_twin_sim2": 12.4,
+                "mean": 12.0,
+                "sd_between_datasets": 0.384,
+                "sd_between_seeds": 0.29,
+            }
+        ]
+    )
+    text = reproduction_markdown(twin, spread)
+    assert "| 95 % CI | SD between twins | seeds × n |" in text
+    # the compared model gets its spread; vision, not part of the robustness target, a dash
+    assert "| baseline (none) | position error [mm] | 42.08 | 12.00 | 11.00 – 13.00 | 0.38 | 10 × 135 |" in text
+    assert "| vision (phase 1) | position error [mm] | 42.08 | 12.00 | 11.00 – 13.00 | – | 10 × 135 |" in text
+    assert "SD between twins" not in reproduction_markdown(twin)
+    assert "between 3 independently simulated twins" in between_twins_sentence(spread)
+    assert "snakemake --cores 2 robustness" in between_twins_sentence(None)
+
+
 def test_the_orientation_sentence_is_read_off_the_histogram():
     import pandas as pd
 
@@ -63,5 +97,5 @@ def test_the_robustness_section_brings_the_claims_over_twins_when_included(tmp_p
     claims.write_text(
         "| claim | verdict over datasets |\n| --- | --- |\n| head lowers position error | **equivalent** |\n"
     )
-    assert "**equivalent**" in "\n".join(robustness_section(claims))
+    assert "**equivalent**" in "\n".join(robustness_section({"claims": claims, "models": tmp_path / "models.csv"}))
     assert robustness_section(None)[0].startswith("Not included: run `snakemake --cores 2 robustness`")

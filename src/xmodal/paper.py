@@ -39,20 +39,28 @@ def _fmt(value, metric: str) -> str:
     return f"{100 * value:.1f} %" if metric == "shape_accuracy" else f"{value:.2f}"
 
 
-def reproduction_markdown(repro: pd.DataFrame) -> str:
-    """The reproduction table; the paper's column only where the evaluation wrote one (the twin)."""
+def reproduction_markdown(repro: pd.DataFrame, spread: pd.DataFrame | None = None) -> str:
+    """The reproduction table; the paper's column only where the evaluation wrote one (the twin).
+    spread (robustness/models.csv), when given, adds each number's standard deviation between
+    independently simulated twins: what another draw of the twin, or another machine's, moves it by."""
     paper = "paper" in repro
+    between = {} if spread is None else spread.set_index(["model", "metric"])["sd_between_datasets"].to_dict()
     dataset = repro["dataset"].iloc[0] if not repro.empty else "dataset"
     rows = [
-        "| model | metric | " + "paper | " * paper + f"{dataset} (mean over seeds) | 95 % CI | seeds × n |",
-        "| --- " * (5 + paper) + "|",
+        "| model | metric | "
+        + "paper | " * paper
+        + f"{dataset} (mean over seeds) | 95 % CI | "
+        + "SD between twins | " * (spread is not None)
+        + "seeds × n |",
+        "| --- " * (5 + paper + (spread is not None)) + "|",
     ]
     for r in repro.itertuples():
         ci = f"{_fmt(r.ci_low, r.metric)} – {_fmt(r.ci_high, r.metric)}" if not pd.isna(r.ci_low) else "–"
         theirs = f"{_fmt(r.paper, r.metric)} | " if paper else ""
+        sd = f"{_fmt(between.get((r.model, r.metric)), r.metric)} | " if spread is not None else ""
         rows.append(
             f"| {r.model} | {METRIC_NAMES[r.metric]} | {theirs}{_fmt(r.value, r.metric)} | {ci} "
-            f"| {r.seeds} × {r.n_per_seed} |"
+            f"| {sd}{r.seeds} × {r.n_per_seed} |"
         )
     return "\n".join(rows) + "\n"
 
@@ -254,16 +262,31 @@ def provenance_section(twin_digests_json) -> list[str]:
     return lines
 
 
-def robustness_section(robustness_md) -> list[str]:
+def robustness_section(robustness: dict | None) -> list[str]:
     """The claims over independently simulated twins (decide_robustness), when included."""
-    if not robustness_md:
+    if not robustness:
         return ["Not included: run `snakemake --cores 2 robustness` and set `include_robustness_in_paper`."]
     return [
         "The claims decided again over further twins, each simulated under its own seed, with the dataset",
         'as the unit (methods.md, "Another draw of the twin"), beside each twin\'s own verdict:',
         "",
-        Path(robustness_md).read_text(),
+        Path(robustness["claims"]).read_text(),
     ]
+
+
+def between_twins_sentence(spread: pd.DataFrame | None) -> str:
+    """What the headline table's between-twin column means, or where to get it."""
+    if spread is None:
+        return (
+            "The numbers hold for this twin; how far another draw of it, or another machine's, moves them "
+            "is measured by `snakemake --cores 2 robustness` (with `include_robustness_in_paper`)."
+        )
+    twins = sum(c.startswith("mean_") for c in spread.columns)
+    return (
+        f"SD between twins: the standard deviation of a model's mean over seeds between {twins} independently "
+        "simulated twins (the robustness target, below; vision was not compared). A run on another machine "
+        "whose twin differs should land within about that of these numbers, not within their seed interval."
+    )
 
 
 def _read_optional(path: Path) -> pd.DataFrame:
@@ -306,14 +329,15 @@ def write_paper(
     online_md,
     ablations: dict,
     efficiency: dict | None,
-    robustness_md,
+    robustness: dict | None,
     twin_digests_json,
     out_dir,
     command: str,
     settings: dict,
     online_run: dict,
 ) -> None:
-    """online_run: {'model', 'seed'}: the run whose model the online table replays."""
+    """online_run: {'model', 'seed'}: the run whose model the online table replays; robustness:
+    {'claims', 'models'} of decide_robustness, or None when the robustness target is not included."""
     out, figs = Path(out_dir), Path(out_dir) / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     for stem in FIGURE_TEXT:
@@ -327,6 +351,7 @@ def write_paper(
     shares = pd.read_csv(ev / "majority_shares.csv").set_index(["split", "unit"])
     labels = pd.read_csv(ev / "label_distribution.csv")
     start = _read_optional(ev / "training_start.csv")
+    spread = pd.read_csv(robustness["models"]) if robustness else None
     audit = json.loads(Path(audit_json).read_text())
     learn = json.loads(Path(informativeness_json).read_text())
     physics = json.loads(Path(physics_json).read_text())
@@ -351,9 +376,9 @@ def write_paper(
         f"sequence (its last window), of which {n_oriented} hold an object with an orientation (spheres have "
         f"none). Mean over {len(settings['seeds'])} seeds, with a 95 % t-interval across seeds "
         "(accuracy intervals clipped to [0, 1]); these intervals treat the test set as fixed, the claims "
-        "below also resample it.",
+        "below also resample it. " + between_twins_sentence(spread),
         "",
-        reproduction_markdown(repro),
+        reproduction_markdown(repro, spread),
         "Paired difference, proposed (head) minus baseline (none), same seed and data (a negative error or a "
         "positive accuracy means transfer helps):",
         "",
@@ -455,7 +480,7 @@ def write_paper(
         "",
         "## Another draw of the twin",
         "",
-        *robustness_section(robustness_md),
+        *robustness_section(robustness),
         "",
         "## The twin and the machine behind these numbers",
         "",

@@ -77,7 +77,9 @@ rule write_paper:
         efficiency=[f"{RESULTS}/data_efficiency/{name}" for name in ("claims.md", "by_size.csv", "data_efficiency.png")]
         if config["include_data_efficiency_in_paper"]
         else [],
-        robustness=[f"{RESULTS}/robustness/claims.md"] if ROBUSTNESS_TWINS and config.get("include_robustness_in_paper") else [],
+        robustness=[f"{RESULTS}/robustness/{name}" for name in ("claims.md", "models.csv")]
+        if ROBUSTNESS_TWINS and config.get("include_robustness_in_paper")
+        else [],
     output:
         document=f"{PAPER}/reproduction.md",
         methods=f"{PAPER}/methods.md",

@@ -21,7 +21,7 @@ def write_staged():
             i.online,
             dict(zip(p.ablation_axes, zip(i.ablations, i.ablation_plots))),
             dict(zip(("claims", "table", "figure"), i.efficiency)) or None,
-            i.robustness[0] if i.robustness else None,
+            dict(zip(("claims", "models"), i.robustness)) or None,
             i.twin_digests,
             out_dir,
             p.command,
