@@ -4,7 +4,11 @@
 
 from snakemake.utils import min_version
 
+from xmodal.core.replan_timers import install_single_replan_timer
+
 min_version("9.0")
+# Snakemake 9.27 starts one more re-plan timer per finished job while jobs wait; keep one (see module)
+install_single_replan_timer()
 
 
 configfile: "config/config.yaml"

@@ -1,7 +1,7 @@
 """What the Snakemake process costs while its jobs run, after many jobs have finished: a toy workflow
 of N one-second-or-less jobs, then a long job with more jobs waiting for the one core.
 
-    python benchmarks/scheduler_timers.py [--quick-jobs 10 60 240] [--timespans 100/1s 100/10s]
+    python benchmarks/scheduler_timers.py [--quick-jobs 10 60 240] [--settings 100/1s 100/10s 100/1s+single]
 
 Snakemake (9.27, and its main branch as of 9.25.2) ends every scheduling round in which a job
 waits with a new re-plan timer (JobScheduler._schedule_reevalutation, one thread each), also when a
@@ -10,7 +10,9 @@ behind that re-plans once per `--max-jobs-per-timespan` timespan for as long as 
 jobs, about N re-plans per timespan, each statting every waiting job's inputs.
 
 Counts the Snakemake process's threads and its CPU time over the first long job's middle, and how long
-it outlives its last job, per setting. Writes JSON (default benchmarks/new/scheduler_timers.json).
+it outlives its last job, per setting: a timespan, and `+single` for the workflow's single pending
+timer (xmodal.core.replan_timers, installed by the Snakefile). Writes JSON (default
+benchmarks/new/scheduler_timers.json).
 """
 
 from __future__ import annotations
@@ -44,6 +46,10 @@ rule long:
     output: "out/long{{i}}"
     shell: "sleep {long}; touch {{output}}"
 """
+SINGLE_TIMER = """
+from xmodal.core.replan_timers import install_single_replan_timer
+install_single_replan_timer()
+"""
 
 
 def cpu_ticks(pid: int) -> int:
@@ -53,14 +59,16 @@ def cpu_ticks(pid: int) -> int:
 
 def measure(
     quick: int,
-    timespan: str,
+    setting: str,
     long_s: int = LONG_S,
     measure_from: float = MEASURE_FROM_S,
     measure_for: float = MEASURE_FOR_S,
 ) -> dict:
     workdir = Path(tempfile.mkdtemp(prefix="scheduler_timers_"))
     try:
-        (workdir / "Snakefile").write_text(SNAKEFILE.format(quick=quick, long=long_s))
+        timespan, single = setting.removesuffix("+single"), setting.endswith("+single")
+        snakefile = (SINGLE_TIMER if single else "") + SNAKEFILE.format(quick=quick, long=long_s)
+        (workdir / "Snakefile").write_text(snakefile)
         command = [sys.executable, "-m", "snakemake", "--cores", "1", "--quiet", "all"]
         command += ["--max-jobs-per-timespan", timespan]
         proc = subprocess.Popen(command, cwd=workdir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -77,6 +85,7 @@ def measure(
         return {
             "quick_jobs": quick,
             "max_jobs_per_timespan": timespan,
+            "single_replan_timer": single,
             "threads": threads,
             "share_of_a_core_while_jobs_wait": round(used / measure_for, 3),
             # a pending timer's thread holds the interpreter's exit until it fires
@@ -89,13 +98,13 @@ def measure(
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick-jobs", type=int, nargs="+", default=[10, 60, 240])
-    parser.add_argument("--timespans", nargs="+", default=["100/1s", "100/10s"])
+    parser.add_argument("--settings", nargs="+", default=["100/1s", "100/10s", "100/1s+single"])
     parser.add_argument("--out", default=str(ROOT / "benchmarks/new/scheduler_timers.json"))
     args = parser.parse_args()
     rows = []
-    for timespan in args.timespans:
+    for setting in args.settings:
         for quick in args.quick_jobs:
-            rows.append(measure(quick, timespan))
+            rows.append(measure(quick, setting))
             print(json.dumps(rows[-1]), flush=True)
     record = {
         "about": __doc__.split("\n\n")[2].replace("\n", " ").strip(),
