@@ -22,6 +22,7 @@ rule train_vision:
     threads: config["learning"]["threads"]
     resources:
         mem_mb=4000,
+    priority: PHASE1_PRIORITY
     conda:
         ENV
     script:
@@ -45,6 +46,7 @@ rule transfer_latent:
         f"{LOGS}/transfer_latent/{{phase1}}/{{windows}}/seed{{seed}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/transfer_latent/{{phase1}}/{{windows}}/seed{{seed}}.tsv"
+    priority: PHASE1_PRIORITY
     conda:
         ENV
     script:
