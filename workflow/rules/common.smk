@@ -130,8 +130,9 @@ SNAPSHOT_FOLDERS = [f"{RAW}/snapshots/{s}/{o}" for s, o in SNAPSHOT_SHARDS]
 # Snakemake stats every input of every waiting job each time it plans: they run as soon as their shard
 # exists, so that few wait (benchmarks/results/scheduler_overhead.json).
 SHARD_READER_PRIORITY = 2
-# Phase 1 and the transfer feed every transfer run's phase 2 (the longest chain of the DAG): they go
-# before the phase-2 jobs that wait beside them, so the chain does not start last.
+# The snapshot sets, phase 1 and the transfer feed every transfer run's phase 2 (the longest chain of
+# the DAG): they go before the phase-2 jobs that wait beside them, so the chain does not start last.
+# Snakemake does not pass a priority on to a job's inputs, so each job of the chain carries it.
 PHASE1_PRIORITY = 1
 
 

@@ -32,6 +32,7 @@ rule build_snapshot_set:
         f"{PROCESSED}/snapshots/{{split}}.npz",
     log:
         f"{LOGS}/build_snapshot_set/{{split}}.log",
+    priority: PHASE1_PRIORITY
     conda:
         ENV
     script:
