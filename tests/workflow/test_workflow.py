@@ -58,6 +58,25 @@ def test_dry_run_lists_the_whole_data_dag(workdir):
     assert jobs["train_vision"] == 10 and jobs["train_haptic"] == 5
 
 
+def test_the_longest_chain_goes_first(workdir):
+    """Shard readers, then the snapshot sets, phase 1 and the transfer, before phase 2 waits beside them
+    (Snakemake passes no priority on to a job's inputs, so each job of the chain carries its own)."""
+    result = snakemake(workdir, "-n")
+    assert result.returncode == 0, result.stderr
+    priorities, rule = {}, None
+    for line in result.stdout.splitlines():
+        if match := re.match(r"(?:localrule|rule|checkpoint) (\w+):", line):
+            rule = match.group(1)
+            priorities.setdefault(rule, 0)
+        elif match := re.match(r"\s+priority: (\d+)", line):
+            priorities[rule] = int(match.group(1))
+    assert {r: priorities[r] for r in ("ingest_sequences", "label_frames", "label_snapshots")} == dict.fromkeys(
+        ("ingest_sequences", "label_frames", "label_snapshots"), 2
+    )
+    assert priorities["build_snapshot_set"] == priorities["train_vision"] == priorities["transfer_latent"] == 1
+    assert priorities["train_haptic"] == 0 and priorities["simulate_sequences"] == 0
+
+
 def test_the_data_efficiency_target_simulates_the_pool_only_when_asked(workdir):
     """Beyond the train split's sequences the twin records a pool, for the sizes that need it only."""
     result = snakemake(workdir, "-n", "data_efficiency", "--configfile", "config/quick.yaml")
