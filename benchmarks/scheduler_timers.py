@@ -78,7 +78,7 @@ def measure(
         start, threads = cpu_ticks(proc.pid), len(os.listdir(f"/proc/{proc.pid}/task"))
         time.sleep(measure_for)
         used = (cpu_ticks(proc.pid) - start) / os.sysconf("SC_CLK_TCK")
-        while not (workdir / "out/long1").exists():
+        while not all((workdir / f"out/long{i}").exists() for i in range(2)):  # in either order
             time.sleep(0.05)
         done = time.perf_counter()
         proc.wait()
