@@ -1,5 +1,6 @@
 """What each float32 lever buys phase 1, alone and in one run: one VAE training step (a batch of
-snapshots, 96 x 96, the paper's loss, fused Adam, as `learn.vision` trains) as it is, with the
+snapshots, 96 x 96, the paper's loss, fused Adam, deterministic mode, as `learn.vision` trains) as
+it is, with deterministic mode's NaN fill of new tensors (which the jobs ran with before), with the
 channels_last memory format, compiled with `torch.compile` (inductor), and both.
 
 For each: the median step time, its speed-up, the FLOP rate (convolution and matmul FLOPs of forward
@@ -22,15 +23,17 @@ from pathlib import Path
 import torch
 from torch.utils.flop_counter import FlopCounterMode
 
+from xmodal.learn.loop import configure_torch
 from xmodal.learn.models.vision import VisionVAE, vae_loss
 from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
-VARIANTS = {  # name -> (channels_last, torch.compile)
-    "as_trained": (False, False),
-    "channels_last": (True, False),
-    "compiled": (False, True),
-    "compiled_channels_last": (True, True),
+VARIANTS = {  # name -> (channels_last, torch.compile, NaN fill of new tensors)
+    "as_trained": (False, False, False),
+    "nan_fill": (False, False, True),
+    "channels_last": (True, False, False),
+    "compiled": (False, True, False),
+    "compiled_channels_last": (True, True, False),
 }
 WARMUP = 3  # steps before timing: kernel choice, and compilation for the compiled variants
 
@@ -59,9 +62,9 @@ def step_flops(size: int) -> float:
     return float(counter.get_total_flops())
 
 
-def run_variant(channels_last: bool, compiled: bool, steps: int, size: int) -> tuple[float, list[torch.Tensor]]:
-    """Median seconds per training step and the weights after WARMUP + steps steps."""
-    torch.manual_seed(0)
+def prepare_variant(channels_last: bool, compiled: bool, size: int):
+    """A function that runs one training step of this variant from the same start, and its model."""
+    configure_torch(0, threads=1)  # as a training job runs
     model = VisionVAE()
     images, targets = batch(size)
     if channels_last:
@@ -69,16 +72,33 @@ def run_variant(channels_last: bool, compiled: bool, steps: int, size: int) -> t
         images = images.contiguous(memory_format=torch.channels_last)
     forward = torch.compile(model) if compiled else model
     optimiser = torch.optim.Adam(model.parameters(), 1e-3, fused=True)
-    times = []
-    for _ in range(WARMUP + steps):
-        start = time.perf_counter()
+
+    def step() -> None:
         # sample=False: the reparameterisation's noise would differ between variants' streams
         loss = vae_loss(forward(images, sample=False), images, targets, 0.25, 0.5)["loss"]
         optimiser.zero_grad()
         loss.backward()
         optimiser.step()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times[WARMUP:]), [p.detach().contiguous().clone() for p in model.parameters()]
+
+    return step, model
+
+
+def time_variants(names: list[str], steps: int, size: int) -> tuple[dict, dict]:
+    """Median seconds per step of each variant and its weights after WARMUP + steps steps. The
+    variants take turns, one step each per round, so that a slower spell of a shared machine falls
+    on all of them alike."""
+    prepared = {name: prepare_variant(*VARIANTS[name][:2], size) for name in names}
+    times: dict[str, list[float]] = {name: [] for name in names}
+    for round_ in range(WARMUP + steps):
+        for name, (step, _) in prepared.items():
+            torch.utils.deterministic.fill_uninitialized_memory = VARIANTS[name][2]
+            start = time.perf_counter()
+            step()
+            if round_ >= WARMUP:
+                times[name].append(time.perf_counter() - start)
+    seconds = {name: statistics.median(times[name]) for name in names}
+    weights = {name: [p.detach().contiguous().clone() for p in model.parameters()] for name, (_, model) in prepared.items()}
+    return seconds, weights
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -88,12 +108,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--out", type=Path, default=REPO / "benchmarks/new/phase1_levers.json")
     args = parser.parse_args(argv)
-    torch.set_num_threads(1)  # as a training job runs
+    torch.set_num_threads(1)
     ceiling = matmul_ceiling_gflops()
     flops = step_flops(args.batch)
-    seconds, weights = {}, {}
+    seconds, weights = time_variants(args.variants, args.steps, args.batch)
     for name in args.variants:
-        seconds[name], weights[name] = run_variant(*VARIANTS[name], args.steps, args.batch)
         print(f"{name:24s} {seconds[name]:.4f} s/step", flush=True)
     base = args.variants[0]
     result = {

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import torch
 
-from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM, prediction_error
+from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM
+from xmodal.learn.models.outputs import prediction_error
 from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]

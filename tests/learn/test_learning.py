@@ -223,6 +223,17 @@ def test_phase2_learns_and_is_deterministic(tiny, tmp_path):
     assert phase2(tiny, tmp_path / "b", epochs=8) == first
 
 
+def test_the_nan_fill_of_new_tensors_changes_no_number(tiny, tmp_path, monkeypatch):
+    """configure_torch turns off deterministic mode's NaN fill of new tensors for speed: a model that
+    read memory it never wrote would then give other numbers, so with and without it must agree."""
+    without_fill = phase1(tiny, tmp_path / "p1"), phase2(tiny, tmp_path / "p2", epochs=3)
+    gru_without_fill = phase2(tiny, tmp_path / "g", "gru_none", **{**GRU_REGULARISED, "epochs": 3})
+    monkeypatch.setattr("xmodal.learn.loop.FILL_UNINITIALIZED_MEMORY", True)
+    assert (phase1(tiny, tmp_path / "p1f"), phase2(tiny, tmp_path / "p2f", epochs=3)) == without_fill
+    assert phase2(tiny, tmp_path / "gf", "gru_none", **{**GRU_REGULARISED, "epochs": 3}) == gru_without_fill
+    assert torch.utils.deterministic.fill_uninitialized_memory
+
+
 def test_head_transfer_copies_the_intended_tensors(tiny, tmp_path):
     transfer, vision = fake_transfer(tiny, tmp_path)
     artifact = torch.load(transfer, weights_only=True)

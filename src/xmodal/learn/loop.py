@@ -23,6 +23,13 @@ from xmodal.learn.models.stack import Stack
 log = logging.getLogger("xmodal.training")
 
 
+# Deterministic mode fills every new tensor with NaN so that a kernel reading memory it never wrote
+# gives the same (NaN) answer each time. No kernel of these models reads such memory: the numbers are
+# the same bits without the fill (tests/learn), and the fills cost time in every step: the NaN-fill
+# rows of benchmarks/results/phase1_levers.json and phase2_epoch.json.
+FILL_UNINITIALIZED_MEMORY = False
+
+
 class Interrupted(RuntimeError):
     """Raised by `stop_after` to simulate a job killed mid-training (tests)."""
 
@@ -34,6 +41,7 @@ def configure_torch(seed: int, threads: int) -> torch.device:
     np.random.seed(seed)
     torch.set_num_threads(threads)
     torch.use_deterministic_algorithms(True)
+    torch.utils.deterministic.fill_uninitialized_memory = FILL_UNINITIALIZED_MEMORY
     torch.set_flush_denormal(True)  # denormal gradients slow CPU matmuls several-fold
     return torch.device("cuda" if torch.cuda.is_available() else "cpu")
 
