@@ -97,7 +97,9 @@ def time_variants(names: list[str], steps: int, size: int) -> tuple[dict, dict]:
             if round_ >= WARMUP:
                 times[name].append(time.perf_counter() - start)
     seconds = {name: statistics.median(times[name]) for name in names}
-    weights = {name: [p.detach().contiguous().clone() for p in model.parameters()] for name, (_, model) in prepared.items()}
+    weights = {
+        name: [p.detach().contiguous().clone() for p in model.parameters()] for name, (_, model) in prepared.items()
+    }
     return seconds, weights
 
 

@@ -3,8 +3,10 @@ and per model when K models train as one stack.
 
 Same model, data, batch size and optimiser; only the implementation of the forward/backward pass
 differs (`HapticLSTM.forward` with its hand-written BPTT vs `HapticLSTM.forward_reference`), and
-`StackedHapticLSTM` runs --stack models per batch (each with its own batch, as in training).
-Also reports the achieved FLOP rate as a fraction of this machine's measured matmul ceiling.
+`StackedHapticLSTM` runs --stack models per batch (each with its own batch, as in training), in
+deterministic mode as the jobs run, without and with deterministic mode's NaN fill of new tensors
+(which the jobs ran with before). Also reports the achieved FLOP rate as a fraction of this
+machine's measured matmul ceiling.
 Writes benchmarks/results/phase2_epoch.json. Run: python benchmarks/phase2_epoch.py
 """
 
@@ -17,6 +19,7 @@ from pathlib import Path
 
 import torch
 
+from xmodal.learn.loop import configure_torch
 from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM
 from xmodal.learn.models.outputs import prediction_error
 from xmodal.sim.digests import machine
@@ -54,15 +57,19 @@ def time_epoch(model, forward, x, y, batch_size, repeats) -> float:
     return min(times[1:])
 
 
-def time_stacked_epoch(k: int, x, y, batch_size, repeats) -> float:
-    """Seconds per epoch of K models, each drawing its own shuffled batches."""
+def time_stacked_epochs(k: int, x, y, batch_size, repeats) -> dict[bool, float]:
+    """Seconds per epoch of K models, each drawing its own shuffled batches, without (False) and
+    with (True) the NaN fill of new tensors. The two take turns, epoch by epoch, on the same stack
+    (the fill changes no number), so that a slower spell of a shared machine falls on both alike."""
     models = [HapticLSTM() for _ in range(k)]
     for model in models:
         model.set_input_scaling(x)
     stack = StackedHapticLSTM([m.state_dict() for m in models])
     optimizer = torch.optim.Adam(stack.parameters(), lr=1e-3)
-    times = []
-    for _ in range(repeats + 1):
+    times: dict[bool, list[float]] = {False: [], True: []}
+    for epoch in range(2 * (repeats + 1)):  # the first epoch of each warms up
+        nan_fill = bool(epoch % 2)
+        torch.utils.deterministic.fill_uninitialized_memory = nan_fill
         order = torch.stack([torch.randperm(len(x)) for _ in range(k)])
         start = time.perf_counter()
         for batch in order.split(batch_size, dim=1):
@@ -70,11 +77,12 @@ def time_stacked_epoch(k: int, x, y, batch_size, repeats) -> float:
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
-        times.append(time.perf_counter() - start)
-    return min(times[1:])
+        times[nan_fill].append(time.perf_counter() - start)
+    torch.utils.deterministic.fill_uninitialized_memory = False
+    return {fill: min(seconds[1:]) for fill, seconds in times.items()}
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--windows", type=int, default=1152)
     parser.add_argument("--steps", type=int, default=250)
@@ -83,11 +91,9 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--stack", type=int, default=10, help="models per stack")
     parser.add_argument("--out", default=str(REPO / "benchmarks/results/phase2_epoch.json"))
-    args = parser.parse_args()
-    torch.manual_seed(0)
-    torch.set_flush_denormal(True)
+    args = parser.parse_args(argv)
     ceiling = matmul_ceiling_gflops(args.threads)
-    torch.set_num_threads(args.threads)
+    configure_torch(0, args.threads)  # as a training job runs: deterministic, flushed denormals
     x = torch.rand(args.windows, args.steps, 30) * 0.6 + 0.2
     y = torch.rand(args.windows, 5) * 0.6 + 0.2
     results = {}
@@ -97,8 +103,10 @@ def main() -> None:
         forward = model.forward_reference if name == "reference" else model.forward
         results[name] = time_epoch(model, forward, x, y, args.batch_size, args.repeats)
         print(f"{name:9s} {results[name]:.3f} s/epoch", flush=True)
-    results["stacked"] = time_stacked_epoch(args.stack, x, y, args.batch_size, args.repeats) / args.stack
+    stacked = time_stacked_epochs(args.stack, x, y, args.batch_size, args.repeats)
+    results["stacked"], results["stacked_nan_fill"] = stacked[False] / args.stack, stacked[True] / args.stack
     print(f"stacked   {results['stacked']:.3f} s/epoch per model ({args.stack} models)", flush=True)
+    print(f"  with the NaN fill {results['stacked_nan_fill']:.3f} s/epoch per model", flush=True)
     flops = epoch_flops(args.windows, args.steps, 30, 128, 15)
     summary = {
         "benchmark": "phase2_epoch",
@@ -119,6 +127,8 @@ def main() -> None:
         "stacked_s_per_epoch_per_model": results["stacked"],
         "stacked_speedup_per_model": results["xmodal"] / results["stacked"],
         "stacked_fraction_of_ceiling": flops / results["stacked"] / 1e9 / ceiling,
+        "stacked_nan_fill_s_per_epoch_per_model": results["stacked_nan_fill"],
+        "nan_fill_cost": results["stacked_nan_fill"] / results["stacked"],
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(summary, indent=2))

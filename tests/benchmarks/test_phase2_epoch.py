@@ -1,0 +1,27 @@
+"""benchmarks/phase2_epoch.py: the epoch timings it records, the NaN fill's among them, on a tiny case."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import torch
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "phase2_epoch.py"
+spec = importlib.util.spec_from_file_location("phase2_epoch", SCRIPT)
+phase2_epoch = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(phase2_epoch)
+
+
+def test_the_epoch_record_holds_each_implementation_and_the_nan_fill(tmp_path):
+    out = tmp_path / "epoch.json"
+    args = ["--windows", "8", "--steps", "5", "--batch-size", "4", "--repeats", "1", "--stack", "2"]
+    phase2_epoch.main([*args, "--out", str(out)])
+    record = json.loads(out.read_text())
+    for key in ("reference_s_per_epoch", "xmodal_s_per_epoch", "stacked_s_per_epoch_per_model"):
+        assert record[key] > 0, key
+    assert (
+        record["nan_fill_cost"]
+        == record["stacked_nan_fill_s_per_epoch_per_model"] / record["stacked_s_per_epoch_per_model"]
+    )
+    assert torch.are_deterministic_algorithms_enabled()  # timed as the jobs train
+    assert not torch.utils.deterministic.fill_uninitialized_memory  # and left as the jobs run
