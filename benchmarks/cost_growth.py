@@ -39,14 +39,20 @@ LEARNING_RULES = ("train_vision", "transfer_latent", "train_haptic")
 BUDGET = {"phase1": {"epochs": 3, "patience": None}, "phase2": {"epochs": 3, "patience": None}}
 
 
-def run_point(sequences: int, length: int, cores: int, folder: Path) -> dict:
-    dataset = f"cost-n{sequences}"
-    overrides = {
-        "dataset": dataset,
+def point_overrides(sequences: int, length: int) -> dict:
+    """The settings of one point, over config/config.yaml: its own dataset, one seed, head and none."""
+    return {
+        "dataset": f"cost-n{sequences}",
         "simulation": {"sequences_per_object": {"train": sequences}},
         "windows": {"length": length},
         "learning": {"seeds": [0], "strategies": ["head", "none"], **BUDGET},
+        "robustness": {"seeds": [0], "strategies": ["head", "none"]},  # must be among the reproduction's
     }
+
+
+def run_point(sequences: int, length: int, cores: int, folder: Path) -> dict:
+    overrides = point_overrides(sequences, length)
+    dataset = overrides["dataset"]
     configfile = folder / f"{dataset}-L{length}.yaml"
     configfile.write_text(yaml.safe_dump(overrides))
     results = REPO / "results" / dataset
