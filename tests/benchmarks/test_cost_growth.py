@@ -4,6 +4,7 @@ import importlib.util
 from pathlib import Path
 
 from conftest import merged
+
 from xmodal.config import robustness_configs
 
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "cost_growth.py"
