@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import subprocess
 import sys
 import tempfile
@@ -34,6 +33,7 @@ from torch import nn
 from xmodal.learn.haptic import curve_windows, seed_outputs, train_haptic
 from xmodal.learn.vision import train_vision
 from xmodal.raw.metadata import read_metadata
+from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 WINDOWS = REPO / "data/processed/twin/windows/L250_S50"
@@ -172,30 +172,6 @@ def time_conv_step(k: int, batch: int = 32, repeats: int = 3) -> float:
     return (time.perf_counter() - start) / repeats
 
 
-def time_vision_step(fused: bool, batch: int = 32, repeats: int = 3) -> tuple[float, float]:
-    """Seconds and GFLOP (counted by torch) of one phase-1 training step on a batch of 96 x 96 images,
-    with Adam's fused update (as train_vision) or the unfused one (as before)."""
-    from torch.utils.flop_counter import FlopCounterMode
-
-    from xmodal.learn.models.vision import VisionVAE, vae_loss
-
-    model = VisionVAE()
-    optimizer = torch.optim.Adam(model.parameters(), fused=fused)
-    x, y = torch.rand(batch, 3, 96, 96), torch.rand(batch, 5)
-
-    def step():
-        optimizer.zero_grad()
-        vae_loss(model(x), x, y, 0.25, 0.5)["loss"].backward()
-        optimizer.step()
-
-    with FlopCounterMode(display=False) as counter:
-        step()
-    start = time.perf_counter()
-    for _ in range(repeats):
-        step()
-    return (time.perf_counter() - start) / repeats, counter.get_total_flops() / 1e9
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10)
@@ -212,7 +188,7 @@ def main() -> None:
     seeds = list(range(args.seeds))
     summary: dict = {
         "benchmark": "batched_training",
-        "machine": platform.processor() or platform.machine(),
+        "machine": machine(),
         "torch": torch.__version__,
         "threads": 1,
         "seeds": args.seeds,
@@ -272,16 +248,9 @@ def main() -> None:
         phase1_s = time.perf_counter() - start
         print(f"phase 1, one seed: {phase1_s:.1f} s", flush=True)
     one, grouped = time_conv_step(1), time_conv_step(args.seeds)
-    step_s, step_gflop = time_vision_step(fused=True)
-    before_step_s, _ = time_vision_step(fused=False)
     summary["phase1"] = {
         "s_per_seed": phase1_s,
         "epochs": args.phase1_epochs,
-        "train_step_s": step_s,
-        "train_step_fraction_of_ceiling": step_gflop / step_s / ceiling,
-        "before_train_step_s": before_step_s,
-        "before_train_step_fraction_of_ceiling": step_gflop / before_step_s / ceiling,
-        "train_step_speedup": before_step_s / step_s,
         "conv_step_alone_s": one,
         "conv_step_grouped_s_per_model": grouped / args.seeds,
         "grouped_per_model_speedup": one / (grouped / args.seeds),

@@ -23,6 +23,8 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+from xmodal.sim.digests import machine
+
 REPO = Path(__file__).resolve().parents[1]
 DATA_RULES = (
     "simulate_sequences",
@@ -105,7 +107,7 @@ def main() -> None:
             row = run_point(sequences, length, args.cores, Path(tmp))
             rows.append(row)
             print(json.dumps({k: v for k, v in row.items() if k != "rule_s"}), flush=True)
-    summary = {"benchmark": "cost_growth", "cores": args.cores, "budget": BUDGET, "points": rows}
+    summary = {"benchmark": "cost_growth", "machine": machine(), "cores": args.cores, "budget": BUDGET, "points": rows}
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(summary, indent=2))
 

@@ -1,7 +1,8 @@
 """What each float32 lever buys phase 1, alone and in one run: one VAE training step (a batch of
 snapshots, 96 x 96, the paper's loss, fused Adam, deterministic mode, as `learn.vision` trains) as
-it is, with deterministic mode's NaN fill of new tensors (which the jobs ran with before), with the
-channels_last memory format, compiled with `torch.compile` (inductor), and both.
+it is, with deterministic mode's NaN fill of new tensors (which the jobs ran with before), with
+Adam's unfused update (as before the fused one), with the channels_last memory format, compiled
+with `torch.compile` (inductor), and both.
 
 For each: the median step time, its speed-up, the FLOP rate (convolution and matmul FLOPs of forward
 and backward, counted by torch's FlopCounterMode) as a fraction of this machine's measured one-thread
@@ -19,6 +20,7 @@ import json
 import statistics
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import torch
 from torch.utils.flop_counter import FlopCounterMode
@@ -28,12 +30,22 @@ from xmodal.learn.models.vision import VisionVAE, vae_loss
 from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
-VARIANTS = {  # name -> (channels_last, torch.compile, NaN fill of new tensors)
-    "as_trained": (False, False, False),
-    "nan_fill": (False, False, True),
-    "channels_last": (True, False, False),
-    "compiled": (False, True, False),
-    "compiled_channels_last": (True, True, False),
+
+
+class Levers(NamedTuple):
+    channels_last: bool = False
+    compiled: bool = False  # torch.compile (inductor)
+    nan_fill: bool = False  # deterministic mode's NaN fill of new tensors
+    fused_adam: bool = True
+
+
+VARIANTS = {
+    "as_trained": Levers(),
+    "nan_fill": Levers(nan_fill=True),
+    "unfused_adam": Levers(fused_adam=False),
+    "channels_last": Levers(channels_last=True),
+    "compiled": Levers(compiled=True),
+    "compiled_channels_last": Levers(channels_last=True, compiled=True),
 }
 WARMUP = 3  # steps before timing: kernel choice, and compilation for the compiled variants
 
@@ -62,16 +74,16 @@ def step_flops(size: int) -> float:
     return float(counter.get_total_flops())
 
 
-def prepare_variant(channels_last: bool, compiled: bool, size: int):
+def prepare_variant(levers: Levers, size: int):
     """A function that runs one training step of this variant from the same start, and its model."""
     configure_torch(0, threads=1)  # as a training job runs
     model = VisionVAE()
     images, targets = batch(size)
-    if channels_last:
+    if levers.channels_last:
         model = model.to(memory_format=torch.channels_last)
         images = images.contiguous(memory_format=torch.channels_last)
-    forward = torch.compile(model) if compiled else model
-    optimiser = torch.optim.Adam(model.parameters(), 1e-3, fused=True)
+    forward = torch.compile(model) if levers.compiled else model
+    optimiser = torch.optim.Adam(model.parameters(), 1e-3, fused=levers.fused_adam)
 
     def step() -> None:
         # sample=False: the reparameterisation's noise would differ between variants' streams
@@ -87,15 +99,16 @@ def time_variants(names: list[str], steps: int, size: int) -> tuple[dict, dict]:
     """Median seconds per step of each variant and its weights after WARMUP + steps steps. The
     variants take turns, one step each per round, so that a slower spell of a shared machine falls
     on all of them alike."""
-    prepared = {name: prepare_variant(*VARIANTS[name][:2], size) for name in names}
+    prepared = {name: prepare_variant(VARIANTS[name], size) for name in names}
     times: dict[str, list[float]] = {name: [] for name in names}
     for round_ in range(WARMUP + steps):
         for name, (step, _) in prepared.items():
-            torch.utils.deterministic.fill_uninitialized_memory = VARIANTS[name][2]
+            torch.utils.deterministic.fill_uninitialized_memory = VARIANTS[name].nan_fill
             start = time.perf_counter()
             step()
             if round_ >= WARMUP:
                 times[name].append(time.perf_counter() - start)
+    torch.utils.deterministic.fill_uninitialized_memory = False  # as the jobs run
     seconds = {name: statistics.median(times[name]) for name in names}
     weights = {
         name: [p.detach().contiguous().clone() for p in model.parameters()] for name, (_, model) in prepared.items()

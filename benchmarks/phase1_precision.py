@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
-import platform
 import statistics
 import time
 from pathlib import Path
@@ -21,6 +20,7 @@ from pathlib import Path
 import torch
 
 from xmodal.learn.models.vision import VisionVAE, vae_loss
+from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 VARIANTS = {  # name -> (autocast to bfloat16, channels_last memory format)
@@ -71,7 +71,7 @@ def main() -> None:
     seconds = {name: step_seconds(*flags, args.steps, args.batch) for name, flags in VARIANTS.items()}
     result = {
         "benchmark": "phase1_precision",
-        "machine": platform.machine(),
+        "machine": machine(),
         "cpu_flags": cpu_flags(),
         "torch": torch.__version__,
         "threads": args.threads,
