@@ -1,13 +1,11 @@
 """benchmarks/compare.py: a new benchmark result beside the committed one, number by number."""
 
-import importlib.util
 import json
 from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "compare.py"
-spec = importlib.util.spec_from_file_location("compare", SCRIPT)
-compare = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(compare)
+from helpers.benchmarks import load_benchmark
+
+compare = load_benchmark("compare")
 
 MACHINE = {"cpu": "AMD EPYC", "torch": "2.13.0+cpu"}
 COMMITTED = {

@@ -1,16 +1,11 @@
 """benchmarks/cost_growth.py: each point's settings make a configuration the workflow accepts."""
 
-import importlib.util
-from pathlib import Path
-
 from conftest import merged
 
+from helpers.benchmarks import load_benchmark
 from xmodal.config import robustness_configs
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "cost_growth.py"
-spec = importlib.util.spec_from_file_location("cost_growth", SCRIPT)
-cost_growth = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(cost_growth)
+cost_growth = load_benchmark("cost_growth")
 
 
 def test_a_points_settings_pass_the_checks_the_snakefile_makes(config):

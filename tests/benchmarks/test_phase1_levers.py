@@ -1,14 +1,11 @@
 """benchmarks/phase1_levers.py: each lever is timed from the same start, with its FLOP rate and
 whether it changes the numbers."""
 
-import importlib.util
 import json
-from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "phase1_levers.py"
-spec = importlib.util.spec_from_file_location("phase1_levers", SCRIPT)
-levers = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(levers)
+from helpers.benchmarks import load_benchmark
+
+levers = load_benchmark("phase1_levers")
 
 
 def test_a_lever_is_compared_with_the_step_as_trained(tmp_path):

@@ -1,15 +1,12 @@
 """benchmarks/phase2_epoch.py: the epoch timings it records, the NaN fill's among them, on a tiny case."""
 
-import importlib.util
 import json
-from pathlib import Path
 
 import torch
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "phase2_epoch.py"
-spec = importlib.util.spec_from_file_location("phase2_epoch", SCRIPT)
-phase2_epoch = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(phase2_epoch)
+from helpers.benchmarks import load_benchmark
+
+phase2_epoch = load_benchmark("phase2_epoch")
 
 
 def test_the_epoch_record_holds_each_implementation_and_the_nan_fill(tmp_path):

@@ -1,13 +1,9 @@
 """benchmarks/scheduler_timers.py measures Snakemake's re-plan timers; this also tells when the pinned
 Snakemake stops leaving a timer behind per finished job."""
 
-import importlib.util
-from pathlib import Path
+from helpers.benchmarks import load_benchmark
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "scheduler_timers.py"
-spec = importlib.util.spec_from_file_location("scheduler_timers", SCRIPT)
-timers = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(timers)
+timers = load_benchmark("scheduler_timers")
 
 
 def test_each_finished_job_leaves_a_timer_thread_while_jobs_wait():

@@ -1,15 +1,13 @@
 """benchmarks/summarise_run.py: a timed run's record comes from its files, summed per rule."""
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "summarise_run.py"
-spec = importlib.util.spec_from_file_location("summarise_run", SCRIPT)
-summarise_run = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(summarise_run)
+from helpers.benchmarks import load_benchmark
+
+summarise_run = load_benchmark("summarise_run")
 
 TIME_OUTPUT = """\tCommand being timed: "snakemake --cores 2"
 \tElapsed (wall clock) time (h:mm:ss or m:ss): 1:02:03.50
