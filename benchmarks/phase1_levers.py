@@ -10,7 +10,7 @@ matmul ceiling, and whether the lever changes the numbers (the largest weight di
 measured steps from the same start, against the step as it is: 0 means the same bits). Run under the
 workflow's CPU code-path pins, as `make benchmark` does, to time the kernels the jobs use:
 
-    python benchmarks/phase1_levers.py [--steps 20] [--batch 32] [--out benchmarks/new/phase1_levers.json]
+    python benchmarks/phase1_levers.py [--steps 30] [--batch 32] [--out benchmarks/new/phase1_levers.json]
 """
 
 from __future__ import annotations
@@ -118,7 +118,7 @@ def time_variants(names: list[str], steps: int, size: int) -> tuple[dict, dict]:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--steps", type=int, default=30)
     parser.add_argument("--batch", type=int, default=32)
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--out", type=Path, default=REPO / "benchmarks/new/phase1_levers.json")

@@ -143,6 +143,18 @@ def run_machine(workdir: Path, dataset: str) -> dict:
     return {**machine(), "pins": "not recorded: the run wrote no twin_digests.json"}
 
 
+def phase1_epochs(workdir: Path, dataset: str) -> dict:
+    """Each phase-1 seed's best epoch and epochs run, from its metrics.json: whether the budget binds."""
+    found = {}
+    for path in sorted((workdir / "results" / dataset / "phase1").glob("*/seed*/metrics.json")):
+        metrics = json.loads(path.read_text())
+        found[f"{path.parent.parent.name}/{path.parent.name}"] = {
+            "best_epoch": metrics["best_epoch"],
+            "epochs_run": metrics["epochs_run"],
+        }
+    return found
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workdir", type=Path, required=True, help="the checkout the run ran in")
@@ -170,6 +182,9 @@ def main(argv: list[str] | None = None) -> None:
         "job_seconds_by_rule": by_rule,
         "mean_load_by_rule": mean_load,
     }
+    epochs = phase1_epochs(args.workdir, args.dataset[0])
+    if epochs:
+        record["phase1_epochs"] = epochs
     if args.snakemake_cpu:
         record.update(snakemake_cpu(args.snakemake_cpu))
     if args.log:

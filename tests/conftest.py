@@ -20,6 +20,23 @@ from xmodal.sim.record import simulate_sequences, simulate_snapshots  # noqa: E4
 TINY_OBJECTS = ["prism_wood", "sphere_small"]
 
 
+@pytest.fixture(autouse=True)
+def torch_global_settings():
+    """Each test starts from torch's process-wide settings as they were: a training call or a
+    benchmark sets deterministic mode, its NaN fill and the thread count for the whole process."""
+    import torch
+
+    before = (
+        torch.are_deterministic_algorithms_enabled(),
+        torch.utils.deterministic.fill_uninitialized_memory,
+        torch.get_num_threads(),
+    )
+    yield
+    torch.use_deterministic_algorithms(before[0])
+    torch.utils.deterministic.fill_uninitialized_memory = before[1]
+    torch.set_num_threads(before[2])
+
+
 def merged(base: dict, override: dict) -> dict:
     out = copy.deepcopy(base)
     for key, value in override.items():

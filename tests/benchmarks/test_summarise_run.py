@@ -30,6 +30,9 @@ def test_a_run_is_summed_per_rule_and_strategy(tmp_path, capsys):
     bench(benchmarks / "train_haptic" / "ablation" / "head.tsv", 999.0, 99.0)  # another experiment
     (tmp_path / "time.txt").write_text(TIME_OUTPUT)
     (tmp_path / "cpu.log").write_text("1000 5.0 0\n1100 15.0 3\n")
+    seed = work / "results" / "twin" / "phase1" / "vae" / "seed0"
+    seed.mkdir(parents=True)
+    (seed / "metrics.json").write_text(json.dumps({"best_epoch": 88, "epochs_run": 100, "test": {}}))
 
     summarise_run.main(
         [
@@ -49,6 +52,7 @@ def test_a_run_is_summed_per_rule_and_strategy(tmp_path, capsys):
     assert record["mean_load_by_rule"]["train_vision"] == 80.0
     assert record["benchmarked_jobs"] == 3
     assert record["snakemake_process_cpu_s"] == 15 and record["snakemake_process_share_of_a_core"] == 0.1
+    assert record["phase1_epochs"] == {"vae/seed0": {"best_epoch": 88, "epochs_run": 100}}
 
 
 def test_a_file_that_is_not_time_output_is_refused(tmp_path):

@@ -228,6 +228,7 @@ def test_the_nan_fill_of_new_tensors_changes_no_number(tiny, tmp_path, monkeypat
     read memory it never wrote would then give other numbers, so with and without it must agree."""
     without_fill = phase1(tiny, tmp_path / "p1"), phase2(tiny, tmp_path / "p2", epochs=3)
     gru_without_fill = phase2(tiny, tmp_path / "g", "gru_none", **{**GRU_REGULARISED, "epochs": 3})
+    assert not torch.utils.deterministic.fill_uninitialized_memory  # configure_torch turned it off
     monkeypatch.setattr("xmodal.learn.loop.FILL_UNINITIALIZED_MEMORY", True)
     assert (phase1(tiny, tmp_path / "p1f"), phase2(tiny, tmp_path / "p2f", epochs=3)) == without_fill
     assert phase2(tiny, tmp_path / "gf", "gru_none", **{**GRU_REGULARISED, "epochs": 3}) == gru_without_fill

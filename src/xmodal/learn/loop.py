@@ -25,8 +25,8 @@ log = logging.getLogger("xmodal.training")
 
 # Deterministic mode fills every new tensor with NaN so that a kernel reading memory it never wrote
 # gives the same (NaN) answer each time. No kernel of these models reads such memory: the numbers are
-# the same bits without the fill (tests/learn), and the fills cost time in every step: the NaN-fill
-# rows of benchmarks/results/phase1_levers.json and phase2_epoch.json.
+# the same bits without the fill (tests/learn), so it is only work (the NaN-fill rows of
+# benchmarks/results/phase1_levers.json and phase2_epoch.json: small, near this machine's noise).
 FILL_UNINITIALIZED_MEMORY = False
 
 

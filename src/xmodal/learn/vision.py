@@ -75,7 +75,8 @@ def train_vision(
 
     (state,) = fit(
         single,
-        # fused: one kernel per tensor; the unfused update took 30 % of a step of the 10 M-parameter VAE (measured)
+        # fused: one kernel per tensor; the unfused update makes a step of the 10 M-parameter VAE 1.3x slower
+        # (benchmarks/results/phase1_levers.json)
         lambda parameters: torch.optim.Adam(parameters, lr=params["lr"], fused=True),
         len(fit_idx),
         params["batch_size"],
