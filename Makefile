@@ -54,7 +54,7 @@ pull: install
 # the benchmarks into $(BENCH_OUT), then each beside its committed result in benchmarks/results
 # (the ratios; copy a file there to record it); dvc_round_trip needs data/raw/twin
 BENCH_OUT ?= benchmarks/new
-BENCHMARKS := simulator_realtime phase1_levers phase2_epoch online_latency dvc_round_trip
+BENCHMARKS := simulator_realtime phase1_levers phase2_epoch gru_stack online_latency dvc_round_trip
 # under the CPU code-path pins every workflow job runs with (xmodal.core.numerics), so that they time
 # the kernels the workflow uses
 PINNED = env $(shell $(BIN)/python -c "from xmodal.core.numerics import cpu_kernel_pins; print(' '.join(f'{k}=\"{v}\"' for k, v in cpu_kernel_pins().items()))")
