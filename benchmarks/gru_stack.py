@@ -31,7 +31,7 @@ import yaml
 from torch.func import functional_call, stack_module_state, vmap
 
 from xmodal.learn.loop import configure_torch
-from xmodal.learn.models.haptic import _chunks, _linear
+from xmodal.learn.models.haptic import EncoderGates, _linear
 from xmodal.learn.models.outputs import readout, recognition_loss
 from xmodal.learn.models.reference import FunctionalStack, GRUReference, window_summary
 from xmodal.sim.digests import machine
@@ -41,29 +41,12 @@ SHAPES = [0.2, 0.35, 0.5, 0.65, 0.8]
 CHANNELS, LATENT, EVAL_CHUNK = 30, 15, 128
 
 
-class ChunkedEncoder(torch.autograd.Function):
-    """K step encoders x -> relu -> sigmoid over (K, M, C) rows, in row chunks, hidden layer recomputed."""
-
-    @staticmethod
-    def forward(ctx, x, w1, b1, w2, b2):
-        latent = torch.empty(*x.shape[:2], w2.shape[1], dtype=x.dtype)
-        for rows in _chunks(x.shape[1]):
-            torch.sigmoid(_linear(_linear(x[:, rows], w1, b1).relu_(), w2, b2), out=latent[:, rows])
-        ctx.save_for_backward(x, w1, b1, w2, latent)
-        return latent
-
-    @staticmethod
-    def backward(ctx, grad_latent):
-        x, w1, b1, w2, latent = ctx.saved_tensors
-        grad_pre2 = grad_latent * (latent - latent * latent)
-        grad_w1, grad_b1, grad_w2 = torch.zeros_like(w1), torch.zeros_like(b1), torch.zeros_like(w2)
-        for rows in _chunks(x.shape[1]):
-            hidden = _linear(x[:, rows], w1, b1).relu_()
-            grad_w2.baddbmm_(grad_pre2[:, rows].transpose(1, 2), hidden)
-            grad_hidden = torch.bmm(grad_pre2[:, rows], w2).mul_(hidden.sign_())
-            grad_w1.baddbmm_(grad_hidden.transpose(1, 2), x[:, rows])
-            grad_b1 += grad_hidden.sum(1)
-        return None, grad_w1, grad_b1, grad_w2, grad_pre2.sum(1)
+def chunked_encoder(x, w1, b1, w2, b2):
+    """The LSTM's `EncoderGates` (row chunks, hidden layer recomputed in backward) with an identity
+    input projection: the step encoder's latent itself, exactly."""
+    k, latent = w2.shape[0], w2.shape[1]
+    identity = torch.eye(latent, dtype=x.dtype).expand(k, -1, -1)
+    return EncoderGates.apply(x, w1, b1, w2, b2, identity, x.new_zeros(k, latent))
 
 
 def plain_encoder(x, w1, b1, w2, b2):
@@ -110,8 +93,8 @@ def gru_settings() -> dict:
     return config["learning"]["references"]["gru"]
 
 
-def make_variants(gru: dict, k: int) -> tuple[dict, dict | str]:
-    """name -> a callable stack of the same K models; and the vmap variant or why it does not run."""
+def make_variants(gru: dict, k: int) -> tuple[dict, str]:
+    """name -> a callable stack of the same K models; and whether vmap runs the model ("runs") or why not."""
 
     def template() -> GRUReference:
         return GRUReference(
@@ -122,7 +105,7 @@ def make_variants(gru: dict, k: int) -> tuple[dict, dict | str]:
     states = [template().state_dict() for _ in range(k)]
     names = [name for name, _ in template().named_parameters()]
     variants = {"as_trained": FunctionalStack(template(), states)}
-    for name, encoder in (("batched", plain_encoder), ("batched_chunked_encoder", ChunkedEncoder.apply)):
+    for name, encoder in (("batched", plain_encoder), ("batched_chunked_encoder", chunked_encoder)):
         variants[name] = Batched(states, names, gru["patch_steps"], encoder)
     params, buffers = stack_module_state([template() for _ in range(k)])
     shapes = template().to("meta")
