@@ -11,6 +11,7 @@ import yaml
 from xmodal.core.errors import InputError, check_finite
 from xmodal.core.sources import visible_files
 from xmodal.core.yamlfile import expanded_size
+from xmodal.datasets.learnability import HoldOut, check_something_to_learn
 from xmodal.learn.experiments import check_experiments, resolve
 from xmodal.learn.runs import parse_run
 from xmodal.raw.format import LABEL_TABLE, sequence_shard, snapshot_shard
@@ -241,6 +242,22 @@ def check_training_sequences(root: Path, train_ids: list[str]) -> None:
         )
 
 
+def check_learnable(raw: Path | str, train_ids: list[str], experiments: dict[str, dict]) -> None:
+    """Before any job: a recorded dataset must leave phase 2 a varying target after each experiment's
+    validation hold-out, for every seed (datasets.learnability); every model holds the same sequences out."""
+    plans = [
+        HoldOut(
+            experiment=name,
+            seeds=tuple(exp["seeds"]),
+            per_object=exp["phase2"]["val_sequences_per_object"],
+            train_sequences=exp["phase2"]["train_sequences"],
+        )
+        for name, exp in experiments.items()
+    ]
+    raw = Path(raw)
+    check_something_to_learn(raw, read_metadata(raw / "dataset.yaml"), train_ids, plans)
+
+
 def has_vision(source: str, raw: Path | str) -> bool:
     """Whether phase 1 and the transfer strategies can run: snapshots to train on and camera frames
     for every recording (the transfer latents are the frames' encodings). A recorded dataset may
@@ -257,6 +274,21 @@ def pulled(raw: Path) -> bool:
     """Whether the DVC dataset `raw` is on disk in the version its pointer names, as far as times tell."""
     metadata, pointer = raw / "dataset.yaml", raw.with_name(raw.name + ".dvc")
     return metadata.is_file() and (not pointer.is_file() or pointer.stat().st_mtime <= metadata.stat().st_mtime)
+
+
+def no_vision_reason(raw: Path | str) -> str:
+    """Why `has_vision` finds no phase 1 in a recorded dataset, for the workflow to say when it starts:
+    no snapshots folder, or recordings labelled by tables (how many, one named), or both."""
+    raw = Path(raw)
+    reasons = [] if (raw / "snapshots").is_dir() else ["has no snapshots folder"]
+    recordings = sorted(p for p in (raw / "sequences").glob("*/*/*") if p.is_dir() and not p.name.startswith("."))
+    labelled = [p for p in recordings if (p / LABEL_TABLE).is_file()]
+    if labelled:
+        reasons.append(
+            f"has {len(labelled)} of {len(recordings)} recordings labelled by a table ({LABEL_TABLE}, "
+            f"e.g. {labelled[0].relative_to(raw).as_posix()}) instead of camera frames"
+        )
+    return f"{raw} {' and '.join(reasons) or 'has neither snapshots nor camera frames'}"
 
 
 def check_data_source(source: str, raw: Path | str, train_ids: list[str], untrained_ids: list[str]) -> list[str]:

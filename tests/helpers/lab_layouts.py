@@ -1,6 +1,7 @@
-"""Six layouts of real lab logs (issue 'Real logs from other labs, second pass'), each written with
-rosbags (or as text) the way its lab's recorder writes it, with the mapping a lab writes from
-docs/import.md alone. Used by tests/importers/test_layouts.py and benchmarks/lab_layouts.py.
+"""Seven layouts of real lab logs and one the workflow refuses (issues 'Real logs from other labs,
+second pass' and 'third pass'), each written with rosbags (or as text) the way its lab's recorder
+writes it, with the mapping a lab writes from docs/import.md alone. Used by tests/importers/test_layouts.py,
+tests/datasets/test_learnability.py and benchmarks/lab_layouts.py.
 
 - vio_pose: a ROS 1 TransformStamped pose log whose header stamps run a year before the bag's clock;
   spans read off `xmodal inspect`.
@@ -12,6 +13,8 @@ docs/import.md alone. Used by tests/importers/test_layouts.py and benchmarks/lab
   restart microseconds apart; the force in ADC counts.
 - vicon_custom: a ROS 2 Vicon-like custom type the bag holds no definition of (message_definitions).
 - ati_text: a headerless ATI F/T + quaternion text log (.txt) through import-csv.
+- ft_yaw_wrap: a CSV force/torque logger whose hand's yaw crosses ±180°, mapped without centre_deg.
+- two_fixed_poses (DEGENERATE_LAYOUTS): one object in two fixed-pose training recordings: nothing to learn.
 """
 
 from __future__ import annotations
@@ -265,10 +268,51 @@ def ati_text(root):
     return log, mapping, entries, {"ft_fx": lambda s: 0.5 + 0.1 * s, "ee_yaw": lambda s: 10.0 + s}, 0.0
 
 
-LAYOUTS = {f.__name__: f for f in (vio_pose, unnamed_joints, abb_field_time, int32_trials, vicon_custom, ati_text)}
+def ft_yaw_wrap(root):
+    """A force/torque logger whose hand's yaw runs through ±180°, its mapping without centre_deg: the
+    recordings' yaws come out in two clusters (+168°, +176° and about −176° in train, −169° in test),
+    the case docs/import.md warns about, and the import says so."""
+    t = np.arange(0.0, 10.0, 0.004)  # 250 Hz
+    yaw = 165.0 + 3.0 * t
+    q = np.array([quat(a) for a in yaw])
+    table = np.column_stack([t, 2.0 + 0.3 * np.sin(t), 0.1 * t, 9.5 + 0.02 * np.cos(t), q])
+    log = root / "ft_yaw.csv"
+    names = ["time", "fx", "fy", "fz", "qx", "qy", "qz", "qw"]
+    np.savetxt(log, table, delimiter=",", fmt="%.9f", header=",".join(names), comments="")
+    mapping = {
+        **RIG,
+        "time": {"column": "time"},
+        "columns": {"ft_fx": "fx", "ft_fy": "fy", "ft_fz": "fz"},
+        "quaternion": {"columns": names[4:], "channels": ["ee_yaw", "ee_pitch", "ee_roll"]},  # no centre_deg
+    }
+    entries = [{"span_s": [a, a + 2.4]} for a in (0.0, 2.5, 5.0, 7.5)]
+    return log, mapping, entries, {"ft_fx": lambda s: 2.0 + 0.3 * np.sin(s), "ft_fy": lambda s: 0.1 * s}, 0.0
+
+
+def two_fixed_poses(root):
+    """A force/torque log of one object in two training recordings and one test recording, each in a
+    fixed pose: once phase 2 holds one training recording out for validation, one pose of one shape is
+    left and there is nothing to learn. The workflow refuses it before any job."""
+    t = np.arange(0.0, 7.5, 0.01)  # 100 Hz
+    table = np.column_stack([t, 1.0 + 0.2 * np.cos(3 * t), -0.5 + 0.05 * t, 9.8 + 0.01 * np.sin(t)])
+    log = root / "ft_still.csv"
+    np.savetxt(log, table, delimiter=",", fmt="%.9f", header="time,fx,fy,fz", comments="")
+    mapping = {**RIG, "time": {"column": "time"}, "columns": {"ft_fx": "fx", "ft_fy": "fy", "ft_fz": "fz"}}
+    entries = [
+        {"span_s": [a, a + 2.4], "split": split} for a, split in zip((0.0, 2.5, 5.0), ("train", "train", "test"))
+    ]
+    return log, mapping, entries, {"ft_fx": lambda s: 1.0 + 0.2 * np.cos(3 * s)}, 0.0
+
+
+# the layouts that train and evaluate; DEGENERATE_LAYOUTS import but are refused when the workflow starts
+LAYOUTS = {
+    f.__name__: f for f in (vio_pose, unnamed_joints, abb_field_time, int32_trials, vicon_custom, ati_text, ft_yaw_wrap)
+}
+DEGENERATE_LAYOUTS = {f.__name__: f for f in (two_fixed_poses,)}
 
 
 # each layout's four recordings of one object: phase 2 holds one training recording out for validation
+# (an entry's own "split" overrides)
 SPLITS = ("train", "train", "train", "test")
 
 
@@ -277,16 +321,16 @@ def import_layout(root, name):
     from xmodal.cli import main
 
     root.mkdir(parents=True)
-    log, mapping, entries, checks, first_s = LAYOUTS[name](root)
+    log, mapping, entries, checks, first_s = {**LAYOUTS, **DEGENERATE_LAYOUTS}[name](root)
     assert main(["inspect", str(log)]) == 0  # what a lab looks at before writing the mapping
     (root / "mapping.yaml").write_text(yaml.safe_dump(mapping))
     sequences = [
-        {"split": split, "object": "prism_wood", "path": log.name, "pose": pose, **entry}
+        {"split": split, "object": "prism_wood", "path": log.name, "pose": pose, **entry}  # entry's split wins
         for split, pose, entry in zip(SPLITS, POSES, entries)
     ]
     recordings = {"name": name, "objects_file": str(OBJECTS_FILE), "sequences": sequences}
     (root / "recordings.yaml").write_text(yaml.safe_dump(recordings))
-    command = "import-csv" if log.suffix == ".txt" else "import-rosbag"
+    command = "import-csv" if log.suffix in (".txt", ".csv") else "import-rosbag"
     args = [command, "--mapping", str(root / "mapping.yaml"), "--recordings", str(root / "recordings.yaml")]
     assert main([*args, "--out", str(root / "raw")]) == 0
     return root / "raw", checks, first_s

@@ -932,7 +932,7 @@ def test_the_import_warns_about_upsampling_constant_channels_and_a_log_in_two_sp
         import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
     text = caplog.text
     assert "topic '/tactile/forces' runs at 40.0 Hz and is interpolated up to 50 Hz" in text
-    assert "channel mic_1 is constant (0.25) over recording train-prism_wood-000" in text
+    assert "channel mic_1 is constant (0.25) over 2 of 2 recordings (train-prism_wood-000, test-prism_wood-000)" in text
     assert (
         "sequences[0] and sequences[1] take the same stretch" in text
         and "into the train and one into the test split" in text
@@ -1182,7 +1182,7 @@ def test_a_wrong_field_beside_a_selection_is_named_without_a_false_absence(tmp_p
     message = expect_import_error(
         tmp_path,
         bag,
-        ["2 problems", "'/tf'", "has no attribute 'q'", "'/mic/rms'", "no header"],
+        ["2 problems", "'/tf'", "has no field 'q'", "'/mic/rms'", "no header"],
         edited_mapping(tmp_path, wrong_field_and_stamp),
     )
     assert "in any of its messages" not in message

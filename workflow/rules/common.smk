@@ -9,7 +9,7 @@ from snakemake.utils import validate
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))  # the package, also without an install
 
-from xmodal.config import robustness_configs, check_config, check_config_size, check_data_source, check_finite_config, check_integers, has_vision, selected_objects, typed_overrides  # noqa: E402
+from xmodal.config import robustness_configs, check_config, check_learnable, check_config_size, check_data_source, check_finite_config, check_integers, has_vision, no_vision_reason, selected_objects, typed_overrides  # noqa: E402
 from xmodal.core.errors import InputError  # noqa: E402
 from xmodal.core.numerics import cpu_kernel_pins  # noqa: E402
 from xmodal.core.sources import package_sources, visible_files  # noqa: E402
@@ -79,11 +79,19 @@ SEQUENCE_SPLITS = ["train", "test"] + (["untrained"] if UNTRAINED_OBJECTS else [
 WINDOWS = f"L{config['windows']['length']}_S{config['windows']['stride']}"
 ENV = "../../envs/xmodal.yaml"
 EXPERIMENTS = {name: resolve(config, name) for name in experiment_overrides(config)}
+if SOURCE == "path":
+    # the experiments with all training sequences (not the data-efficiency axis's smaller sizes, which
+    # run only with that target), the one `snakemake` runs named first when several have nothing to learn
+    _CHECKED = {n: e for n, e in EXPERIMENTS.items() if n not in data_efficiency_experiments(config)}
+    try:
+        check_learnable(RAW, TRAIN_OBJECTS, dict(sorted(_CHECKED.items(), key=lambda item: item[0] != config["reproduce"])))
+    except InputError as err:
+        raise WorkflowError(f"invalid data source: {err}") from None
 # phase 1 needs snapshots, and the transfer latents camera frames: a recorded dataset may have neither
 HAS_VISION = has_vision(SOURCE, RAW)
 if not HAS_VISION:
     left_out = sorted({s for e in EXPERIMENTS.values() for s in e["strategies"]} - {s for e in EXPERIMENTS.values() for s in without_vision(e)["strategies"]})
-    print(f"{RAW} has no snapshots, or has recordings labelled by tables: phase 1 and the runs {left_out} that start from it are left out", file=sys.stderr)
+    print(f"{no_vision_reason(RAW)}: phase 1 and the runs {left_out} that start from it are left out", file=sys.stderr)
     EXPERIMENTS = {name: without_vision(e) for name, e in EXPERIMENTS.items()}
     if not EXPERIMENTS[config["reproduce"]]["strategies"]:
         raise WorkflowError(f"invalid configuration: the runs of experiment {config['reproduce']!r} all need phase 1; add none, gru_none or trees")

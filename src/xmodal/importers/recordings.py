@@ -159,7 +159,26 @@ def parse_sequences(path: Path, entries: object, objects: ObjectSet, csv_frames:
                 )  # fmt: skip
         used[source].append((context, split, (span, trial)))
         out.append(SequenceEntry(split, object_id, source, name, frames, labels, pose, sphere, span, trial))
+    warn_incomplete_objects(path, out)
     return tuple(out)
+
+
+def warn_incomplete_objects(path: Path, entries: list[SequenceEntry]) -> None:
+    """The workflow trains on every training object and tests on each of them: it refuses a dataset
+    where one lacks a test recording or has fewer than two training recordings (one is held out for
+    validation). Said at import, where the recordings file can still be changed (docs/import.md)."""
+    counts: dict[str, dict[str, int]] = {}
+    for entry in entries:
+        if entry.split != "untrained":
+            counts.setdefault(entry.object, {"train": 0, "test": 0})[entry.split] += 1
+    for object_id, count in counts.items():
+        if count["test"] == 0 or count["train"] < 2:
+            log.warning(
+                "%s: object %s has %d training and %d test recording(s); the workflow needs at least two training "
+                "recordings (one is held out for validation) and one test recording of every training object, "
+                "and refuses the dataset otherwise (docs/import.md): record more, or leave %s out with data.objects",
+                path, object_id, count["train"], count["test"], object_id,
+            )  # fmt: skip
 
 
 def overlap(part: tuple, other: tuple) -> bool:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,13 @@ class Series:
         """Times on the clock of `span_s` and of trial cuts: one clock for every source of a log, so a
         span read off `xmodal inspect` selects the same stretch whatever stamps a source is read by."""
         return self.times if self.span_times is None else self.span_times
+
+    @property
+    def span_clock_name(self) -> str:
+        """Which clock `span_clock` is, for messages that give a position on it."""
+        if self.span_times is None:
+            return "from the log's first row (the clock span_s counts on)"
+        return "on the bag's receive clock (from its first message, as span_s and xmodal inspect count)"
 
 
 def recentre(series: Series) -> Series:
@@ -145,6 +152,16 @@ def check_times(series: Series) -> None:
         )
 
 
+def printed_above(value: float, limit: float) -> str:
+    """`value` (> limit) with the fewest decimals, at least 3, at which it prints above `limit`: a gap of
+    0.10000014 s must not read as the 0.1 s it exceeds."""
+    for decimals in range(3, 16):
+        text = f"{value:.{decimals}f}"
+        if float(text) > limit:
+            return text
+    return repr(value)
+
+
 def check_series(series: Series, max_gap_s: float) -> None:
     """`check_times`, no silence longer than max_gap_s, finite values."""
     check_times(series)
@@ -152,8 +169,12 @@ def check_series(series: Series, max_gap_s: float) -> None:
     dt = np.diff(t)
     if dt.max() > max_gap_s:
         i = int(np.argmax(dt))
+        # the position on the span clock, where a user finds it with xmodal inspect and cuts it with span_s;
+        # the stamps (a header clock a year off) would say nothing there
         raise InputError(
-            where, f"{what}: gap of {dt[i]:.3f} s after {t[i]:.3f} s, longer than max_gap_s ({max_gap_s} s)"
+            where,
+            f"{what}: gap of {printed_above(float(dt[i]), max_gap_s)} s in its timestamps after "
+            f"{series.span_clock[i]:.3f} s {series.span_clock_name}, longer than max_gap_s ({max_gap_s} s)",
         )
     bad = ~np.isfinite(series.values)
     if bad.any():
@@ -161,7 +182,7 @@ def check_series(series: Series, max_gap_s: float) -> None:
         raise InputError(where, f"{what}: NaN/inf value for channel '{series.channels[col]}' at sample {row}")
 
 
-def resample(series: list[Series], rig: Rig, where: Path, recording: str) -> tuple[float, float, pd.DataFrame]:
+def resample(series: list[Series], rig: Rig, where: Path) -> tuple[float, float, pd.DataFrame]:
     """Interpolate every channel onto one grid at the rig's rate over the span all sources cover.
 
     Returns the span (start, end) on the sources' clock and the signals with time_s from the start.
@@ -177,11 +198,8 @@ def resample(series: list[Series], rig: Rig, where: Path, recording: str) -> tup
         rate = 1.0 / float(np.median(np.diff(s.times)))
         if rate < UPSAMPLED_SHARE * rig.rate_hz:
             log.warning("%s: %s runs at %.1f Hz and is interpolated up to %g Hz", where, s.what, rate, rig.rate_hz)
-        for j, channel in enumerate(s.channels):
+        for j, channel in enumerate(s.channels):  # constant channels: ImportNotes, once for the whole import
             columns[channel] = np.interp(grid, s.times, s.values[:, j])
-            if np.ptp(columns[channel]) == 0:
-                value = columns[channel][0]
-                log.warning("%s: channel %s is constant (%g) over recording %s", where, channel, value, recording)
     return start, end, pd.DataFrame({c: columns[c] for c in [TIME_COLUMN, *rig.channel_names]})
 
 
@@ -244,3 +262,176 @@ def select_frames(
             f"{what}: the camera stops at {last_kept - start:.3f} s, the signals at {end - start:.3f} s; "
             f"windows at the end would have no label",
         )
+
+
+# --- what the import warns about once, over all its recordings ---------------------------------
+
+NAMED = 3  # recordings a warning names before it only counts the rest
+
+
+def named(recordings: list[str]) -> str:
+    """A few recording names, the rest counted."""
+    more = len(recordings) - NAMED
+    return ", ".join(recordings[:NAMED]) + (f", and {more} more" if more > 0 else "")
+
+
+@dataclass(frozen=True)
+class QuaternionFeed:
+    """The yaw, pitch and roll channels of one quaternion feed and its centre_deg."""
+
+    channels: tuple[str, ...]
+    centres: tuple[float, ...]
+
+
+def quaternion_feeds(series: Series) -> dict[str, tuple[QuaternionFeed, int]]:
+    """channel -> (the quaternion feed it comes from, its position there: 0 yaw, 1 pitch, 2 roll). A
+    quaternion feed gives three consecutive channels, each with a centre (Feed.turn_centres), every
+    other feed None: the runs of centres split into feeds by threes."""
+    centres = series.turn_centres or (None,) * len(series.channels)
+    feeds, j = {}, 0
+    while j < len(centres):
+        if centres[j] is None:
+            j += 1
+            continue
+        feed = QuaternionFeed(tuple(series.channels[j : j + 3]), tuple(centres[j : j + 3]))
+        feeds.update({channel: (feed, position) for position, channel in enumerate(feed.channels)})
+        j += 3
+    return feeds
+
+
+def angle_channels(series: list[Series], rig: Rig) -> dict[str, tuple[QuaternionFeed | None, int]]:
+    """The angle channels: those a quaternion feeds (with the feed and their position in it), and every
+    other pose channel in degrees (fed as a plain number, which the import does not recentre)."""
+    angles = {}
+    for s in series:
+        angles.update(quaternion_feeds(s))
+    for channel in rig.channels:
+        if channel["name"] not in angles and channel["group"] == "pose" and channel["unit"] == "deg":
+            angles[channel["name"]] = (None, 0)
+    return angles
+
+
+@dataclass
+class AngleSpread:
+    """Where one angle channel's values lie over all recordings: enough to tell a pose that the
+    recordings give on both sides of ±180°, a turn apart, which the scalers would read as two."""
+
+    feed: QuaternionFeed | None  # None: fed as a plain number
+    position: int = 0  # in its feed: 0 yaw, 1 pitch, 2 roll
+    occupied: np.ndarray = field(default_factory=lambda: np.zeros(360, dtype=bool))  # 1° bins of the circle
+    lowest: float = np.inf
+    highest: float = -np.inf
+    medians: list[tuple[str, float]] = field(default_factory=list)  # (recording, median)
+
+    def add(self, recording: str, values: np.ndarray) -> None:
+        self.occupied[np.floor(np.mod(values, 360.0)).astype(int) % 360] = True
+        self.lowest, self.highest = min(self.lowest, values.min()), max(self.highest, values.max())
+        self.medians.append((recording, float(np.median(values))))
+
+    def arc(self) -> tuple[float, float]:
+        """(start, length) in degrees of the shortest arc of the circle that holds every value: the
+        circle less its longest empty stretch, which may run across 0°."""
+        empty = np.concatenate([~self.occupied, ~self.occupied])  # twice round: a stretch may cross 0°
+        longest, end, run = 0, 0, 0
+        for k, is_empty in enumerate(empty):
+            run = run + 1 if is_empty else 0
+            if run > longest:
+                longest, end = run, k
+        if longest == 0:
+            return 0.0, 360.0
+        return float((end + 1) % 360), 360.0 - min(longest, 359)
+
+    def joining_centre(self) -> float | None:
+        """The centre_deg for this angle that makes its values contiguous where, as imported, they lie a
+        turn apart: they span half a turn or more, yet on the circle they fit in less than half a turn.
+        None where they are contiguous. 180 where it serves (the docs' value, ±180° being where the split
+        falls), else the arc's middle to 10°."""
+        start, length = self.arc()
+        if self.highest - self.lowest < 180.0 or length >= 180.0:
+            return None
+        middle = (start + length / 2.0) % 360.0
+        if abs(middle - 180.0) < 180.0 - length / 2.0:  # the whole arc within half a turn of 180
+            return 180.0
+        return float((round(middle / 10.0) * 10 + 180) % 360 - 180)
+
+    def clusters(self) -> str:
+        """The recordings by the turn their median lies on, the higher turn first: `at 168.6 to 176.1 in 2
+        recordings (...) and at -176.4 to -169.0 in 2 (...)`."""
+        start, _ = self.arc()
+        turns: dict[int, list[tuple[str, float]]] = {}
+        for recording, median in self.medians:
+            turns.setdefault(int(np.floor((median - start) / 360.0)), []).append((recording, median))
+        parts = []
+        for turn in sorted(turns, reverse=True):
+            medians = [m for _, m in turns[turn]]
+            lowest, highest = f"{min(medians):.1f}", f"{max(medians):.1f}"
+            at = lowest if lowest == highest else f"{lowest} to {highest}"
+            parts.append(f"at {at}° in {len(medians)} ({named([r for r, _ in turns[turn]])})")
+        return " and ".join(parts)
+
+    def cut(self) -> str:
+        """Where the recentring splits this angle: half a turn from its centre (±180° for a plain number)."""
+        centre = 0.0 if self.feed is None else self.feed.centres[self.position]
+        cut = (centre + 180.0 + 180.0) % 360.0 - 180.0  # in [-180, 180)
+        return "±180°" if cut == -180.0 else f"{cut:g}° (half a turn from its centre_deg)"
+
+
+@dataclass
+class ImportNotes:
+    """What the import warns about over all its recordings, said once per channel at its end rather
+    than once per channel and recording (a still robot gave 18 lines for one fact)."""
+
+    recordings: list[str] = field(default_factory=list)
+    constant: dict[str, list[tuple[str, float]]] = field(default_factory=dict)  # channel -> (recording, value)
+    angles: dict[str, AngleSpread] = field(default_factory=dict)
+
+    def observe(self, recording: str, series: list[Series], signals: pd.DataFrame, rig: Rig) -> None:
+        """Note one recording's signals as written (on the grid: what the scalers will see)."""
+        self.recordings.append(recording)
+        for channel in rig.channel_names:
+            column = signals[channel].to_numpy()
+            if np.ptp(column) == 0:
+                self.constant.setdefault(channel, []).append((recording, float(column[0])))
+        for channel, (feed, position) in angle_channels(series, rig).items():
+            self.angles.setdefault(channel, AngleSpread(feed, position)).add(recording, signals[channel].to_numpy())
+
+    def constant_lines(self) -> list[str]:
+        lines = []
+        for channel, found in self.constant.items():
+            values = sorted({value for _, value in found})
+            at = (
+                f"({values[0]:g})" if len(values) == 1 else f"at {len(values)} values, {values[0]:g} to {values[-1]:g},"
+            )
+            lines.append(
+                f"channel {channel} is constant {at} over {len(found)} of {len(self.recordings)} recordings "
+                f"({named([recording for recording, _ in found])})"
+            )
+        return lines
+
+    def angle_lines(self) -> list[str]:
+        joining = {channel: spread.joining_centre() for channel, spread in self.angles.items()}
+        return [
+            f"channel {channel} lies on both sides of {spread.cut()} over the recordings, a turn apart: its "
+            f"recordings' medians lie {spread.clusters()}, so the scalers would read one pose as two; "
+            + fix(channel, spread, joining)
+            for channel, spread in self.angles.items()
+            if joining[channel] is not None
+        ]
+
+
+def fix(channel: str, spread: AngleSpread, joining: dict[str, float | None]) -> str:
+    """What to write into the mapping so that one pose gets one number in every recording: the feed's
+    centre_deg with the joining centre of each of its angles that needs one, so that any one line
+    gives the whole fix."""
+    if spread.feed is None:
+        return (
+            "it is fed as a plain number, which the import neither unwraps nor recentres: feed the orientation "
+            f"as a quaternion, with {joining[channel]:g} for this angle in its centre_deg (docs/import.md)"
+        )
+    feed = spread.feed
+    centres = [c if joining.get(name) is None else joining[name] for name, c in zip(feed.channels, feed.centres)]
+    listed = ", ".join(f"{c:g}" for c in centres)
+    return (
+        f"add centre_deg: [{listed}] to the quaternion feed of {', '.join(feed.channels)} "
+        "(yaw, pitch, roll; docs/import.md)"
+    )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Iterator
+from contextvars import ContextVar
 from pathlib import Path
 
 import pandas as pd
@@ -12,7 +13,7 @@ from xmodal.core.errors import InputError
 from xmodal.core.names import inside
 from xmodal.importers.mapping import Rig
 from xmodal.importers.recordings import Recordings, SequenceEntry, SnapshotEntry
-from xmodal.importers.series import Series, cut_log, resample
+from xmodal.importers.series import ImportNotes, Series, cut_log, resample
 from xmodal.raw.format import (
     FRAME_INDEX,
     LABEL_TABLE,
@@ -28,6 +29,9 @@ from xmodal.raw.format import (
 from xmodal.raw.metadata import read_metadata
 
 log = logging.getLogger("xmodal.importers")
+# the notes of the import under way: write_recording adds each recording's, write_dataset warns once for
+# all of them; a context variable, since the importers call write_recording with the entry alone
+IMPORT_NOTES: ContextVar[ImportNotes | None] = ContextVar("import_notes", default=None)
 
 
 def check_output(out: Path, inputs: list[Path]) -> None:
@@ -105,7 +109,12 @@ def write_recording(
     on the series' clock). origin_s: where the series' zero lies on the log's own clock, on which
     label tables count."""
     series = cut_log(log_series, entry.span_s, entry.trial, rig, where)
-    start, end, signals = resample(series, rig, where, entry.name)
+    start, end, signals = resample(series, rig, where)
+    alone = IMPORT_NOTES.get() is None  # a recording written outside write_dataset warns about itself
+    notes = ImportNotes() if alone else IMPORT_NOTES.get()
+    notes.observe(entry.name, series, signals, rig)
+    if alone:
+        log_notes(notes, where, where)
     if entry.labelled_by_table:
         labels = entry.label_table(origin_s + start, float(signals["time_s"].iloc[-1]), rig.rate_hz)
         write_sequence(directory, signals, [], None, labels)
@@ -126,24 +135,44 @@ def write_dataset(
     out = Path(out)
     check_output(out, [mapping_path, *recordings.inputs()])
     check_labels(mapping_path, rig, recordings)
-    with atomic_directory(out) as scratch:
-        for entry in recordings.sequences:
-            directory = inside(
-                scratch, sequence_shard(scratch, entry.split, entry.object) / entry.name, recordings.path
-            )
-            try:
-                import_sequence(entry, directory)
-            except InputError as err:  # one log may hold several recordings: say which entry failed
-                raise InputError(err.where, f"{err.problem} (recording {entry.split}/{entry.name})") from err
-            labels = LABEL_TABLE if entry.labelled_by_table else FRAME_INDEX
-            rows = len(pd.read_csv(directory / labels))
-            log.info("%s -> %s/%s/%s: %d rows of %s", entry.path, entry.split, entry.object, entry.name, rows, labels)
-        for snapshots in recordings.snapshots:
-            copy_snapshots(scratch, snapshots, rig)
-        write_metadata(scratch / "dataset.yaml", metadata(recordings, rig, source))
-        read_metadata(scratch / "dataset.yaml")
+    notes = ImportNotes()
+    token = IMPORT_NOTES.set(notes)
+    try:
+        with atomic_directory(out) as scratch:
+            write_all(scratch, rig, recordings, import_sequence)
+            log_notes(notes, recordings.path, mapping_path)
+            write_metadata(scratch / "dataset.yaml", metadata(recordings, rig, source))
+            read_metadata(scratch / "dataset.yaml")
+    finally:
+        IMPORT_NOTES.reset(token)
     return {
         "out": str(out),
         "sequences": len(recordings.sequences),
         "snapshots": sum(len(s.images) for s in recordings.snapshots),
     }
+
+
+def log_notes(notes: ImportNotes, recordings_path: Path, mapping_path: Path) -> None:
+    """One line per channel for the whole import: constant channels under the recordings file, angles
+    split across ±180° under the mapping, where their fix goes."""
+    for line in notes.constant_lines():
+        log.warning("%s: %s", recordings_path, line)
+    for line in notes.angle_lines():
+        log.warning("%s: %s", mapping_path, line)
+
+
+def write_all(
+    scratch: Path, rig: Rig, recordings: Recordings, import_sequence: Callable[[SequenceEntry, Path], None]
+) -> None:
+    """Every recording and snapshot into the scratch folder."""
+    for entry in recordings.sequences:
+        directory = inside(scratch, sequence_shard(scratch, entry.split, entry.object) / entry.name, recordings.path)
+        try:
+            import_sequence(entry, directory)
+        except InputError as err:  # one log may hold several recordings: say which entry failed
+            raise InputError(err.where, f"{err.problem} (recording {entry.split}/{entry.name})") from err
+        labels = LABEL_TABLE if entry.labelled_by_table else FRAME_INDEX
+        rows = len(pd.read_csv(directory / labels))
+        log.info("%s -> %s/%s/%s: %d rows of %s", entry.path, entry.split, entry.object, entry.name, rows, labels)
+    for snapshots in recordings.snapshots:
+        copy_snapshots(scratch, snapshots, rig)

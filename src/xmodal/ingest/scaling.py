@@ -25,7 +25,7 @@ def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float,
     channels = [c for c in tables[0].columns if c not in (*SHARD_COLUMNS, TIME_COLUMN)]
     values = np.concatenate([table[channels].to_numpy() for table in tables])
     mins, maxs = values.min(axis=0), values.max(axis=0)
-    warn_about_ranges(channels, values, mins, maxs)
+    warn_about_ranges(channels, values, mins, maxs, low)
     scalers = {
         "low": low,
         "high": high,
@@ -35,10 +35,13 @@ def fit_scalers(train_paths: list[Path | str], out_path: Path | str, low: float,
     return scalers
 
 
-def warn_about_ranges(channels: list[str], values: np.ndarray, mins: np.ndarray, maxs: np.ndarray) -> list[str]:
+def warn_about_ranges(
+    channels: list[str], values: np.ndarray, mins: np.ndarray, maxs: np.ndarray, low: float
+) -> list[str]:
     """Log the channels whose training range is degenerate; the scaling itself stays the paper's min-max.
 
-    A constant channel maps to `low` everywhere (it carries nothing). A channel whose central 98 % of
+    A constant channel maps to `low` everywhere (it carries nothing): the message says what the models
+    will see, since "it reads low" leaves a user guessing. A channel whose central 98 % of
     samples spans under 2 % of its full range is dominated by a few spikes: min-max then squeezes
     everything else into a sliver near one end, so the log names it for the user to inspect.
     """
@@ -46,7 +49,11 @@ def warn_about_ranges(channels: list[str], values: np.ndarray, mins: np.ndarray,
     central = np.percentile(values, 99, axis=0) - np.percentile(values, 1, axis=0)
     for name, lo, hi, mid in zip(channels, mins, maxs, central):
         if hi <= lo:
-            warned.append(f"channel {name} is constant ({lo:g}) over the training split: it will read {name} = low")
+            warned.append(
+                f"channel {name} is constant ({lo:g}) over the training split: scaled, it reads the lower bound "
+                f"of the scaling range (normalise.low, {low:g}) in every window, so the models get no "
+                "information from it"
+            )
         elif mid < SPIKE_SHARE * (hi - lo):
             warned.append(
                 f"channel {name}: 98 % of the training samples span {mid:.3g} of its range {hi - lo:.3g} "

@@ -15,6 +15,7 @@ import torch
 from xmodal.core import targets as tg
 from xmodal.core.artifacts import load_tensors
 from xmodal.core.errors import InputError
+from xmodal.datasets.splits import sequence_keys, validation_sequences
 from xmodal.learn.loop import configure_torch, fit
 from xmodal.learn.metrics import collapse_flags, recognition_metrics
 from xmodal.learn.model_file import HapticModelInfo, read_haptic, save_haptic
@@ -37,11 +38,6 @@ from xmodal.learn.transfer import MATCHING_LAYERS, transferred_state
 from xmodal.raw.metadata import DatasetMetadata, select_channels
 
 log = logging.getLogger("xmodal.phase2")
-
-
-def sequence_keys(objects: np.ndarray, recordings: np.ndarray) -> np.ndarray:
-    """One key per window naming its sequence: recording names are only unique per object."""
-    return np.char.add(np.char.add(objects.astype(str), "/"), recordings.astype(str))
 
 
 def first_sequences(windows: dict, per_object: int, where: str) -> np.ndarray:
@@ -95,21 +91,6 @@ def training_sets(
         columns = [names.index(c) for c in chosen]
         sets = {split: {**d, "X": d["X"][:, :, columns], "channels": np.array(chosen)} for split, d in sets.items()}
     return sets, train_rows
-
-
-def validation_sequences(recordings: np.ndarray, objects: np.ndarray, per_object: int, seed: int) -> np.ndarray:
-    """Mask of the windows whose whole sequence is held out for validation (per_object per object)."""
-    rng = np.random.default_rng(seed)
-    keys = sequence_keys(objects, recordings)
-    held = set()
-    for obj in np.unique(objects):
-        recs = np.unique(keys[objects == obj])
-        if len(recs) < 2:
-            raise InputError(
-                f"{obj}", "phase 2 needs at least two training sequences per object (one is held out for validation)"
-            )
-        held.update(rng.choice(recs, size=min(per_object, len(recs) - 1), replace=False))
-    return np.isin(keys, list(held))
 
 
 def new_model(n_channels: int, arch: Architecture, shape_values: list[float]) -> torch.nn.Module:

@@ -16,7 +16,8 @@ from sklearn.ensemble import ExtraTreesClassifier, ExtraTreesRegressor
 
 from xmodal.core import targets as tg
 from xmodal.datasets.informativeness import summary_features
-from xmodal.learn.haptic import flag_collapse, prediction_table, training_sets, validation_sequences
+from xmodal.datasets.splits import validation_sequences
+from xmodal.learn.haptic import flag_collapse, prediction_table, training_sets
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.raw.metadata import DatasetMetadata
 
