@@ -2,8 +2,11 @@
 # `snakemake --cores 2` runs the whole pipeline with config/config.yaml;
 # `snakemake --cores 2 --configfile config/quick.yaml` runs the small CI configuration.
 
+import sys
+
 from snakemake.utils import min_version
 
+from xmodal.core.logs import resume_hint
 from xmodal.core.replan_timers import install_single_replan_timer
 
 min_version("9.0")
@@ -65,6 +68,11 @@ include: "workflow/rules/robustness.smk"
 
 onsuccess:
     report_twin_difference()
+
+
+# a job failed (a killed Snakemake runs no handler: the hint names the recovery for that case too)
+onerror:
+    print(resume_hint(LOGS, workflow.overwrite_configfiles), file=sys.stderr)
 
 
 rule all:

@@ -1,7 +1,11 @@
 """paper/ captions every figure the pipeline draws, once, in the document's order."""
 
+from pathlib import Path
+
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES
-from xmodal.paper import FIGURE_TEXT, LABEL_AUDIT, ablation_sections, efficiency_section
+from xmodal.paper import FIGURE_TEXT, LABEL_AUDIT, ablation_sections, efficiency_section, remove_unshown_figures
+
+PAPER = Path(__file__).resolve().parents[1] / "paper"
 
 
 def test_every_figure_has_one_caption():
@@ -99,3 +103,16 @@ def test_the_robustness_section_brings_the_claims_over_twins_when_included(tmp_p
     )
     assert "**equivalent**" in "\n".join(robustness_section({"claims": claims, "models": tmp_path / "models.csv"}))
     assert robustness_section(None)[0].startswith("Not included: run `snakemake --cores 2 robustness`")
+
+
+def test_a_figure_of_a_section_left_out_is_removed(tmp_path):
+    for name in ("latent_pca.png", "data_efficiency.png"):
+        (tmp_path / name).write_bytes(b"png")
+    remove_unshown_figures(tmp_path, "text\n![PCA](figures/latent_pca.png)\n## Data efficiency\nNot included")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["latent_pca.png"]
+
+
+def test_the_committed_paper_holds_only_the_figures_its_documents_show():
+    shown = (PAPER / "reproduction.md").read_text() + (PAPER / "methods.md").read_text()
+    unshown = [p.name for p in sorted((PAPER / "figures").iterdir()) if f"](figures/{p.name})" not in shown]
+    assert not unshown, f"paper/figures holds figures no document shows: {unshown}"

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from xmodal.core.errors import InputError
+from xmodal.core.errors import InputError, disk_full_line, is_disk_full, writing
 
 
 def live_rows(recognizer, args: argparse.Namespace) -> list[dict]:
@@ -67,7 +67,8 @@ def online(args: argparse.Namespace) -> None:
     table = pd.DataFrame(rows)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    table.to_parquet(out, index=False) if out.suffix == ".parquet" else table.to_csv(out, index=False)
+    with writing(out):
+        table.to_parquet(out, index=False) if out.suffix == ".parquet" else table.to_csv(out, index=False)
     print(f"{len(table)} predictions at 10 Hz -> {out} ({recognizer.rejected} samples rejected)")
 
 
@@ -141,6 +142,11 @@ def main(argv: list[str] | None = None) -> int:
         # Python flushes stdout again at exit: point it at devnull so that flush cannot fail too
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141  # 128 + SIGPIPE, as a shell command cut off by its reader ends
+    except OSError as err:
+        if not is_disk_full(err):
+            raise
+        print(f"xmodal: {disk_full_line(err)}", file=sys.stderr)
+        return 1
     return 0
 
 

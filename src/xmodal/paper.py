@@ -500,3 +500,12 @@ def write_paper(
     ]
     (out / "reproduction.md").write_text("\n".join(text))
     shutil.copy(methods_md, out / "methods.md")
+    remove_unshown_figures(figs, "\n".join(text))
+
+
+def remove_unshown_figures(figs: Path, document: str) -> None:
+    """paper/ holds only the figures its document shows: a section left out of this run (data
+    efficiency, an ablation axis) takes its figure from an earlier run with it."""
+    for figure in sorted(figs.glob("*.png")):
+        if f"](figures/{figure.name})" not in document:
+            figure.unlink()

@@ -12,8 +12,13 @@ CAMERA = {"model": "pinhole", "width_px": 96, "height_px": 96, "fovy_deg": 30.0,
 
 def small_metadata(objects: dict[str, str] | None = None) -> DatasetMetadata:
     """The twin's box, camera and shape classes, with objects given as {id: geometry}."""
+    return parse_metadata(small_metadata_record(objects))
+
+
+def small_metadata_record(objects: dict[str, str] | None = None) -> dict:
+    """small_metadata as dataset.yaml holds it, for a test that needs the file."""
     records = [
         {"id": oid, "geometry": geometry, "size_mm": [60, 30, 20], "shape_label": 0.2}
         for oid, geometry in (objects or {}).items()
     ]
-    return parse_metadata(dataset_metadata("test", "simulate", 50, 10, records, SHAPE_CLASSES, INNER_MM, CAMERA))
+    return dataset_metadata("test", "simulate", 50, 10, records, SHAPE_CLASSES, INNER_MM, CAMERA)

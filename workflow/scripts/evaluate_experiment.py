@@ -1,5 +1,5 @@
 from xmodal.core.logs import run_step
-from xmodal.core.staging import staged_files
+from xmodal.core.staging import EVERY_FILE, replaced_files, stems
 from xmodal.evaluate.claims import ClaimRules
 from xmodal.evaluate.evaluation import evaluate_experiment
 from xmodal.evaluate.figures import FIGURES
@@ -14,8 +14,9 @@ runs = [
 
 
 def evaluate():
-    # every table and figure appears only if the whole evaluation succeeds
-    with staged_files(p.out_dir, p.figure_dir) as (out_dir, figure_dir):
+    # every table and figure appears only if the whole evaluation succeeds, and replaces the previous
+    # run's: the evaluation folder is this job's alone, the figures folder holds the online job's too
+    with replaced_files({p.out_dir: EVERY_FILE, p.figure_dir: stems(*FIGURES)}) as (out_dir, figure_dir):
         evaluate_experiment(
             i.latents,
             p.seeds,

@@ -1,7 +1,7 @@
 from pathlib import Path
 
 from xmodal.core.logs import run_step
-from xmodal.core.staging import staged_files
+from xmodal.core.staging import EVERY_FILE, replaced_files, stems
 from xmodal.evaluate.online import evaluate_online
 from xmodal.raw.metadata import read_metadata
 
@@ -11,9 +11,11 @@ FIGURE_STEMS = ("trained", "untrained", "snapshots")
 
 
 def evaluate():
-    # the tables and every figure (png and svg) appear only if the whole evaluation succeeds
+    # the tables and every figure (png and svg) appear only if the whole evaluation succeeds, and replace
+    # the previous run's: the online folder is this job's alone, the figures folder holds the experiment's too
     tables, figures = Path(o.table).parent, Path(o.trained).parent
-    with staged_files(tables, figures) as (staged_tables, staged_figures):
+    owned = {tables: EVERY_FILE, figures: stems(*(Path(p.stems[k]).name for k in FIGURE_STEMS))}
+    with replaced_files(owned) as (staged_tables, staged_figures):
         evaluate_online(
             p.model,
             i.scalers,

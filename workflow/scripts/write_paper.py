@@ -1,14 +1,16 @@
 from xmodal.core.logs import run_step
-from xmodal.core.staging import staged_files
+from xmodal.core.staging import replaced_files
 from xmodal.paper import write_paper
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, p = sm.input, sm.params
+PAPER_FILES = ("reproduction.md", "methods.md", "figures/*")
 
 
 def write_staged():
-    # paper/ changes as a whole or not at all: no mix of this run's files and the last one's
-    with staged_files(p.out_dir) as (out_dir,):
+    # paper/ changes as a whole or not at all: no mix of this run's files and the last one's (an ablation
+    # plot the configuration no longer includes goes); twin-digests.json there is committed, not written
+    with replaced_files({p.out_dir: PAPER_FILES}) as (out_dir,):
         write_paper(
             p.evaluation_dir,
             i.claims,

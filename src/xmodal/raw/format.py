@@ -24,7 +24,7 @@ import pandas as pd
 import yaml
 
 from xmodal.core.channels import CHANNELS
-from xmodal.core.errors import InputError
+from xmodal.core.errors import DiskFullError, InputError, is_disk_full, writing
 
 FORMAT_VERSION = 1
 FRAME_INDEX = "frames.csv"  # a recording is labelled from its camera frames ...
@@ -59,14 +59,22 @@ def atomic_directory(final: Path | str):
         if final.exists():
             shutil.rmtree(final)
         os.replace(scratch, final)
+    except OSError as err:
+        if is_disk_full(err):  # named by the folder asked for: the scratch folder is gone when anyone reads it
+            raise DiskFullError.from_staged(err, [scratch], [final]) from err
+        raise
     finally:
         if scratch.exists():
             shutil.rmtree(scratch)
 
 
 def write_image(path: Path, rgb: np.ndarray) -> None:
-    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
-        raise OSError(f"cannot write {path}")
+    # encoded here and written by Python, not by cv2.imwrite, whose failure (a full disk) has no errno
+    encoded, image = cv2.imencode(Path(path).suffix, cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    if not encoded:
+        raise OSError(f"cannot encode {path} as {Path(path).suffix}")
+    with writing(path):
+        Path(path).write_bytes(image.tobytes())
 
 
 def read_image(path: Path | str) -> np.ndarray:
@@ -82,9 +90,11 @@ def write_sequence(
 ) -> None:
     """One recording folder: signals, and either camera frames or a label table (LABEL_TABLE_COLUMNS)."""
     directory.mkdir(parents=True)
-    signals.to_parquet(directory / "signals.parquet", index=False)
+    with writing(directory / "signals.parquet"):
+        signals.to_parquet(directory / "signals.parquet", index=False)
     if labels is not None:
-        labels[list(LABEL_TABLE_COLUMNS)].to_csv(directory / LABEL_TABLE, index=False)
+        with writing(directory / LABEL_TABLE):
+            labels[list(LABEL_TABLE_COLUMNS)].to_csv(directory / LABEL_TABLE, index=False)
         return
     (directory / "frames").mkdir()
     rows = []
@@ -92,9 +102,11 @@ def write_sequence(
         name = f"frames/{k:04d}.png"
         write_image(directory / name, image)
         rows.append({"file": name, "time_s": time_s})
-    pd.DataFrame(rows).to_csv(directory / FRAME_INDEX, index=False)
+    with writing(directory / FRAME_INDEX):
+        pd.DataFrame(rows).to_csv(directory / FRAME_INDEX, index=False)
     if truth is not None:
-        truth.to_parquet(directory / "truth.parquet", index=False)
+        with writing(directory / "truth.parquet"):
+            truth.to_parquet(directory / "truth.parquet", index=False)
 
 
 def dataset_metadata(
@@ -125,4 +137,5 @@ def dataset_metadata(
 
 def write_metadata(path: Path | str, metadata: dict) -> None:
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(yaml.safe_dump(metadata, sort_keys=False))
+    with writing(path):
+        Path(path).write_text(yaml.safe_dump(metadata, sort_keys=False))
