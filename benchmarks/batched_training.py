@@ -28,12 +28,12 @@ from pathlib import Path
 import numpy as np
 import torch
 from phase2_epoch import epoch_flops, matmul_ceiling_gflops  # the sibling benchmark (same folder)
+from record import this_command, write_record
 from torch import nn
 
 from xmodal.learn.haptic import curve_windows, seed_outputs, train_haptic
 from xmodal.learn.vision import train_vision
 from xmodal.raw.metadata import read_metadata
-from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 WINDOWS = REPO / "data/processed/twin/windows/L250_S50"
@@ -187,9 +187,6 @@ def main() -> None:
     ceiling = matmul_ceiling_gflops(threads=1)
     seeds = list(range(args.seeds))
     summary: dict = {
-        "benchmark": "batched_training",
-        "machine": machine(),
-        "torch": torch.__version__,
         "threads": 1,
         "seeds": args.seeds,
         "epochs": args.epochs,
@@ -256,9 +253,15 @@ def main() -> None:
         "grouped_per_model_speedup": one / (grouped / args.seeds),
         "goal_per_seed_speedup": 2.0,
     }
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(summary, indent=2))
-    print(json.dumps(summary, indent=2))
+    about = (
+        f"Phase 2's train_haptic on the paper-scale windows with {args.seeds} seeds batched against each seed alone"
+        f" ({args.epochs} epochs without early stop, one thread), the batched models' test metrics against the lone"
+        f" ones; phase 1's train_vision for one seed ({args.phase1_epochs} epochs), and the VAE's convolutions for"
+        f" {args.seeds} models as one grouped convolution against one model's. FLOP rates against the one-thread"
+        " matmul ceiling measured in the same run."
+    )
+    record = write_record(args.out, "batched_training", summary, about=about, command=this_command("batched_training"))
+    print(json.dumps(record, indent=1))
 
 
 if __name__ == "__main__":

@@ -18,17 +18,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import tempfile
 from pathlib import Path
 
 import pandas as pd
-import torch
 import yaml
+from record import write_record
 
 from xmodal.core import targets as tg
+from xmodal.datasets.splits import validation_sequences
 from xmodal.learn.experiments import resolve
-from xmodal.learn.haptic import seed_outputs, train_haptic, validation_sequences
+from xmodal.learn.haptic import seed_outputs, train_haptic
 from xmodal.learn.metrics import recognition_metrics
 from xmodal.learn.settings import GRU_BEFORE
 from xmodal.raw.metadata import read_metadata
@@ -100,6 +100,13 @@ def train_setting(run: str, settings: dict, seeds: list[int], exp: dict, config:
     return rows
 
 
+ABOUT = (
+    "The GRU reference sized on the validation split (test numbers never read): per candidate setting and seed,"
+    " the best validation score, its epoch, each target's chance-scaled validation loss there, and the selected"
+    " model's validation errors in the paper's units."
+)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--epochs", type=int, default=100, help="the LSTM's budget by default")
@@ -116,6 +123,7 @@ def main() -> None:
     )
     parser.add_argument("--lstm", action="store_true", help="add the reproduction's LSTM from scratch")
     parser.add_argument("--out", default=str(ROOT / "benchmarks/results/choose_reference.json"))
+    parser.add_argument("--about", default=ABOUT, help="what the run is for (default: what the benchmark measures)")
     args = parser.parse_args()
     config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
     exp = resolve(config, config["reproduce"])
@@ -140,25 +148,17 @@ def main() -> None:
         if args.loss_balance is not None:
             settings["loss_balance"] = args.loss_balance
         results += train_setting("gru_none", settings, args.seeds, exp, config, meta)
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    record = {
-        "command": "python benchmarks/choose_reference.py "
+    command = (
+        "python benchmarks/choose_reference.py "
         + " ".join(
             f"--{k.replace('_', '-')} {' '.join(map(str, v)) if isinstance(v, list) else v}"
             for k, v in vars(args).items()
-            if k not in ("out", "lstm") and v is not None
+            if k not in ("out", "lstm", "about") and v is not None
         )
-        + (" --lstm" if args.lstm else ""),
-        "machine": {
-            "cpu": platform.processor() or platform.machine(),
-            "python": platform.python_version(),
-            "torch": torch.__version__,
-        },
-        "epochs": args.epochs,
-        "patience": args.patience,
-        "results": results,
-    }
-    Path(args.out).write_text(json.dumps(record, indent=2, default=lambda v: v.item()))  # numpy scalars
+        + (" --lstm" if args.lstm else "")
+    )
+    numbers = {"epochs": args.epochs, "patience": args.patience, "results": results}
+    write_record(args.out, "choose_reference", numbers, about=args.about, command=command)  # numpy scalars as numbers
 
 
 if __name__ == "__main__":

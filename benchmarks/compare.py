@@ -1,10 +1,11 @@
 """Compare new benchmark results with the committed ones: every number both hold, with the ratio.
 
 Each NEW.json is compared with the file of the same name in --against (default benchmarks/results,
-the figures README quotes); ratio = new / committed, so above 1 is slower for a time and faster for a
-rate (the key's name says which). Where the two records name different machines (their "machine"
-entries), the ratios compare the machines as much as the code, and the output says so. Run by
-`make benchmark` after the benchmarks, or alone:
+the records benchmarks/README.md shows); both are records of the schema of benchmarks/record.py, and
+what they compare is their `numbers`, path by path; ratio = new / committed, so above 1 is slower for a
+time and faster for a rate (the key's name says which). Where the two records name different machines
+(their `machine` and `versions`), the ratios compare the machines as much as the code, and the output
+says so. Run by `make benchmark` after the benchmarks, or alone:
 
     python benchmarks/compare.py benchmarks/new/*.json [--against benchmarks/results]
 """
@@ -12,10 +13,11 @@ entries), the ratios compare the machines as much as the code, and the output sa
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
+
+from record import RecordError, read_record
 
 REPO = Path(__file__).resolve().parents[1]
 # list entries that carry one of these keys are matched by it rather than by position
@@ -33,12 +35,10 @@ def _label(entry, index: int) -> str:
 
 
 def numbers(record, prefix: str = "") -> dict[str, float]:
-    """Every finite number of a JSON record by its path (a.b[label].c); booleans and the machine excluded."""
+    """Every finite number of a JSON value (a record's `numbers`) by its path (a.b[label].c); booleans excluded."""
     found: dict[str, float] = {}
     if isinstance(record, dict):
         for key, value in record.items():
-            if prefix == "" and key == "machine":
-                continue
             found.update(numbers(value, f"{prefix}.{key}" if prefix else str(key)))
     elif isinstance(record, list):
         labels = [_label(entry, index) for index, entry in enumerate(record)]
@@ -52,18 +52,19 @@ def numbers(record, prefix: str = "") -> dict[str, float]:
 
 
 def compare(new: dict, committed: dict) -> list[tuple[str, float, float, float | None]]:
-    """(path, committed, new, new / committed or None where committed is 0) for the paths both hold."""
-    old, now = numbers(committed), numbers(new)
+    """(path, committed, new, new / committed or None where committed is 0) for the paths both records'
+    numbers hold."""
+    old, now = numbers(committed["numbers"]), numbers(new["numbers"])
     rows = []
     for path in sorted(set(old) & set(now)):
         rows.append((path, old[path], now[path], now[path] / old[path] if old[path] else None))
     return rows
 
 
-def machine_differences(new, committed) -> list[str]:
-    """'key: committed -> new' for each field of the two records' machines that differs (a field
-    one of them lacks included: a record that does not say cannot be taken as the same machine)."""
-    flat = [_flat(m if isinstance(m, dict) else {"cpu": m}) for m in (committed, new)]
+def machine_differences(new: dict, committed: dict) -> list[str]:
+    """'key: committed -> new' for each field of the two records' machines and versions that differs (a
+    field one of them lacks included: a record that does not say cannot be taken as the same machine)."""
+    flat = [_flat({**(r.get("machine") or {}), "versions": r.get("versions") or {}}) for r in (committed, new)]
     keys = sorted(set(flat[0]) | set(flat[1]))
     return [
         f"{k}: {flat[0].get(k, 'not recorded')} -> {flat[1].get(k, 'not recorded')}"
@@ -80,20 +81,6 @@ def _flat(record: dict, prefix: str = "") -> dict:
     return out
 
 
-class RecordError(ValueError):
-    """A result file that is not a JSON object."""
-
-
-def read_record(path: Path) -> dict:
-    try:
-        record = json.loads(path.read_text())
-    except json.JSONDecodeError as err:
-        raise RecordError(f"{path}: not JSON ({err})") from None
-    if not isinstance(record, dict):
-        raise RecordError(f"{path}: not a JSON object, so not a benchmark record")
-    return record
-
-
 def report(new_path: Path, against: Path) -> str:
     """The comparison of one new result with its committed namesake, as text."""
     committed_path = against / new_path.name
@@ -101,7 +88,7 @@ def report(new_path: Path, against: Path) -> str:
         return f"{new_path.name}: NO COMMITTED RESULT in {against} to compare with (copy it there to record it)"
     new, committed = read_record(new_path), read_record(committed_path)
     lines = [f"{new_path.name}: new / committed ({committed_path})"]
-    differences = machine_differences(new.get("machine"), committed.get("machine"))
+    differences = machine_differences(new, committed)
     if differences:
         lines.append("  the machines differ, so the ratios compare them too: " + "; ".join(differences))
     rows = compare(new, committed)

@@ -22,8 +22,7 @@ from pathlib import Path
 
 import pandas as pd
 import yaml
-
-from xmodal.sim.digests import machine
+from record import this_command, write_record
 
 REPO = Path(__file__).resolve().parents[1]
 DATA_RULES = (
@@ -107,9 +106,14 @@ def main() -> None:
             row = run_point(sequences, length, args.cores, Path(tmp))
             rows.append(row)
             print(json.dumps({k: v for k, v in row.items() if k != "rule_s"}), flush=True)
-    summary = {"benchmark": "cost_growth", "machine": machine(), "cores": args.cores, "budget": BUDGET, "points": rows}
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(summary, indent=2))
+    about = (
+        "How the cost of the data and learning stages grows with the training set and the window length: the"
+        f" workflow (phase 1, transfer and phase 2 for head and none, one seed, {BUDGET['phase2']['epochs']} epochs"
+        " per phase) on twins of 8, 16 and 32 training sequences per object at window length 250 and of 8 at 100 and"
+        " 400, each its own dataset; wall seconds, job-seconds per stage and rule, and phase 2's seconds per epoch."
+    )
+    numbers = {"cores": args.cores, "budget": BUDGET, "points": rows}
+    write_record(args.out, "cost_growth", numbers, about=about, command=this_command("cost_growth"))
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from xmodal.sim.digests import machine
+from record import this_command, write_record
 
 REPO = Path(__file__).resolve().parents[1]
 DVC = [sys.executable, "-m", "dvc"]
@@ -96,7 +96,6 @@ def main() -> None:
     dataset = Path(args.dataset)
     files = [p for p in dataset.rglob("*") if p.is_file()]
     result = {
-        "machine": machine(),
         "dataset": str(dataset),
         "files": len(files),
         "megabytes": round(sum(p.stat().st_size for p in files) / 1e6, 1),
@@ -108,9 +107,14 @@ def main() -> None:
         )
         (Path(scratch) / "s3").mkdir()
         result["s3_moto_loopback"] = s3_round_trip(dataset, Path(scratch) / "s3")
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(result, indent=2))
-    print(json.dumps(result, indent=2))
+    shown = dataset.resolve().relative_to(REPO) if dataset.resolve().is_relative_to(REPO) else dataset
+    about = (
+        "Wall time of sharing a raw dataset through DVC (add, push, then pull into an empty cache and workspace) to"
+        " a local-folder remote and to an S3 server (moto) on loopback, the pulled tree checked against the"
+        f" checksums; here {shown}."
+    )
+    record = write_record(args.out, "dvc_round_trip", result, about=about, command=this_command("dvc_round_trip"))
+    print(json.dumps(record, indent=1))
 
 
 if __name__ == "__main__":

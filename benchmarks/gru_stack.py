@@ -28,13 +28,13 @@ from pathlib import Path
 
 import torch
 import yaml
+from record import this_command, write_record
 from torch.func import functional_call, stack_module_state, vmap
 
 from xmodal.learn.loop import configure_torch
 from xmodal.learn.models.haptic import EncoderGates, _linear
 from xmodal.learn.models.outputs import readout, recognition_loss
 from xmodal.learn.models.reference import FunctionalStack, GRUReference, window_summary
-from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 SHAPES = [0.2, 0.35, 0.5, 0.65, 0.8]
@@ -169,8 +169,6 @@ def main(argv: list[str] | None = None) -> None:
             print(f"round {round_} {name:24s} train {seconds:.2f} s, evaluation {eval_seconds:.2f} s", flush=True)
     per_model = {name: statistics.median(train[name]) / k for name in variants}
     result = {
-        "benchmark": "gru_stack",
-        "machine": machine(),
         "threads": 1,
         "stack": k,
         "windows": args.windows,
@@ -190,9 +188,15 @@ def main(argv: list[str] | None = None) -> None:
         ],
         "vmap": vmapped,
     }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result, indent=1))
+    about = (
+        f"The GRU reference's {k} seeds as one computation, per model: a training epoch and an evaluation pass over"
+        f" {args.windows:,} windows x {args.steps} steps (batch {args.batch_size}, one thread, deterministic mode,"
+        " the variants taking turns) of the stack it trains as (torch's fused GRU, the models one after the other)"
+        " against its layers as batched matmuls over the models, with and without the LSTM's chunked step encoder;"
+        " and whether torch.func.vmap runs it."
+    )
+    record = write_record(args.out, "gru_stack", result, about=about, command=this_command("gru_stack", argv))
+    print(json.dumps(record, indent=1))
 
 
 if __name__ == "__main__":

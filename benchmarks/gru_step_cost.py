@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import statistics
 import time
 from pathlib import Path
 
 import torch
+from record import write_record
 
 from xmodal.learn.models.reference import GRUReference
 
@@ -45,11 +45,19 @@ def step_ms(units: int, patch_steps: int, encoder: int | None, summary: bool, st
     return 1000 * statistics.median(times[WARM_UP:])
 
 
+ABOUT = (
+    "What one training step of the GRU reference costs per setting (units, patch steps, step encoder): forward,"
+    " the loss on both heads, backward and an Adam update on one batch of 64 paper-scale windows (250 steps x 30"
+    " channels), one thread, the median over the steps after 5 warm-up steps."
+)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--settings", nargs="+", default=["64:5:0", "32:5:128", "32:10:128"])
     parser.add_argument("--steps", type=int, default=25)
     parser.add_argument("--out", default=str(ROOT / "benchmarks/results/gru_step_cost.json"))
+    parser.add_argument("--about", default=ABOUT, help="what the run is for (default: what the benchmark measures)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     rows = []
@@ -66,14 +74,9 @@ def main() -> None:
             }
         )
         print(json.dumps(rows[-1]), flush=True)
-    record = {
-        "command": f"python benchmarks/gru_step_cost.py --settings {' '.join(args.settings)} --steps {args.steps}",
-        "machine": {"cpu": platform.machine(), "python": platform.python_version(), "torch": torch.__version__},
-        "batch": [64, 250, 30],
-        "threads": 1,
-        "results": rows,
-    }
-    Path(args.out).write_text(json.dumps(record, indent=2) + "\n")
+    numbers = {"batch": [64, 250, 30], "threads": 1, "results": rows}
+    command = f"python benchmarks/gru_step_cost.py --settings {' '.join(args.settings)} --steps {args.steps}"
+    write_record(args.out, "gru_step_cost", numbers, about=args.about, command=command)
 
 
 if __name__ == "__main__":

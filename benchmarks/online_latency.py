@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from record import this_command, write_record
 
 from xmodal.core.channels import CHANNEL_NAMES
 from xmodal.learn.haptic import load_haptic
@@ -22,7 +23,6 @@ from xmodal.learn.models.haptic import HapticLSTM
 from xmodal.online.recogniser import Recognizer
 from xmodal.raw.format import dataset_metadata
 from xmodal.raw.metadata import parse_metadata
-from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 SHAPES = {"prism": 0.2, "cylinder": 0.35, "large_sphere": 0.5, "medium_sphere": 0.65, "small_sphere": 0.8}
@@ -63,8 +63,6 @@ def main() -> None:
         elapsed = (time.perf_counter() - start) * 1e3
         (emitting if out is not None else quiet).append(elapsed)
     summary = {
-        "benchmark": "online_latency",
-        "machine": machine(),
         "cores": 1,
         "window": window,
         "model": args.model or "untrained",
@@ -76,9 +74,14 @@ def main() -> None:
         "goal_p99_ms": 2.0,
         "budget_ms": 100.0,
     }
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(summary, indent=2))
-    print(json.dumps(summary, indent=2))
+    which = f"the model {args.model}" if args.model else "an untrained model"
+    about = (
+        "Per-prediction latency of online recognition on one core: Recognizer.push (the window model, the low-pass"
+        f" filter and the tracker) on {args.samples:,} synthetic samples at 50 Hz, timed on the samples that emit a"
+        f" 10 Hz prediction and on the others; here with {which}."
+    )
+    record = write_record(args.out, "online_latency", summary, about=about, command=this_command("online_latency"))
+    print(json.dumps(record, indent=1))
 
 
 if __name__ == "__main__":

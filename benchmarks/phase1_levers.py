@@ -23,11 +23,11 @@ from pathlib import Path
 from typing import NamedTuple
 
 import torch
+from record import this_command, write_record
 from torch.utils.flop_counter import FlopCounterMode
 
 from xmodal.learn.loop import configure_torch
 from xmodal.learn.models.vision import VisionVAE, vae_loss
-from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -131,8 +131,6 @@ def main(argv: list[str] | None = None) -> None:
         print(f"{name:24s} {seconds[name]:.4f} s/step", flush=True)
     base = args.variants[0]
     result = {
-        "benchmark": "phase1_levers",
-        "machine": machine(),
         "threads": 1,
         "batch": args.batch,
         "steps": args.steps,
@@ -152,9 +150,15 @@ def main(argv: list[str] | None = None) -> None:
             for name in args.variants
         ],
     }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result, indent=1))
+    about = (
+        f"What each float32 lever buys phase 1: one VAE training step ({args.batch} snapshots of 96 x 96, the"
+        " paper's loss, fused Adam, deterministic mode, one thread) as trained and with each of "
+        + ", ".join(name for name in args.variants if name != base)
+        + ", the variants taking turns; the median step time, the FLOP rate against the one-thread matmul ceiling"
+        f" measured in the same run, and the largest weight difference from {base}'s step."
+    )
+    record = write_record(args.out, "phase1_levers", result, about=about, command=this_command("phase1_levers", argv))
+    print(json.dumps(record, indent=1))
 
 
 if __name__ == "__main__":

@@ -18,9 +18,9 @@ import time
 from pathlib import Path
 
 import torch
+from record import this_command, write_record
 
 from xmodal.learn.models.vision import VisionVAE, vae_loss
-from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 VARIANTS = {  # name -> (autocast to bfloat16, channels_last memory format)
@@ -66,24 +66,27 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=15)
     parser.add_argument("--batch", type=int, default=32)
     parser.add_argument("--threads", type=int, default=1, help="torch threads, as a training job uses")
+    parser.add_argument("--out", type=Path, default=REPO / "benchmarks/results/phase1_precision.json")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     seconds = {name: step_seconds(*flags, args.steps, args.batch) for name, flags in VARIANTS.items()}
     result = {
-        "benchmark": "phase1_precision",
-        "machine": machine(),
         "cpu_flags": cpu_flags(),
-        "torch": torch.__version__,
         "threads": args.threads,
         "batch": args.batch,
         "steps": args.steps,
         "step_s": seconds,
         "speedup_over_float32": {name: seconds["float32"] / s for name, s in seconds.items()},
     }
-    out = REPO / "benchmarks/results/phase1_precision.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result, indent=1))
+    threads = f"{args.threads} thread" + ("s" if args.threads != 1 else "")
+    about = (
+        f"What mixed precision would give phase 1: one VAE training step ({args.batch} snapshots of 96 x 96, the"
+        f" paper's loss, {threads}, {args.steps} steps) in float32, float32 with channels_last,"
+        " bfloat16 autocast, and both; the median step time, the speed-up over float32, and the CPU's"
+        " bfloat16-related flags."
+    )
+    record = write_record(args.out, "phase1_precision", result, about=about, command=this_command("phase1_precision"))
+    print(json.dumps(record, indent=1))
 
 
 if __name__ == "__main__":

@@ -18,11 +18,11 @@ import time
 from pathlib import Path
 
 import torch
+from record import this_command, write_record
 
 from xmodal.learn.loop import configure_torch
 from xmodal.learn.models.haptic import HapticLSTM, StackedHapticLSTM
 from xmodal.learn.models.outputs import prediction_error
-from xmodal.sim.digests import machine
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -109,9 +109,6 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  with the NaN fill {results['stacked_nan_fill']:.3f} s/epoch per model", flush=True)
     flops = epoch_flops(args.windows, args.steps, 30, 128, 15)
     summary = {
-        "benchmark": "phase2_epoch",
-        "machine": machine(),
-        "torch": torch.__version__,
         "threads": args.threads,
         "windows": args.windows,
         "steps": args.steps,
@@ -130,9 +127,16 @@ def main(argv: list[str] | None = None) -> None:
         "stacked_nan_fill_s_per_epoch_per_model": results["stacked_nan_fill"],
         "nan_fill_cost": results["stacked_nan_fill"] / results["stacked"],
     }
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(summary, indent=2))
-    print(json.dumps(summary, indent=2))
+    threads = f"{args.threads} thread" + ("s" if args.threads != 1 else "")
+    about = (
+        f"One phase-2 training epoch at paper scale ({args.windows:,} windows x {args.steps} steps, batch"
+        f" {args.batch_size}, {threads}, deterministic mode): xmodal's hand-written recurrence against"
+        f" a plain PyTorch loop, and per model when {args.stack} models train as one stack, without and with"
+        " deterministic mode's NaN fill of new tensors; FLOP rates against the matmul ceiling measured in the same"
+        " run."
+    )
+    record = write_record(args.out, "phase2_epoch", summary, about=about, command=this_command("phase2_epoch", argv))
+    print(json.dumps(record, indent=1))
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 
 import snakemake
+from record import this_command, write_record
 
 from xmodal.sim.digests import machine
 
@@ -106,17 +107,20 @@ def main() -> None:
         for quick in args.quick_jobs:
             rows.append(measure(quick, setting))
             print(json.dumps(rows[-1]), flush=True)
-    record = {
-        "about": __doc__.split("\n\n")[2].replace("\n", " ").strip(),
-        "command": "python benchmarks/scheduler_timers.py " + " ".join(sys.argv[1:]),
-        "machine": {**machine(), "cores": os.cpu_count()},
-        "versions": {"snakemake": snakemake.__version__, "python": platform.python_version()},
+    numbers = {
         "long_job_s": LONG_S,
         "measured": f"{MEASURE_FOR_S} s from {MEASURE_FROM_S} s into the first long job, the second waiting",
         "rows": rows,
     }
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(record, indent=1) + "\n")
+    write_record(
+        args.out,
+        "scheduler_timers",
+        numbers,
+        about=" ".join(" ".join(__doc__.split("\n\n")[i].split()) for i in (0, 2)),  # what, and why
+        command=this_command("scheduler_timers"),
+        machine={**machine(), "cores": os.cpu_count()},  # its versions go under versions
+        versions={"snakemake": snakemake.__version__, "python": platform.python_version()},
+    )
 
 
 if __name__ == "__main__":

@@ -19,10 +19,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
+from record import this_command, write_record  # noqa: E402
 
 from xmodal.core.seeding import generator  # noqa: E402
 from xmodal.raw.objects import load_objects  # noqa: E402
-from xmodal.sim.digests import machine  # noqa: E402
 from xmodal.sim.twin import Twin  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -69,10 +69,7 @@ def main() -> None:
             flush=True,
         )
     summary = {
-        "benchmark": "simulator_realtime",
         "cores": 1,
-        "mujoco": mujoco.__version__,
-        "machine": machine(),
         "steps": args.steps,
         "repeats": args.repeats,
         "physics_rtf_median": float(np.median([r["physics_rtf"] for r in results.values()])),
@@ -80,8 +77,14 @@ def main() -> None:
         "goal_rtf": 30,
         "objects": results,
     }
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(summary, indent=2))
+    about = (
+        "Real-time factor of the twin on one core, simulated seconds per wall-clock second, per training object"
+        f" ({args.steps:,} steps, the median of {args.repeats} repeats): physics (rollout and sensor synthesis, what a"
+        " 50 Hz recording costs) and with the 10 Hz camera frames that labelling needs."
+    )
+    versions = {"mujoco": mujoco.__version__}  # the one simulating, whatever the package metadata says
+    command = this_command("simulator_realtime")
+    write_record(args.out, "simulator_realtime", summary, about=about, command=command, versions=versions)
     print(json.dumps({k: v for k, v in summary.items() if k != "objects"}, indent=2))
 
 

@@ -11,10 +11,12 @@ sampler writes them every 30 s while the run goes (PID: the Snakemake process, n
 Job-seconds are summed per rule; phase-2 training is split per strategy of the given experiment. Run:
 
     python benchmarks/summarise_run.py --workdir /tmp/fresh --time time.txt --commit abc1234 \
-        [--snakemake-cpu cpu.log] [--log run.log] [--experiment reproduction] [--about "..."] > record.json
+        [--snakemake-cpu cpu.log] [--log run.log] [--experiment reproduction] [--about "..."] \
+        [--previous benchmarks/results/default_run.json] > record.json
 
 With --log, the Snakemake log's job start and end stamps give how busy the cores were: core-seconds
-held by the jobs' threads and left idle, and the seconds in which a core was idle.
+held by the jobs' threads and left idle, and the seconds in which a core was idle. With --previous, the
+record this one replaces goes into its history (benchmarks/record.py), with the history it had.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+from record import build_record, dumps, read_record
 
 from xmodal.sim.digests import machine
 
@@ -166,16 +169,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--log", type=Path, help="the run's Snakemake log: how busy the cores were")
     parser.add_argument("--cores", type=int, default=2, help="the run's --cores (as in --command)")
     parser.add_argument("--command", default="snakemake --cores 2")
-    parser.add_argument("--about", default="")
+    parser.add_argument("--about", help="what ran and how (default: a sentence naming the command and commit)")
+    parser.add_argument("--previous", type=Path, help="the record this one replaces: kept in its history")
     args = parser.parse_args(argv)
 
     folders = [args.workdir / "results" / d / "benchmarks" for d in args.dataset]
     by_rule, mean_load, jobs = job_seconds(folders, args.experiment)
-    record = {
-        "about": args.about,
-        "commit": args.commit,
-        "command": args.command,
-        "machine": {**run_machine(args.workdir, args.dataset[0]), "cores": args.cores},
+    numbers = {
         **read_time_output(args.time),
         "benchmarked_jobs": jobs,
         "job_seconds_total": sum(by_rule.values()),
@@ -184,16 +184,33 @@ def main(argv: list[str] | None = None) -> None:
     }
     epochs = phase1_epochs(args.workdir, args.dataset[0])
     if epochs:
-        record["phase1_epochs"] = epochs
+        numbers["phase1_epochs"] = epochs
     if args.snakemake_cpu:
-        record.update(snakemake_cpu(args.snakemake_cpu))
+        numbers.update(snakemake_cpu(args.snakemake_cpu))
     if args.log:
         spans = job_spans(args.log.read_text())
         if not spans:
             raise SystemExit(f"{args.log}: no job start and end in it (not a Snakemake log?)")
-        record["cores"] = core_use(spans, args.cores)
-    json.dump(record, sys.stdout, indent=1)
-    print()
+        numbers["cores"] = core_use(spans, args.cores)
+    about = args.about or (
+        f"The workflow run `{args.command}` from a checkout of {args.commit}, timed with /usr/bin/time -v; job-seconds"
+        " and mean load per rule from the rules' benchmark files (benchmarks/summarise_run.py)."
+    )
+    optional = {}
+    if args.previous:
+        previous = read_record(args.previous)
+        earlier = {k: v for k, v in previous.items() if k not in ("benchmark", "history")}
+        optional["history"] = [earlier, *previous.get("history", [])]
+    record = build_record(
+        "summarise_run",
+        numbers,
+        about=about,
+        command=args.command,
+        commit=args.commit,
+        machine={**run_machine(args.workdir, args.dataset[0]), "cores": args.cores},
+        **optional,
+    )
+    sys.stdout.write(dumps(record))
 
 
 if __name__ == "__main__":

@@ -8,20 +8,28 @@ majority share (chance), and the best learned model's gap to ExtraTrees.
 from __future__ import annotations
 
 import json
-import platform
+import sys
 from pathlib import Path
 
 import pandas as pd
-import torch
 
 ROOT = Path(__file__).resolve().parents[2]
 EVALUATION = ROOT / "results/icub_grasp/reproduction/evaluation"
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from record import write_record  # noqa: E402
+
+ABOUT = (
+    "The learned models against ExtraTrees on real, camera-free tactile data, the iCub Grasp Dataset"
+    " (benchmarks/icub_grasp/convert.py): each model's shape accuracy per seed on the test grasps, per grasp and per"
+    " window, the seeds at or below the majority share (chance), and the best learned model's gap to ExtraTrees."
+)
 
 
 def main() -> None:
     per_seed = pd.read_csv(EVALUATION / "per_seed.csv")
     shares = pd.read_csv(EVALUATION / "majority_shares.csv").set_index(["split", "unit"])["majority_share"]
-    out = {"command": "snakemake --cores 2 --configfile benchmarks/icub_grasp/config.yaml", "units": {}}
+    out = {"units": {}}
     for unit in ("sequence", "window"):
         test = per_seed[(per_seed["split"] == "test") & (per_seed["unit"] == unit)]
         chance = float(shares[("test", unit)])
@@ -43,9 +51,9 @@ def main() -> None:
             "best_learned": best,
             "best_learned_minus_trees_points": round(100 * (learned[best] - trees), 2),
         }
-    out["machine"] = {"cpu": platform.processor() or platform.machine(), "torch": torch.__version__}
-    path = ROOT / "benchmarks/results/icub_grasp.json"
-    path.write_text(json.dumps(out, indent=2) + "\n")
+    # the machine this summary runs on, which is the run's where both ran in one checkout
+    command = "snakemake --cores 2 --configfile benchmarks/icub_grasp/config.yaml"
+    write_record(ROOT / "benchmarks/results/icub_grasp.json", "icub_grasp", out, about=ABOUT, command=command)
     print(json.dumps(out["units"]["sequence"], indent=1))
 
 

@@ -13,7 +13,7 @@ def test_each_form_of_the_stacked_gru_is_timed_and_computes_the_same_model(tmp_p
     out = tmp_path / "gru_stack.json"
     args = ["--stack", "2", "--windows", "8", "--steps", "20", "--batch-size", "4", "--epochs", "1"]
     gru_stack.main([*args, "--out", str(out)])
-    record = json.loads(out.read_text())
+    record = json.loads(out.read_text())["numbers"]
     variants = {v["name"]: v for v in record["variants"]}
     assert set(variants) == {"as_trained", "batched", "batched_chunked_encoder"}
     for variant in variants.values():

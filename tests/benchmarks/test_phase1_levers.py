@@ -11,7 +11,7 @@ levers = load_benchmark("phase1_levers")
 def test_a_lever_is_compared_with_the_step_as_trained(tmp_path):
     out = tmp_path / "levers.json"
     levers.main(["--steps", "1", "--batch", "2", "--variants", "as_trained", "channels_last", "--out", str(out)])
-    result = json.loads(out.read_text())
+    result = json.loads(out.read_text())["numbers"]
     base, other = result["variants"]
     assert base["name"] == "as_trained" and base["speedup"] == 1.0 and base["max_weight_difference"] == 0.0
     assert other["name"] == "channels_last" and 0 <= other["max_weight_difference"] < 1  # the same start

@@ -14,6 +14,8 @@ def test_the_epoch_record_holds_each_implementation_and_the_nan_fill(tmp_path):
     args = ["--windows", "8", "--steps", "5", "--batch-size", "4", "--repeats", "1", "--stack", "2"]
     phase2_epoch.main([*args, "--out", str(out)])
     record = json.loads(out.read_text())
+    assert record["benchmark"] == "phase2_epoch" and "--stack 2" in record["command"]
+    record = record["numbers"]
     for key in ("reference_s_per_epoch", "xmodal_s_per_epoch", "stacked_s_per_epoch_per_model"):
         assert record[key] > 0, key
     assert (

@@ -46,7 +46,11 @@ def test_a_run_is_summed_per_rule_and_strategy(tmp_path, capsys):
             str(tmp_path / "cpu.log"),
         ]
     )
-    record = json.loads(capsys.readouterr().out)
+    written = json.loads(capsys.readouterr().out)
+    assert written["benchmark"] == "summarise_run" and written["commit"] == "abc1234"
+    assert written["command"] == "snakemake --cores 2" and "abc1234" in written["about"]
+    assert "versions" not in written["machine"] and written["machine"]["cores"] == 2 and written["versions"]
+    record = written["numbers"]
     assert record["elapsed_s"] == 3724 and record["max_rss_mb"] == 1024
     assert record["job_seconds_by_rule"] == {"train_vision": 151, "train_haptic/head": 30}
     assert record["mean_load_by_rule"]["train_vision"] == 80.0
@@ -122,3 +126,19 @@ Finished job 7.
 def test_an_error_block_names_no_job_and_snakemake_8_endings_are_read():
     spans = summarise_run.job_spans(ODD_LOG)
     assert [(j["rule"], j["start"], j["end"]) for j in spans] == [("train_vision", 0, 10)]
+
+
+def test_the_record_a_run_replaces_goes_into_its_history(tmp_path, capsys):
+    work = tmp_path / "run"
+    bench(work / "results" / "twin" / "benchmarks" / "train_vision" / "vae" / "seed0.tsv", 100.0, 90.0)
+    (tmp_path / "time.txt").write_text(TIME_OUTPUT)
+    args = ["--workdir", str(work), "--time", str(tmp_path / "time.txt"), "--commit", "abc1234"]
+    summarise_run.main(args)
+    (tmp_path / "first.json").write_text(capsys.readouterr().out)
+    summarise_run.main([*args[:-1], "def5678", "--previous", str(tmp_path / "first.json")])
+    (tmp_path / "second.json").write_text(capsys.readouterr().out)
+    summarise_run.main([*args[:-1], "0123abc", "--previous", str(tmp_path / "second.json")])
+    third = json.loads(capsys.readouterr().out)
+    assert third["commit"] == "0123abc"
+    assert [earlier["commit"] for earlier in third["history"]] == ["def5678", "abc1234"]  # newest first
+    assert "benchmark" not in third["history"][0] and third["history"][1]["numbers"]["elapsed_s"] == 3724
