@@ -8,7 +8,7 @@ CONFIG ?=
 SMK_CONFIG := $(if $(CONFIG),--configfile $(CONFIG))
 export MUJOCO_GL ?= egl
 
-.PHONY: install reproduce quick test test-cluster lint dry-run benchmark publish pull twin-reference
+.PHONY: install reproduce quick recover test test-cluster lint dry-run benchmark benchmark-index readme publish pull twin-reference
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -23,6 +23,13 @@ reproduce: install
 
 quick: install
 	$(BIN)/snakemake --cores 2 --configfile config/quick.yaml
+
+# after a run was killed (SIGKILL, power loss), once no Snakemake runs here: remove its stale lock, then
+# go on, redoing the jobs it left incomplete (docs/cluster.md); TARGETS= names what the killed run was making
+TARGETS ?=
+recover: install
+	$(BIN)/snakemake --unlock $(SMK_CONFIG)
+	$(BIN)/snakemake --cores 2 --rerun-incomplete $(SMK_CONFIG) $(TARGETS)
 
 # two workers (pytest-xdist); each builds the quick run it needs once (a session fixture)
 test: install
@@ -52,7 +59,7 @@ pull: install
 	$(BIN)/snakemake --touch --cores 1 published $(SMK_CONFIG)
 
 # the benchmarks into $(BENCH_OUT), then each beside its committed result in benchmarks/results
-# (the ratios; copy a file there to record it); dvc_round_trip needs data/raw/twin
+# (the ratios; copy a file there to record it, then `make benchmark-index`); dvc_round_trip needs data/raw/twin
 BENCH_OUT ?= benchmarks/new
 BENCHMARKS := simulator_realtime phase1_levers phase2_epoch gru_stack online_latency dvc_round_trip
 # under the CPU code-path pins every workflow job runs with (xmodal.core.numerics), so that they time
@@ -62,6 +69,14 @@ benchmark: install
 	mkdir -p $(BENCH_OUT)
 	$(foreach b,$(BENCHMARKS),$(PINNED) $(BIN)/python benchmarks/$(b).py --out $(BENCH_OUT)/$(b).json &&) true
 	$(BIN)/python benchmarks/compare.py $(foreach b,$(BENCHMARKS),$(BENCH_OUT)/$(b).json)
+
+# benchmarks/README.md from the records in benchmarks/results (each checked against benchmarks/record.py)
+benchmark-index: install
+	$(BIN)/python benchmarks/index.py
+
+# after paper/ was regenerated: copy its headline section into README.md (tests/test_readme.py checks it)
+readme: install
+	$(BIN)/python tests/helpers/readme.py
 
 # after the run behind paper/: record its twin's digests as the reference later runs compare with
 twin-reference: install

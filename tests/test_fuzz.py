@@ -74,17 +74,25 @@ def set_path(tree, path, value):
     tree[path[-1]] = value
 
 
-def outcome(action, outputs: list[Path], inputs: Path) -> None:
+def outcome(action, outputs: list[Path], inputs: Path, culprits: list[str]) -> None:
+    """Run a case: success, or an InputError whose message names one of the culprits (the damaged
+    file, the recording holding it, or the damaged key); never partial output or a changed input."""
     before = tree_digest(inputs)
     try:
         action()
     except InputError as err:
-        assert str(err).split(":")[0], err  # names a file or key
+        assert any(str(c) in str(err) for c in culprits), f"the error names none of {culprits}: {err}"
         assert not any(p.exists() for p in outputs), "partial output after a failure"
     assert tree_digest(inputs) == before, "an input was changed"
 
 
-def run_data_stages(root: Path, work: Path) -> None:
+def key_names(where: tuple) -> list[str]:
+    """How an error may name a damaged key: any string component of its path, or its dotted form."""
+    dotted = ".".join(str(k) for k in where)
+    return [dotted, *(k for k in where if isinstance(k, str) and k)]
+
+
+def run_data_stages(root: Path, work: Path, culprits: list[str]) -> None:
     """Ingestion and labelling, each judged on its own output."""
     shard = sequence_shard(root, "train", OBJ)
     signals, labels = work / "signals.parquet", work / "labels.parquet"
@@ -97,8 +105,8 @@ def run_data_stages(root: Path, work: Path) -> None:
         label_frames(shard, read_metadata(root / "dataset.yaml"), OBJ, LABELLING, labels)
         assert len(pd.read_parquet(labels)) > 0
 
-    outcome(ingest, [signals], root)
-    outcome(label, [labels], root)
+    outcome(ingest, [signals], root, culprits)
+    outcome(label, [labels], root, culprits)
 
 
 @FUZZ
@@ -111,7 +119,7 @@ def test_damaged_metadata(tiny_raw, data):
         where = data.draw(st.sampled_from(list(paths(meta))))
         set_path(meta, where, data.draw(values))
         (root / "dataset.yaml").write_text(yaml.safe_dump(meta))
-        run_data_stages(root, Path(scratch))
+        run_data_stages(root, Path(scratch), ["dataset.yaml", *key_names(where)])
 
 
 @FUZZ
@@ -121,6 +129,7 @@ def test_damaged_signals_and_frames(tiny_raw, data):
         root = Path(scratch) / "raw"
         shutil.copytree(tiny_raw, root)
         rec = next(sequence_shard(root, "train", OBJ).iterdir())
+        culprits = [rec.name]  # the recording (its folder is in every path below it)
         kind = data.draw(st.sampled_from(["signal value", "signal column", "frames cell", "truncate", "frame bytes"]))
         if kind in ("signal value", "signal column"):
             frame = pd.read_parquet(rec / "signals.parquet")
@@ -145,7 +154,7 @@ def test_damaged_signals_and_frames(tiny_raw, data):
             cut = data.draw(st.integers(0, len(content)))
             noise = data.draw(st.binary(max_size=64)) if kind == "frame bytes" else b""
             target.write_bytes(content[:cut] + noise)
-        run_data_stages(root, Path(scratch))
+        run_data_stages(root, Path(scratch), culprits)
 
 
 @FUZZ
@@ -153,18 +162,32 @@ def test_damaged_signals_and_frames(tiny_raw, data):
 def test_damaged_import_mappings(data, which):
     source = REPO / f"config/import/{which}-mapping.yaml"
     mapping = yaml.safe_load(source.read_text())
-    set_path(mapping, data.draw(st.sampled_from(list(paths(mapping)))), data.draw(values))
+    where = data.draw(st.sampled_from(list(paths(mapping))))
+    set_path(mapping, where, data.draw(values))
     with tempfile.TemporaryDirectory() as scratch:
         path = Path(scratch) / "mapping.yaml"
         path.write_text(yaml.safe_dump(mapping))
         load = load_rosbag_mapping if which == "rosbag" else load_csv_mapping
-        outcome(lambda: load(path), [], Path(scratch))
+        outcome(lambda: load(path), [], Path(scratch), [str(path)])
+
+
+def test_the_property_fails_on_a_message_that_names_neither_file_nor_key(tmp_path):
+    def refuse():
+        raise InputError("config", "something is wrong")
+
+    try:
+        outcome(refuse, [], tmp_path, ["dataset.yaml", "rate_hz"])
+    except AssertionError as err:
+        assert "names none of ['dataset.yaml', 'rate_hz']" in str(err)
+    else:
+        raise AssertionError("a message naming neither the file nor the key passed")
+    outcome(lambda: (_ for _ in ()).throw(InputError("x/dataset.yaml", "rate_hz: bad")), [], tmp_path, ["rate_hz"])
 
 
 def test_the_fuzzed_inputs_are_valid_when_left_alone(tiny_raw, tmp_path):
     """The baseline every case above damages: it runs through, so a failure there comes from the damage."""
     shutil.copytree(tiny_raw, tmp_path / "raw")
-    run_data_stages(tmp_path / "raw", tmp_path)
+    run_data_stages(tmp_path / "raw", tmp_path, [])
     assert (tmp_path / "labels.parquet").exists()
     load_rosbag_mapping(REPO / "config/import/rosbag-mapping.yaml")
     load_csv_mapping(REPO / "config/import/csv-mapping.yaml")
