@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 from helpers.workflow import REPO, tree_digest
 from xmodal.core.errors import InputError
 from xmodal.importers.csv import load_csv_mapping
-from xmodal.importers.rosbag import load_rosbag_mapping
+from xmodal.importers.rosmapping import load_rosbag_mapping
 from xmodal.ingest.signals import ingest_shard
 from xmodal.label.labelling import label_frames
 from xmodal.raw.format import sequence_shard

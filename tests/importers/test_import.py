@@ -692,7 +692,7 @@ def edited_mapping(tmp_path: Path, edit) -> Path:
     ],
 )
 def test_bad_mappings_name_the_file_and_channel(tmp_path, edit, words):
-    from xmodal.importers.rosbag import load_rosbag_mapping
+    from xmodal.importers.rosmapping import load_rosbag_mapping
 
     path = edited_mapping(tmp_path, edit)
     with pytest.raises(InputError) as err:
@@ -1138,7 +1138,7 @@ def test_a_csv_log_with_three_trials_is_cut_at_its_pauses(tmp_path):
 
 
 def test_every_problem_of_a_mapping_and_a_bag_is_named_at_once(tmp_path):
-    from xmodal.importers.rosbag import load_rosbag_mapping
+    from xmodal.importers.rosmapping import load_rosbag_mapping
 
     def two_mistakes(mapping):
         mapping["topics"]["/ee_pose"]["feilds"] = {}
@@ -1189,7 +1189,7 @@ def test_a_wrong_field_beside_a_selection_is_named_without_a_false_absence(tmp_p
 
 
 def test_a_pause_shorter_than_the_gap_check_is_refused(tmp_path):
-    from xmodal.importers.rosbag import load_rosbag_mapping
+    from xmodal.importers.rosmapping import load_rosbag_mapping
 
     def short_pause(mapping):
         mapping["pause_s"] = 0.05

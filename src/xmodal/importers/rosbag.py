@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import re
 import struct
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -15,188 +14,26 @@ from pathlib import Path
 import cv2
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
-from rosbags.interfaces import Nodetype
 from rosbags.rosbag1 import ReaderError as Ros1ReaderError
 from rosbags.rosbag2 import ReaderError as Ros2ReaderError
 from rosbags.serde import SerdeError
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from xmodal.core.errors import InputError
 from xmodal.importers.mapping import (
-    RIG_OPTIONAL,
-    RIG_REQUIRED,
     Feed,
     Problems,
-    Rig,
-    channel_list,
-    check_keys,
-    load_yaml,
-    number,
-    parse_centre,
-    parse_rig,
-    parse_scalar_feeds,
-    parse_tool_rotation,
-    scale,
     turn_centres,
 )
+from xmodal.importers.message_fields import definition_problems
 from xmodal.importers.recordings import SequenceEntry, load_recordings
+from xmodal.importers.rosmapping import ELEMENT, RosMapping, TopicSpec, load_rosbag_mapping
 from xmodal.importers.series import Series, select_frames
 from xmodal.importers.writer import write_dataset, write_recording
 
-IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
-STAMPS = ("auto", "header", "receive")  # auto: header.stamp when the message has a header
 # encoding -> (bytes per pixel, channel order reversed)
 ENCODINGS = {"rgb8": (3, False), "bgr8": (3, True), "rgba8": (4, False), "bgra8": (4, True), "mono8": (1, False)}
 # what rosbags raises on damaged bytes; decoding and unpacking errors can slip through its own wrapping
 BAG_ERRORS = (AnyReaderError, Ros1ReaderError, Ros2ReaderError, UnicodeDecodeError, struct.error)
-
-
-@dataclass(frozen=True)
-class TopicSpec:
-    topic: str
-    msgtype: str
-    stamp: str
-    feeds: tuple[Feed, ...]
-
-
-@dataclass(frozen=True)
-class RosMapping:
-    path: Path
-    rig: Rig
-    topics: tuple[TopicSpec, ...]
-    image: TopicSpec | None  # None: no camera; the recordings bring label tables
-    typestore_name: str
-    definitions: dict = dataclasses.field(default_factory=dict)  # msg type -> its parsed definition
-
-    @functools.cached_property
-    def typestore(self):
-        """Used only for bags that carry no message definitions (ROS 2 before Iron)."""
-        return get_typestore(Stores(self.typestore_name))
-
-
-# --- the mapping file ------------------------------------------------------------------------
-
-
-def full_msgtype(name: object) -> object:
-    """'geometry_msgs/WrenchStamped' (ROS 1 spelling) -> 'geometry_msgs/msg/WrenchStamped', as rosbags names types."""
-    if isinstance(name, str) and name.count("/") == 1:
-        package, message = name.split("/")
-        return f"{package}/msg/{message}"
-    return name
-
-
-def parse_stamp(path: Path, block: dict, context: str) -> str:
-    """auto, header, receive, or {field: path}: a time field of the message (a Time, or seconds),
-    kept as 'field:<path>'."""
-    stamp = block.get("stamp", "auto")
-    if isinstance(stamp, dict):
-        spec = check_keys(path, stamp, f"{context}.stamp", ("field",))
-        if not isinstance(spec["field"], str) or not spec["field"]:
-            raise InputError(path, f"{context}.stamp.field must be a field path, got {spec['field']!r}")
-        return f"field:{spec['field']}"
-    if stamp not in STAMPS:
-        raise InputError(path, f"{context}.stamp must be one of {list(STAMPS)} or {{field: path}}, got {stamp!r}")
-    return stamp
-
-
-QUATERNION_OPTIONS = ("field", "fields", "centre_deg", "tool_rotation_deg")
-
-
-def parse_topic(path: Path, topic: str, block: object) -> TopicSpec:
-    context = f"topics.{topic}"
-    check_keys(path, block, context, ("type",), ("stamp", "fields", "array", "quaternion"))
-    feeds = parse_scalar_feeds(path, block["fields"], f"{context}.fields", "field") if "fields" in block else []
-    if "array" in block:
-        spec = check_keys(path, block["array"], f"{context}.array", ("field", "channels"), ("scale", "offset"))
-        feeds.append(
-            Feed(
-                "array",
-                str(spec["field"]),
-                channel_list(path, spec["channels"], f"{context}.array.channels"),
-                scale(path, spec, f"{context}.array"),
-                number(path, spec.get("offset", 0.0), f"{context}.array.offset"),
-            )
-        )
-    if "quaternion" in block:
-        spec = check_keys(path, block["quaternion"], f"{context}.quaternion", ("channels",), QUATERNION_OPTIONS)
-        if ("field" in spec) == ("fields" in spec):
-            raise InputError(
-                path, f"{context}.quaternion needs field (a Quaternion) or fields (its x, y, z, w as four scalars)"
-            )
-        fields = spec.get("fields")
-        if fields is not None and (not isinstance(fields, list) or len(fields) != 4):
-            raise InputError(path, f"{context}.quaternion.fields must list the x, y, z and w fields, got {fields!r}")
-        feeds.append(
-            Feed(
-                "quaternion",
-                str(spec["field"]) if fields is None else tuple(map(str, fields)),
-                channel_list(path, spec["channels"], f"{context}.quaternion.channels", 3),
-                centre_deg=parse_centre(path, spec, f"{context}.quaternion"),
-                tool_rotation_deg=parse_tool_rotation(path, spec, f"{context}.quaternion"),
-            )
-        )
-    if not feeds:
-        raise InputError(path, f"{context} feeds no channel: give fields, array or quaternion")
-    return TopicSpec(str(topic), full_msgtype(block["type"]), parse_stamp(path, block, context), tuple(feeds))
-
-
-def parse_definitions(path: Path, block: object) -> dict:
-    """`message_definitions: {pkg/msg/Type: definition}`: the .msg text of a type, or the path of a .msg
-    file (relative to the mapping), for bags that carry no definition of a custom type."""
-    if not isinstance(block, dict):
-        raise InputError(path, f"message_definitions must map message types to definitions, got {block!r}")
-    types = {}
-    for name, text in block.items():
-        where = f"message_definitions.{name}"
-        if not isinstance(text, str) or not text.strip():
-            raise InputError(path, f"{where} must be .msg text or the path of a .msg file")
-        if text.strip().endswith(".msg") and "\n" not in text.strip():
-            msg_file = path.parent / text.strip()
-            try:
-                text = msg_file.read_text()
-            except OSError as err:
-                raise InputError(path, f"{where}: cannot read {msg_file} ({err})") from err
-        try:
-            types.update(get_types_from_msg(text, full_msgtype(name)))
-        except Exception as err:  # rosbags' parser raises its own error types for bad .msg text
-            raise InputError(path, f"{where}: not a valid message definition ({err})") from err
-    return types
-
-
-def parse_image(path: Path, block: object) -> TopicSpec:
-    check_keys(path, block, "image", ("topic", "type"), ("stamp",))
-    msgtype = full_msgtype(block["type"])
-    if msgtype not in IMAGE_TYPES:
-        raise InputError(path, f"image.type must be one of {list(IMAGE_TYPES)}, got {block['type']!r}")
-    return TopicSpec(str(block["topic"]), msgtype, parse_stamp(path, block, "image"), ())
-
-
-def load_rosbag_mapping(path: Path | str) -> RosMapping:
-    path = Path(path).resolve()
-    raw = check_keys(
-        path,
-        load_yaml(path),
-        "the mapping",
-        RIG_REQUIRED + ("topics",),
-        RIG_OPTIONAL + ("typestore", "image", "message_definitions"),
-    )
-    if not isinstance(raw["topics"], dict) or not raw["topics"]:
-        raise InputError(path, "'topics' must map topic names to what they feed")
-    problems = Problems(path)  # every block is checked, and all their problems reported at once
-    topics = tuple(t for t in (problems.check(parse_topic, path, t, b) for t, b in raw["topics"].items()) if t)
-    image = problems.check(parse_image, path, raw["image"]) if "image" in raw else None
-    if ("image" in raw) != (raw.get("camera") is not None):
-        problems.add("camera and image go together: give both (frames to label) or neither (label tables)")
-    if image is not None and image.topic in raw["topics"]:
-        problems.add(f"topic '{image.topic}' is both the image topic and a signal topic")
-    fed = [(c, f"topics.{s.topic}") for s in topics for f in s.feeds for c in f.channels]
-    rig = problems.check(parse_rig, path, raw, fed)
-    store = raw.get("typestore", Stores.ROS2_HUMBLE.value)
-    if store not in [s.value for s in Stores]:
-        problems.add(f"typestore must be one of {[s.value for s in Stores]}, got {store!r}")
-    definitions = problems.check(parse_definitions, path, raw.get("message_definitions", {}))
-    problems.raise_any()
-    return RosMapping(path, rig, topics, image, store, definitions)
 
 
 # --- reading a bag ---------------------------------------------------------------------------
@@ -282,111 +119,6 @@ def topic_problem(reader: AnyReader, spec: TopicSpec, mapping_name: str) -> str 
     return None
 
 
-# --- field paths against the message definitions ---------------------------------------------
-
-# what a feed's field path must lead to, and how an error says it did not
-LEAF_KINDS = {"scalar": "number", "array": "numbers", "quaternion": "quaternion"}
-LEAF_WORDS = {
-    "number": "not a number",
-    "numbers": "not an array of numbers",
-    "quaternion": "not a quaternion with x, y, z, w",
-    "time": "neither a time (sec, nanosec) nor seconds",
-}
-MESSAGE_LEAVES = {"quaternion": {"x", "y", "z", "w"}, "time": {"sec", "nanosec"}}
-TEXT_TYPES = ("string", "wstring")  # every other base type reads as a number (bool as 0 or 1)
-
-
-def definition_problems(typestore, spec: TopicSpec, mapping_name: str) -> list[str]:
-    """Each field path of `spec` (its feeds' and its stamp field) checked against the topic's message
-    definition: a misspelt field is named with the fields its type has, not found while reading."""
-    where = f"topic '{spec.topic}' ({spec.msgtype})"
-    problems = []
-    for purpose, dotted, leaf in field_paths(spec):
-        try:
-            check_path(typestore, spec.msgtype, dotted, leaf)
-        except ValueError as err:
-            problems.append(f"{where}, {purpose}: field {dotted!r} (in {mapping_name}) {err}")
-    if spec.stamp == "header" and "header" not in type_fields(typestore, spec.msgtype):
-        problems.append(
-            f"{where}: the type has no header, so 'stamp: header' (in {mapping_name}) cannot apply; "
-            f"its fields are {', '.join(type_fields(typestore, spec.msgtype))}"
-        )
-    return problems
-
-
-def field_paths(spec: TopicSpec) -> Iterator[tuple[str, str, str]]:
-    """(what it feeds, field path, what it must lead to) of each path the mapping gives the topic."""
-    for feed in spec.feeds:
-        feeds = f"channel(s) {', '.join(feed.channels)}"
-        if isinstance(feed.source, tuple):  # a quaternion as four scalar fields
-            yield from ((feeds, part, "number") for part in feed.source)
-        else:
-            yield feeds, feed.source, LEAF_KINDS[feed.kind]
-    if spec.stamp.startswith("field:"):
-        yield "stamp", spec.stamp.removeprefix("field:"), "time"
-
-
-def type_fields(typestore, msgtype: str) -> dict[str, tuple]:
-    """A message type's fields, name -> rosbags' node (kind, details), in the definition's order."""
-    definition = typestore.fielddefs.get(msgtype)
-    if definition is None:  # a nested type the bag does not define: the import could not decode it
-        raise ValueError(f"uses {msgtype}, which the bag holds no definition of")
-    return dict(definition[1])
-
-
-def describe(node: tuple) -> str:
-    """A field's type as a .msg file writes it: float64, geometry_msgs/msg/Vector3, float64[]."""
-    kind, details = node
-    if kind == Nodetype.BASE:
-        return details[0]
-    if kind == Nodetype.NAME:
-        return details
-    return f"{describe(details[0])}[]"
-
-
-def check_path(typestore, msgtype: str, dotted: str, leaf: str) -> None:
-    """Follow a mapping's field path (docs/import.md: `a.b`, `data[3]`, `position[joint]`,
-    `transforms[parent>child]`) through the definitions; a ValueError says where it leaves them."""
-    node = (Nodetype.NAME, msgtype)
-    for part in dotted.split("."):
-        match = ELEMENT.match(part)
-        name, key = match.groups() if match else (part, None)
-        if node[0] != Nodetype.NAME:
-            raise ValueError(f"fails at {part!r}: the field before it is a {describe(node)}, which has no fields")
-        fields = type_fields(typestore, node[1])
-        if name not in fields:
-            raise ValueError(f"fails at {part!r}: {node[1]} has no field {name!r}; its fields are {', '.join(fields)}")
-        node = fields[name]
-        if key is not None:
-            if node[0] not in (Nodetype.ARRAY, Nodetype.SEQUENCE):
-                raise ValueError(f"fails at {part!r}: {name} is a {describe(node)}, not an array to select from")
-            node = node[1][0]
-    check_leaf(typestore, node, leaf)
-
-
-def check_leaf(typestore, node: tuple, leaf: str) -> None:
-    """The field a path ends at must hold what its feed reads (LEAF_WORDS)."""
-    if not holds(typestore, node, leaf):
-        raise ValueError(f"is a {describe(node)}, {LEAF_WORDS[leaf]}{fields_hint(typestore, node)}")
-
-
-def holds(typestore, node: tuple, leaf: str) -> bool:
-    kind, details = node
-    if kind == Nodetype.BASE:
-        return details[0] not in TEXT_TYPES and leaf in ("number", "numbers", "time")
-    if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
-        return leaf == "numbers" and holds(typestore, details[0], "number")
-    needed = MESSAGE_LEAVES.get(leaf)  # a message type: it must have these fields
-    return needed is not None and needed <= set(type_fields(typestore, details))
-
-
-def fields_hint(typestore, node: tuple) -> str:
-    """Where a path stops at a message: its fields, one of which it may have meant."""
-    if node[0] != Nodetype.NAME:
-        return ""
-    return f" (its fields are {', '.join(type_fields(typestore, node[1]))})"
-
-
 def stamp_ns(msg: object, receive_ns: int, spec: TopicSpec, bag: Path) -> int:
     if spec.stamp.startswith("field:"):
         return field_stamp_ns(msg, spec.stamp.removeprefix("field:"), spec, bag)
@@ -418,9 +150,6 @@ def field_stamp_ns(msg: object, path: str, spec: TopicSpec, bag: Path) -> int:
 
 class AbsentElement(LookupError):
     """The selected element is not in this message (a /tf message without that transform): skip it."""
-
-
-ELEMENT = re.compile(r"^(\w+)\[([^\]]+)\]$")
 
 
 def field(msg: object, dotted: str) -> object:
