@@ -116,3 +116,9 @@ def test_the_committed_paper_holds_only_the_figures_its_documents_show():
     shown = (PAPER / "reproduction.md").read_text() + (PAPER / "methods.md").read_text()
     unshown = [p.name for p in sorted((PAPER / "figures").iterdir()) if f"](figures/{p.name})" not in shown]
     assert not unshown, f"paper/figures holds figures no document shows: {unshown}"
+
+
+def test_the_committed_methods_are_the_docs_methods():
+    """write_paper copies docs/methods.md: paper/ never keeps a second, drifted copy."""
+    docs = (PAPER.parent / "docs/methods.md").read_text()
+    assert (PAPER / "methods.md").read_text() == docs, "regenerate paper/ (or copy docs/methods.md) after editing it"
