@@ -3,7 +3,13 @@
 from pathlib import Path
 
 from xmodal.evaluate.figures import FIGURES, ONLINE_FIGURES
-from xmodal.paper import FIGURE_TEXT, LABEL_AUDIT, ablation_sections, efficiency_section, remove_unshown_figures
+from xmodal.paper.document import (
+    FIGURE_TEXT,
+    LABEL_AUDIT,
+    ablation_sections,
+    efficiency_section,
+    remove_unshown_figures,
+)
 
 PAPER = Path(__file__).resolve().parents[1] / "paper"
 
@@ -37,7 +43,7 @@ def test_the_ablation_and_data_efficiency_sections_bring_their_tables_and_figure
 def test_the_reproduction_table_has_the_papers_column_only_where_the_evaluation_wrote_it():
     import pandas as pd
 
-    from xmodal.paper import reproduction_markdown
+    from xmodal.paper.tables import reproduction_markdown
 
     row = {"model": "baseline (none)", "metric": "position_error_mm", "value": 12.0, "ci_low": 11.0, "ci_high": 13.0}
     lab = pd.DataFrame([{**row, "dataset": "lab", "seeds": 10, "n_per_seed": 40}])
@@ -50,7 +56,8 @@ def test_the_reproduction_table_has_the_papers_column_only_where_the_evaluation_
 def test_the_headline_table_carries_the_spread_between_twins_when_the_robustness_target_ran():
     import pandas as pd
 
-    from xmodal.paper import between_twins_sentence, reproduction_markdown
+    from xmodal.paper.document import between_twins_sentence
+    from xmodal.paper.tables import reproduction_markdown
 
     rows = [
         {"model": m, "metric": "position_error_mm", "value": 12.0, "ci_low": 11.0, "ci_high": 13.0}
@@ -84,7 +91,7 @@ def test_the_headline_table_carries_the_spread_between_twins_when_the_robustness
 def test_the_orientation_sentence_is_read_off_the_histogram():
     import pandas as pd
 
-    from xmodal.paper import orientation_sentence
+    from xmodal.paper.document import orientation_sentence
 
     counts = [50, 0, 0, 0, 0, 0, 0, 0, 0, 30, 0, 0, 0, 0, 0, 0, 0, 20]
     labels = pd.DataFrame({"low_deg": range(0, 180, 10), "high_deg": range(10, 190, 10), "windows": counts})
@@ -95,7 +102,7 @@ def test_the_orientation_sentence_is_read_off_the_histogram():
 
 
 def test_the_robustness_section_brings_the_claims_over_twins_when_included(tmp_path):
-    from xmodal.paper import robustness_section
+    from xmodal.paper.document import robustness_section
 
     claims = tmp_path / "claims.md"
     claims.write_text(

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from xmodal.core.numerics import PINS
-from xmodal.paper import pins_line, provenance_section
+from xmodal.paper.document import pins_line, provenance_section
 from xmodal.raw.format import sequence_shard, snapshot_shard
 from xmodal.sim.digests import check_twin, compare_digests, cpu_description, difference_message
 

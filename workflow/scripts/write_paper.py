@@ -1,6 +1,6 @@
 from xmodal.core.logs import run_step
 from xmodal.core.staging import replaced_files
-from xmodal.paper import write_paper
+from xmodal.paper.document import write_paper
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 i, p = sm.input, sm.params

@@ -1,0 +1,2 @@
+"""Write paper/: the reproduction document, generated from the pipeline's results only (document),
+with its tables (tables)."""
