@@ -931,7 +931,7 @@ def test_the_import_warns_about_upsampling_constant_channels_and_a_log_in_two_sp
     with caplog.at_level(logging.WARNING, logger="xmodal.importers"):
         import_rosbag(ROS_MAPPING, recordings, tmp_path / "raw")
     text = caplog.text
-    assert "topic '/tactile/forces' runs at 40.0 Hz and is interpolated up to 50 Hz" in text
+    assert "topic '/tactile/forces' runs at 40.0 Hz and is interpolated up to 50 Hz in 2 of 2 recordings" in text
     assert "channel mic_1 is constant (0.25) over 2 of 2 recordings (train-prism_wood-000, test-prism_wood-000)" in text
     assert (
         "sequences[0] and sequences[1] take the same stretch" in text

@@ -207,6 +207,20 @@ def test_a_still_sensor_is_warned_once_per_channel_for_the_whole_import(tmp_path
     ) in lines
 
 
+def test_a_slow_source_is_warned_once_for_the_whole_import(tmp_path, caplog):
+    """The ROS 2 Int32 trials of tests/helpers/lab_layouts.py: two 10 Hz topics over four recordings;
+    once eight lines, now one per topic, under the mapping."""
+    with caplog.at_level(logging.WARNING, logger="xmodal"):
+        import_layout(tmp_path / "lab", "int32_trials")
+    lines = [line for line in warnings(caplog) if "interpolated up" in line]
+    print("\n".join(lines))
+    assert len(lines) == 2, lines
+    assert (
+        f"{tmp_path / 'lab/mapping.yaml'}: topic '/force' runs at 10.0 Hz and is interpolated up to 50 Hz in 4 of "
+        "4 recordings (train-prism_wood-000, train-prism_wood-001, train-prism_wood-002, and 1 more)"
+    ) in lines
+
+
 def test_a_channel_constant_at_different_values_says_so(tmp_path, caplog):
     lines = import_yaws(tmp_path / "lab", [10.0, 20.0, 30.0, 40.0], [0, 0, 180], caplog, fys=(0.25, None, 0.3, 0.25))
     lines = [line for line in lines if "is constant" in line]

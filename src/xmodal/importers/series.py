@@ -194,11 +194,8 @@ def resample(series: list[Series], rig: Rig, where: Path) -> tuple[float, float,
         raise InputError(where, f"the signal sources do not overlap in time ({spans})")
     grid = start + np.arange(n) / rig.rate_hz
     columns = {TIME_COLUMN: grid - start}
-    for s in series:
-        rate = 1.0 / float(np.median(np.diff(s.times)))
-        if rate < UPSAMPLED_SHARE * rig.rate_hz:
-            log.warning("%s: %s runs at %.1f Hz and is interpolated up to %g Hz", where, s.what, rate, rig.rate_hz)
-        for j, channel in enumerate(s.channels):  # constant channels: ImportNotes, once for the whole import
+    for s in series:  # slow sources and constant channels: ImportNotes, once for the whole import
+        for j, channel in enumerate(s.channels):
             columns[channel] = np.interp(grid, s.times, s.values[:, j])
     return start, end, pd.DataFrame({c: columns[c] for c in [TIME_COLUMN, *rig.channel_names]})
 
@@ -384,16 +381,34 @@ class ImportNotes:
     recordings: list[str] = field(default_factory=list)
     constant: dict[str, list[tuple[str, float]]] = field(default_factory=dict)  # channel -> (recording, value)
     angles: dict[str, AngleSpread] = field(default_factory=dict)
+    slow: dict[str, list[tuple[str, float]]] = field(default_factory=dict)  # source -> (recording, its rate)
+    rate_hz: float = 0.0  # the rig's, which slow sources are interpolated up to
 
     def observe(self, recording: str, series: list[Series], signals: pd.DataFrame, rig: Rig) -> None:
         """Note one recording's signals as written (on the grid: what the scalers will see)."""
         self.recordings.append(recording)
+        self.rate_hz = rig.rate_hz
+        for s in series:
+            rate = 1.0 / float(np.median(np.diff(s.times)))
+            if rate < UPSAMPLED_SHARE * rig.rate_hz:
+                self.slow.setdefault(s.what, []).append((recording, rate))
         for channel in rig.channel_names:
             column = signals[channel].to_numpy()
             if np.ptp(column) == 0:
                 self.constant.setdefault(channel, []).append((recording, float(column[0])))
         for channel, (feed, position) in angle_channels(series, rig).items():
             self.angles.setdefault(channel, AngleSpread(feed, position)).add(recording, signals[channel].to_numpy())
+
+    def slow_lines(self) -> list[str]:
+        lines = []
+        for what, found in self.slow.items():
+            low, high = f"{min(r for _, r in found):.1f}", f"{max(r for _, r in found):.1f}"
+            rate = low if low == high else f"{low} to {high}"
+            lines.append(
+                f"{what} runs at {rate} Hz and is interpolated up to {self.rate_hz:g} Hz in {len(found)} of "
+                f"{len(self.recordings)} recordings ({named([recording for recording, _ in found])})"
+            )
+        return lines
 
     def constant_lines(self) -> list[str]:
         lines = []

@@ -153,8 +153,10 @@ def write_dataset(
 
 
 def log_notes(notes: ImportNotes, recordings_path: Path, mapping_path: Path) -> None:
-    """One line per channel for the whole import: constant channels under the recordings file, angles
-    split across ±180° under the mapping, where their fix goes."""
+    """One line per source or channel for the whole import: slow sources (interpolated up) and angles split
+    across ±180° under the mapping, where their fix goes, constant channels under the recordings file."""
+    for line in notes.slow_lines():
+        log.warning("%s: %s", mapping_path, line)
     for line in notes.constant_lines():
         log.warning("%s: %s", recordings_path, line)
     for line in notes.angle_lines():
