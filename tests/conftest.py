@@ -1,5 +1,6 @@
 import copy
 import json
+import logging
 import os
 import shutil
 import subprocess
@@ -35,6 +36,17 @@ def torch_global_settings():
     torch.use_deterministic_algorithms(before[0])
     torch.utils.deterministic.fill_uninitialized_memory = before[1]
     torch.set_num_threads(before[2])
+
+
+@pytest.fixture(autouse=True)
+def root_log_handlers():
+    """A workflow step run in a test (core.logs.run_step) points the root logger at the job's log file:
+    give the next test the handlers back."""
+    handlers = logging.getLogger().handlers[:]
+    yield
+    for handler in logging.getLogger().handlers:
+        handler.close()
+    logging.getLogger().handlers[:] = handlers
 
 
 def merged(base: dict, override: dict) -> dict:

@@ -2,7 +2,6 @@
 line and the workflow's jobs (core.logs.run_step) name the folder, the file and the space left."""
 
 import errno
-import logging
 import os
 
 import numpy as np
@@ -19,16 +18,6 @@ from xmodal.core.staging import staged_files
 
 CSV_MAPPING = REPO / "config/import/csv-mapping.yaml"
 SIGNALS = "sequences/train/prism_wood/train-prism_wood-000/signals.parquet"
-
-
-@pytest.fixture(autouse=True)
-def restore_logging():
-    """run_step points the root logger at the job's log file: give the next test the handlers back."""
-    handlers = logging.getLogger().handlers[:]
-    yield
-    for handler in logging.getLogger().handlers:
-        handler.close()
-    logging.getLogger().handlers[:] = handlers
 
 
 def camera_free_lab(root):

@@ -3,7 +3,6 @@ job run twice into the same folders through its workflow script, the second time
 Snakemake deletes only the declared outputs of a failed job, so the job itself removes the rest."""
 
 import json
-import logging
 import runpy
 from pathlib import Path
 from types import SimpleNamespace
@@ -20,16 +19,6 @@ from xmodal.evaluate import figures
 
 SCRIPT = REPO / "workflow/scripts/evaluate_experiment.py"
 FOREIGN_FIGURE = "tracking_trained.png"  # evaluate_online's, in the same figures folder
-
-
-@pytest.fixture(autouse=True)
-def restore_logging():
-    """run_step points the root logger at the job's log file: give the next test the handlers back."""
-    handlers = logging.getLogger().handlers[:]
-    yield
-    for handler in logging.getLogger().handlers:
-        handler.close()
-    logging.getLogger().handlers[:] = handlers
 
 
 @pytest.fixture

@@ -193,32 +193,39 @@ def test_a_yaw_logged_as_a_plain_number_across_180_is_warned(tmp_path, caplog):
 # --- item 8: warnings once per channel, in words ---------------------------------------------------
 
 
-def test_a_still_sensor_is_warned_once_per_channel_for_the_whole_import(tmp_path, caplog):
-    """The ATI text log of tests/helpers/lab_layouts.py: five force/torque axes that never move, over
-    four recordings; once 20 lines, now one per axis."""
+@pytest.mark.parametrize(
+    "layout, said, count, where, line",
+    [
+        # the ATI text log: five force/torque axes that never move, over four recordings (once 20 lines)
+        (
+            "ati_text",
+            "is constant",
+            5,
+            "recordings.yaml",
+            "channel ft_fy is constant (-0.2) over 4 of 4 recordings",
+        ),
+        # the ROS 2 Int32 trials: two 10 Hz topics over four recordings (once eight lines), under the mapping
+        (
+            "int32_trials",
+            "interpolated up",
+            2,
+            "mapping.yaml",
+            "topic '/force' runs at 10.0 Hz and is interpolated up to 50 Hz in 4 of 4 recordings",
+        ),
+    ],
+)
+def test_a_fact_about_many_recordings_is_warned_once_for_the_whole_import(
+    tmp_path, caplog, layout, said, count, where, line
+):
+    """The layouts of tests/helpers/lab_layouts.py: one line per channel or source, naming a few
+    recordings and counting the rest."""
     with caplog.at_level(logging.WARNING, logger="xmodal"):
-        import_layout(tmp_path / "lab", "ati_text")
-    lines = [line for line in warnings(caplog) if "is constant" in line]
+        import_layout(tmp_path / "lab", layout)
+    lines = [text for text in warnings(caplog) if said in text]
     print("\n".join(lines))
-    assert len(lines) == 5, lines
-    assert (
-        f"{tmp_path / 'lab/recordings.yaml'}: channel ft_fy is constant (-0.2) over 4 of 4 recordings "
-        "(train-prism_wood-000, train-prism_wood-001, train-prism_wood-002, and 1 more)"
-    ) in lines
-
-
-def test_a_slow_source_is_warned_once_for_the_whole_import(tmp_path, caplog):
-    """The ROS 2 Int32 trials of tests/helpers/lab_layouts.py: two 10 Hz topics over four recordings;
-    once eight lines, now one per topic, under the mapping."""
-    with caplog.at_level(logging.WARNING, logger="xmodal"):
-        import_layout(tmp_path / "lab", "int32_trials")
-    lines = [line for line in warnings(caplog) if "interpolated up" in line]
-    print("\n".join(lines))
-    assert len(lines) == 2, lines
-    assert (
-        f"{tmp_path / 'lab/mapping.yaml'}: topic '/force' runs at 10.0 Hz and is interpolated up to 50 Hz in 4 of "
-        "4 recordings (train-prism_wood-000, train-prism_wood-001, train-prism_wood-002, and 1 more)"
-    ) in lines
+    assert len(lines) == count, lines
+    named = "(train-prism_wood-000, train-prism_wood-001, train-prism_wood-002, and 1 more)"
+    assert f"{tmp_path / 'lab' / where}: {line} {named}" in lines
 
 
 def test_a_channel_constant_at_different_values_says_so(tmp_path, caplog):
